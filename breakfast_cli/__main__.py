@@ -1,0 +1,3 @@
+from breakfast_cli.cli import main
+
+main()
