@@ -1,17 +1,16 @@
-"""The one error type users see: a one-line message and exit code 2."""
+"""The one error type users see: a one-line message and exit code 2.
+
+Commands raise BreakfastError; the CLI's command wrapper prints it as
+``error: ...`` on stderr and exits 2 (see cli.command).
+"""
 
 from __future__ import annotations
 
-import click
 
-
-class BreakfastError(click.ClickException):
-    """Bad input or a broken store file.  Click prints it as one line, exits 2."""
+class BreakfastError(Exception):
+    """Bad input or a broken store file, described in one line."""
 
     exit_code = 2
-
-    def show(self, file=None) -> None:  # noqa: D102 - click's hook
-        click.echo(f"error: {self.format_message()}", err=True)
 
 
 def closest(name: str, choices) -> str:

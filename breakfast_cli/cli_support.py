@@ -1,0 +1,120 @@
+"""What every command module shares: the app state, error handling, output helpers."""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import typer
+
+from breakfast_cli.errors import BreakfastError
+
+
+@dataclass
+class AppState:
+    """Global options, with the catalog, scene and store loaded on first use."""
+
+    home_option: Path | None = None  # --home as given (None: env var or platform dir)
+    catalog_path: Path | None = None
+    scene_path: Path | None = None
+    _cache: dict = field(default_factory=dict)
+
+    @property
+    def home(self) -> Path:
+        from breakfast_cli.store import default_home
+
+        return self.home_option if self.home_option is not None else default_home()
+
+    @property
+    def store(self):
+        if "store" not in self._cache:
+            from breakfast_cli.store import Store
+
+            self._cache["store"] = Store(self.home)
+        return self._cache["store"]
+
+    @property
+    def catalog(self):
+        if "catalog" not in self._cache:
+            from breakfast_cli.catalog import load_catalog
+
+            self._cache["catalog"] = load_catalog(self.catalog_path)
+        return self._cache["catalog"]
+
+    @property
+    def scene(self):
+        if "scene" not in self._cache:
+            from breakfast_cli.scene import load_scene
+
+            self._cache["scene"] = load_scene(self.scene_path, self.catalog)
+        return self._cache["scene"]
+
+    def memory(self):
+        """The taught breakfasts (validated)."""
+        from breakfast_cli.memory import episodic
+
+        return episodic.load(self.store, self.catalog)
+
+    def with_home(self, home: Path) -> "AppState":
+        """The same options over another store (e.g. a temporary one)."""
+        return AppState(home, self.catalog_path, self.scene_path, {k: v for k, v in self._cache.items() if k != "store"})
+
+
+def get_state(ctx: typer.Context) -> AppState:
+    root = ctx.find_root()
+    if not isinstance(root.obj, AppState):
+        root.obj = AppState()
+    return root.obj
+
+
+def fail(message: str) -> None:
+    """Print a one-line error and exit 2."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(2)
+
+
+def command(app: typer.Typer, name: str | None = None, **kwargs):
+    """app.command() that turns a BreakfastError into one line on stderr and exit 2."""
+
+    def decorate(fn):
+        @functools.wraps(fn)
+        def wrapper(*args, **kw):
+            try:
+                return fn(*args, **kw)
+            except BreakfastError as exc:
+                fail(str(exc))
+
+        return app.command(name, **kwargs)(wrapper)
+
+    return decorate
+
+
+def emit_json(obj) -> None:
+    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
+
+
+def console():
+    from rich.console import Console
+
+    return Console()
+
+
+def split_items(text: str) -> list[str]:
+    """'milk, cup' -> ['milk', 'cup'] (empty pieces kept so validation can name them)."""
+    return [piece.strip() for piece in text.split(",")]
+
+
+def parse_seed_range(text: str) -> list[int]:
+    """'0..4' -> [0, 1, 2, 3, 4]; '3' -> [3]; '1,5,7' -> [1, 5, 7]."""
+    try:
+        if ".." in text:
+            lo, hi = (int(p) for p in text.split("..", 1))
+            if hi < lo:
+                raise ValueError
+            return list(range(lo, hi + 1))
+        return [int(p) for p in text.split(",")]
+    except ValueError:
+        raise BreakfastError(f"seeds must look like A..B, N or A,B,C (got '{text}')") from None

@@ -1,0 +1,209 @@
+"""teach, memory list|show|forget|export, eat, stm show|clear."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from breakfast_cli.cli_support import command, console, emit_json, get_state, split_items
+from breakfast_cli.errors import BreakfastError
+
+memory_app = typer.Typer(help="List, show, forget and export taught breakfasts.", rich_markup_mode=None, no_args_is_help=True)
+stm_app = typer.Typer(help="The short-term memory: what was eaten on recent days.", rich_markup_mode=None, no_args_is_help=True)
+
+
+def _items_table(title: str, breakfasts):
+    from rich.table import Table
+
+    table = Table(title=title)
+    table.add_column("breakfast", style="bold")
+    table.add_column("items")
+    table.add_column("source", style="dim")
+    for b in breakfasts:
+        table.add_row(b.name, ", ".join(b.items), b.source)
+    return table
+
+
+def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
+    @command(app, "teach")
+    def teach(
+        ctx: typer.Context,
+        name: Optional[str] = typer.Argument(None, help="Name of the breakfast option."),
+        items: Optional[str] = typer.Option(None, "--items", help="Comma-separated objects, e.g. milk,cup."),
+        from_file: Optional[str] = typer.Option(
+            None, "--from-file", help="Teach every breakfast of a preset (paper-7, large-20, unconventional-12) or YAML file."
+        ),
+        replace: bool = typer.Option(False, "--replace", help="Overwrite breakfasts that are already taught."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Teach a breakfast option (stored in episodic memory)."""
+        from breakfast_cli.memory import episodic
+        from breakfast_cli.resources import preset_path
+
+        state = get_state(ctx)
+        if from_file is not None:
+            if name is not None or items is not None:
+                raise BreakfastError("give either NAME --items ... or --from-file, not both")
+            new = episodic.load_preset(preset_path(from_file), state.catalog)
+        elif name is None or items is None:
+            raise BreakfastError("teach needs NAME and --items a,b,c (or --from-file PRESET)")
+        else:
+            new = [episodic.make_breakfast(name, split_items(items), state.catalog)]
+        episodic.teach(state.store, state.catalog, new, replace=replace)
+        if json_out:
+            emit_json(new[0].to_json() if from_file is None else [b.to_json() for b in new])
+        elif from_file is None:
+            typer.echo(f"taught '{new[0].name}': {', '.join(new[0].items)}")
+        else:
+            console().print(_items_table(f"taught {len(new)} breakfasts into {state.home}", new))
+
+    @command(memory_app, "list")
+    def memory_list(ctx: typer.Context, json_out: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+        """List the taught breakfasts."""
+        state = get_state(ctx)
+        memory = state.memory()
+        if json_out:
+            emit_json([b.to_json() for b in memory])
+        elif not memory:
+            typer.echo(f"no breakfasts taught yet in {state.home} (try `breakfast teach --from-file paper-7`)")
+        else:
+            console().print(_items_table(f"{len(memory)} breakfasts in {state.home}", memory))
+
+    @command(memory_app, "show")
+    def memory_show(
+        ctx: typer.Context,
+        name: str = typer.Argument(..., help="Breakfast name."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Show one breakfast with its object LV and food-context LV."""
+        from breakfast_cli.encoding import encode, food_context
+        from breakfast_cli.memory import episodic
+
+        state = get_state(ctx)
+        b = episodic.find(state.memory(), name)
+        lv = encode(b.items, state.catalog)
+        ctx_lv = food_context(lv, state.catalog)
+        doc = {
+            **b.to_json(),
+            "source": b.source,
+            "taught_at": b.taught_at,
+            "object_lv": [int(v) for v in lv],
+            "food_context_lv": {"food": [int(v) for v in ctx_lv.food], "utensil": [int(v) for v in ctx_lv.utensil]},
+        }
+        if json_out:
+            emit_json(doc)
+            return
+        bits = lambda v: "".join(str(int(x)) for x in v)  # noqa: E731
+        typer.echo(f"{b.name}: {', '.join(b.items)}")
+        typer.echo(f"  source: {b.source}   taught: {b.taught_at or '-'}")
+        typer.echo(f"  object LV       {bits(lv)}   (dims: {', '.join(state.catalog.names)})")
+        typer.echo(f"  food-context LV food {bits(ctx_lv.food)} | utensil {bits(ctx_lv.utensil)}")
+
+    @command(memory_app, "forget")
+    def memory_forget(
+        ctx: typer.Context,
+        name: str = typer.Argument(..., help="Breakfast name."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Forget a taught breakfast."""
+        from breakfast_cli.memory import episodic
+
+        state = get_state(ctx)
+        gone = episodic.forget(state.store, state.catalog, name)
+        if json_out:
+            emit_json(gone.to_json())
+        else:
+            typer.echo(f"forgot '{gone.name}' ({', '.join(gone.items)})")
+
+    @command(memory_app, "export")
+    def memory_export(
+        ctx: typer.Context,
+        out: Optional[Path] = typer.Option(None, "--out", help="Write to this file instead of stdout."),
+    ) -> None:
+        """Export memory as a preset file that `teach --from-file` reads back."""
+        from breakfast_cli.yamlio import SCHEMA_VERSION, dump_yaml
+
+        state = get_state(ctx)
+        text = dump_yaml({"schema_version": SCHEMA_VERSION, "breakfasts": [b.to_json() for b in state.memory()]})
+        if out is None:
+            typer.echo(text, nl=False)
+            return
+        try:
+            out.write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise BreakfastError(f"cannot write {out}: {exc.strerror or exc}") from None
+        typer.echo(f"exported to {out}")
+
+    @command(app, "eat")
+    def eat(
+        ctx: typer.Context,
+        name: str = typer.Argument(..., help="The taught breakfast the user ate."),
+        stm_days: Optional[int] = typer.Option(None, "--stm-days", help="Set the STM window k (days)."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Log a breakfast the user ate without the robot (the next day in STM)."""
+        from breakfast_cli.memory import episodic, stm
+
+        state = get_state(ctx)
+        if stm_days is not None:
+            stm.check_k(stm_days)
+        with state.store.locked():
+            b = episodic.find(state.memory(), name)
+            day = stm.log_day(state.store, b.name, b.items, "eaten", stm_days)
+        if json_out:
+            emit_json(day.to_json())
+        else:
+            typer.echo(f"day {day.day}: ate '{b.name}'")
+
+    @command(stm_app, "show")
+    def stm_show(ctx: typer.Context, json_out: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+        """Show the last k days and how often each option was eaten in them."""
+        from breakfast_cli.memory import stm
+
+        state = get_state(ctx)
+        short = stm.load(state.store)
+        counts = short.counts([b.name for b in state.memory()])
+        low = min(counts.values()) if counts else 0
+        doc = {
+            "k": short.k,
+            "next_day": short.next_day,
+            "window": [d.to_json() for d in short.window()],
+            "counts": counts,
+            "least_eaten": sorted(n for n, c in counts.items() if c == low),
+        }
+        if json_out:
+            emit_json(doc)
+            return
+        from rich.table import Table
+
+        out = console()
+        days = Table(title=f"short-term memory: last {short.k} days (next is day {short.next_day})")
+        for col in ("day", "breakfast", "how"):
+            days.add_column(col)
+        for d in short.window():
+            days.add_row(str(d.day), d.breakfast, d.reason)
+        out.print(days)
+        eaten = Table(title="times eaten in the window")
+        eaten.add_column("breakfast")
+        eaten.add_column("eaten", justify="right")
+        for n, c in counts.items():
+            eaten.add_row(n + (" *" if c == low else ""), str(c))
+        out.print(eaten)
+        if counts:
+            out.print("* least eaten: `breakfast serve` picks one of these")
+
+    @command(stm_app, "clear")
+    def stm_clear(ctx: typer.Context) -> None:
+        """Forget the day log (keeps k and the taught breakfasts)."""
+        from breakfast_cli.memory import stm
+
+        state = get_state(ctx)
+        with state.store.locked():
+            short = stm.load(state.store)
+            stm.save(state.store, stm.ShortTermMemory(short.k, []))
+        typer.echo("cleared the day log")
+
+    app.add_typer(memory_app, name="memory")
+    app.add_typer(stm_app, name="stm")

@@ -1,0 +1,42 @@
+"""Experiment 1's multi-day protocol, symbolically (paper, "Experiment 1").
+
+Every ``stm_every``-th day no name is given and STM picks the least-eaten
+option; on the other days a seeded random taught breakfast is requested.
+"""
+
+from __future__ import annotations
+
+import random
+
+from breakfast_cli.errors import BreakfastError
+from breakfast_cli.memory import episodic
+from breakfast_cli.serving import Served, serve_once
+
+
+def check_protocol(days: int, stm_every: int) -> None:
+    if days < 1:
+        raise BreakfastError(f"--days must be at least 1 (got {days})")
+    if stm_every < 1:
+        raise BreakfastError(f"--stm-every must be at least 1 (got {stm_every})")
+
+
+def run_days(state, days: int, stm_every: int, k: int, seed: int) -> list[Served]:
+    check_protocol(days, stm_every)
+    names = [b.name for b in episodic.load(state.store, state.catalog)]
+    if not names:
+        raise BreakfastError("no breakfasts are taught: pass --preset or teach some first")
+    rng = random.Random(seed)
+    served = []
+    for day in range(1, days + 1):
+        requested = None if day % stm_every == 0 else rng.choice(names)
+        served.append(serve_once(state, requested, seed, k))
+    return served
+
+
+def summary(served: list[Served], names: list[str]) -> dict[str, dict[str, int]]:
+    out = {n: {"chosen": 0, "by_stm": 0} for n in names}
+    for s in served:
+        row = out.setdefault(s.breakfast, {"chosen": 0, "by_stm": 0})
+        row["chosen"] += 1
+        row["by_stm"] += s.reason == "least-eaten"
+    return out

@@ -1,0 +1,1 @@
+"""Long-term episodic memory and the k-day short-term memory."""

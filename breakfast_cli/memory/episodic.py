@@ -1,0 +1,156 @@
+"""Episodic memory: the breakfasts the user taught (paper, "Episodic Memory").
+
+Stored as ``memory.yaml`` in the home: a schema version and a list of
+``{name, items, source, taught_at}``.  Items are kept in catalog order; the
+object LV is encode(items), so the file stays readable and lossless.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+
+from breakfast_cli.catalog import Catalog
+from breakfast_cli.errors import BreakfastError, closest
+from breakfast_cli.store import Store
+from breakfast_cli.yamlio import SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
+
+FILE = "memory.yaml"
+SOURCES = ("items", "preset", "sim", "image")
+_BAD_NAME = re.compile(r"[/\\\x00-\x1f]")
+MAX_NAME = 80
+
+
+@dataclass(frozen=True)
+class Breakfast:
+    name: str
+    items: tuple[str, ...]
+    source: str = "items"
+    taught_at: str = field(default="", compare=False)
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "items": list(self.items)}
+
+
+def check_name(name) -> str:
+    if not isinstance(name, str) or not name.strip():
+        raise BreakfastError("a breakfast name must not be empty")
+    if name != name.strip():
+        raise BreakfastError(f"breakfast name {name!r} has leading or trailing spaces")
+    if _BAD_NAME.search(name) or name in (".", ".."):
+        raise BreakfastError(f"breakfast name {name!r} must not contain path separators or control characters")
+    if len(name) > MAX_NAME:
+        raise BreakfastError(f"breakfast name is longer than {MAX_NAME} characters")
+    return name
+
+
+def make_breakfast(name, items, catalog: Catalog, source: str = "items") -> Breakfast:
+    """A validated breakfast: a good name, known items, at least one food."""
+    check_name(name)
+    canon = catalog.canonical(items)
+    if not any(catalog.get(i).is_food for i in canon):
+        raise BreakfastError(f"'{name}' has no food: a breakfast needs at least one food item")
+    now = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    return Breakfast(name, canon, source, now)
+
+
+def parse_memory(text: str | None, source: str, catalog: Catalog) -> list[Breakfast]:
+    if text is None:
+        return []
+    doc = check_schema(parse_yaml(text, source), source, "breakfasts")
+    raw = doc.get("breakfasts", [])
+    if not isinstance(raw, list):
+        raise BreakfastError(f"{source}: 'breakfasts' must be a list")
+    out, names = [], set()
+    for i, entry in enumerate(raw):
+        where = f"{source}: breakfast {i + 1}"
+        if not isinstance(entry, dict) or not isinstance(entry.get("items"), list):
+            raise BreakfastError(f"{where}: each breakfast needs a name and a list of items")
+        try:
+            name = check_name(entry.get("name"))
+            items = catalog.canonical(entry["items"])
+        except BreakfastError as exc:
+            raise BreakfastError(f"{where}: {exc}") from None
+        if name in names:
+            raise BreakfastError(f"{where}: name '{name}' appears twice")
+        names.add(name)
+        src = entry.get("source", "items")
+        out.append(Breakfast(name, items, src if src in SOURCES else "items", str(entry.get("taught_at", ""))))
+    return out
+
+
+def load(store: Store, catalog: Catalog) -> list[Breakfast]:
+    return parse_memory(store.read_text(FILE), str(store.path(FILE)), catalog)
+
+
+def _save(store: Store, breakfasts: list[Breakfast]) -> None:
+    doc = {
+        "schema_version": SCHEMA_VERSION,
+        "breakfasts": [
+            {"name": b.name, "items": list(b.items), "source": b.source, "taught_at": b.taught_at}
+            for b in breakfasts
+        ],
+    }
+    store.write_text(FILE, dump_yaml(doc))
+
+
+def find(breakfasts: list[Breakfast], name: str) -> Breakfast:
+    for b in breakfasts:
+        if b.name == name:
+            return b
+    hint = closest(name, [b.name for b in breakfasts])
+    raise BreakfastError(f"no breakfast named '{name}' in memory{hint}")
+
+
+def teach(store: Store, catalog: Catalog, new: list[Breakfast], replace: bool = False) -> list[Breakfast]:
+    """Add breakfasts to memory, all or none.  Returns the memory after."""
+    names = [b.name for b in new]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise BreakfastError(f"name(s) given twice: {', '.join(twice)}")
+    with store.locked():
+        memory = load(store, catalog)
+        by_name = {b.name: i for i, b in enumerate(memory)}
+        for b in new:
+            if b.name in by_name:
+                if not replace:
+                    raise BreakfastError(f"'{b.name}' is already taught; pass --replace to overwrite it")
+                memory[by_name[b.name]] = b
+            else:
+                by_name[b.name] = len(memory)
+                memory.append(b)
+        seen: dict[tuple[str, ...], str] = {}
+        for b in memory:
+            if b.items in seen:
+                raise BreakfastError(f"'{b.name}' has the same items as '{seen[b.items]}'")
+            seen[b.items] = b.name
+        _save(store, memory)
+    return memory
+
+
+def forget(store: Store, catalog: Catalog, name: str) -> Breakfast:
+    with store.locked():
+        memory = load(store, catalog)
+        gone = find(memory, name)
+        _save(store, [b for b in memory if b.name != name])
+    return gone
+
+
+def load_preset(path, catalog: Catalog) -> list[Breakfast]:
+    """Breakfasts from a preset file (same format as memory.yaml)."""
+    from breakfast_cli.yamlio import read_yaml
+
+    doc = check_schema(read_yaml(path), str(path), "breakfasts")
+    raw = doc.get("breakfasts")
+    if not isinstance(raw, list) or not raw:
+        raise BreakfastError(f"{path}: 'breakfasts' must be a non-empty list")
+    out = []
+    for i, entry in enumerate(raw):
+        if not isinstance(entry, dict) or not isinstance(entry.get("items"), list):
+            raise BreakfastError(f"{path}: breakfast {i + 1} needs a name and a list of items")
+        try:
+            out.append(make_breakfast(entry.get("name"), entry["items"], catalog, source="preset"))
+        except BreakfastError as exc:
+            raise BreakfastError(f"{path}: breakfast {i + 1}: {exc}") from None
+    return out

@@ -1,0 +1,1 @@
+"""Task planning: breakfast -> robot task plan (pure logic, no physics)."""

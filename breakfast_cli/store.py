@@ -1,0 +1,129 @@
+"""The knowledge store: a home directory of plain files.
+
+Home: ``--home`` > ``$BREAKFAST_HOME`` > the platform's user data dir.
+Every write is atomic (temp file in the same dir, fsync, os.replace) and done
+under a cross-process lock on ``<home>/.lock``, so concurrent commands never
+lose an update and a killed writer leaves the previous file intact.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from breakfast_cli.errors import BreakfastError
+
+ENV_HOME = "BREAKFAST_HOME"
+LOCK_TIMEOUT_S = 60
+
+
+def default_home() -> Path:
+    env = os.environ.get(ENV_HOME)
+    if env:
+        return Path(env)
+    import platformdirs
+
+    return Path(platformdirs.user_data_dir("breakfast-cli", appauthor=False))
+
+
+class Store:
+    def __init__(self, home: Path | str):
+        self.home = Path(home).expanduser()
+        self._depth = 0  # re-entrant: a command may hold the lock around library calls that take it too
+
+    def path(self, name: str) -> Path:
+        return self.home / name
+
+    def _ensure_home(self) -> None:
+        if self.home.exists() and not self.home.is_dir():
+            raise BreakfastError(f"home {self.home} exists and is not a directory")
+        try:
+            self.home.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise BreakfastError(f"cannot create home {self.home}: {exc.strerror or exc}") from None
+        if not os.access(self.home, os.W_OK | os.X_OK):
+            raise BreakfastError(f"home {self.home} is not writable")
+
+    @contextlib.contextmanager
+    def locked(self):
+        """Hold the store's cross-process write lock (read-modify-write goes inside)."""
+        from filelock import FileLock, Timeout
+
+        if self._depth:
+            self._depth += 1
+            try:
+                yield self
+            finally:
+                self._depth -= 1
+            return
+        self._ensure_home()
+        lock = FileLock(str(self.home / ".lock"))
+        try:
+            lock.acquire(timeout=LOCK_TIMEOUT_S)
+        except Timeout:
+            raise BreakfastError(f"{self.home} is locked by another breakfast command; try again") from None
+        except OSError as exc:
+            raise BreakfastError(f"cannot lock home {self.home}: {exc.strerror or exc}") from None
+        self._depth = 1
+        try:
+            yield self
+        finally:
+            self._depth = 0
+            lock.release()
+
+    def read_text(self, name: str) -> str | None:
+        """A store file's text, or None when it does not exist yet."""
+        path = self.path(name)
+        try:
+            return path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            return None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise BreakfastError(f"{path}: cannot read ({exc.__class__.__name__})") from None
+
+    def read_json(self, name: str):
+        text = self.read_text(name)
+        if text is None:
+            return None
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise BreakfastError(f"{self.path(name)}: not valid JSON at line {exc.lineno}: {exc.msg}") from None
+
+    def write_text(self, name: str, text: str) -> None:
+        """Atomically replace a store file (call inside ``locked()``)."""
+        self._ensure_home()
+        target = self.path(name)
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.home)
+        except OSError as exc:
+            raise BreakfastError(f"cannot write in {self.home}: {exc.strerror or exc}") from None
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, target)
+        except BaseException as exc:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            if isinstance(exc, OSError):
+                raise BreakfastError(f"cannot write {target}: {exc.strerror or exc}") from None
+            raise
+        _fsync_dir(self.home)
+
+    def write_json(self, name: str, data) -> None:
+        self.write_text(name, json.dumps(data, indent=1) + "\n")
+
+
+def _fsync_dir(path: Path) -> None:
+    """Make the rename itself durable (POSIX); harmless where unsupported."""
+    with contextlib.suppress(OSError, AttributeError):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
