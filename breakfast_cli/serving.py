@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from breakfast_cli.errors import BreakfastError
 from breakfast_cli.memory import episodic, stm
 from breakfast_cli.planning.planner import Step, plan
 
@@ -36,12 +37,10 @@ def serve_once(state, name: str | None, seed: int | None, k: int | None = None, 
     if k is not None:
         stm.check_k(k)
     store, catalog, scene = state.store, state.catalog, state.scene
+    if not episodic.load(store, catalog):  # checked before locking, so a failed serve creates nothing
+        raise BreakfastError("no breakfasts are taught yet: teach one with `breakfast teach NAME --items ...`")
     with store.locked():
         memory = episodic.load(store, catalog)
-        if not memory:
-            from breakfast_cli.errors import BreakfastError
-
-            raise BreakfastError("no breakfasts are taught yet: teach one with `breakfast teach NAME --items ...`")
         short = stm.load(store)
         if k is not None:
             short.k = k

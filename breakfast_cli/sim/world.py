@@ -1,0 +1,254 @@
+"""The PyBullet household built from sim_scenes/household.yaml and data/objects.yaml.
+
+Plain API for the robot and executor (issue 5) and for perception:
+
+    from breakfast_cli.sim.world import open_world
+
+    with open_world(scene, catalog, seed=0) as world:     # connects DIRECT, builds, settles
+        world.client                       # the physicsClientId (pass it explicitly everywhere)
+        world.bodies                       # {object name: body id}
+        world.table_bodies                 # {table name: body id} (static)
+        world.floor, world.walls           # body ids (walls: a list)
+        world.table_top_z("dining")        # z of a table's top surface
+        world.object_pose("milk")          # ((x, y, z), (qx, qy, qz, qw)) - ground truth, for
+                                           # physics and SCORING only, never for perception
+        world.rest_pose("milk", "dining", (0.18, 0.0), yaw)   # where the object rests there
+        world.set_object_pose("milk", pos, yaw)               # teleport (the user's hand)
+        world.place_on_dining(["milk", "cup"], rng)           # the user sets those objects on
+                                           # the dining slots; returns {name: slot index}
+        world.on_table("milk")             # name of the table the object rests on, or None
+        world.park("milk")                 # take it out of the house (off-stage, not rendered)
+        world.step(seconds)                # simulate (240 Hz)
+
+`build_world(scene, catalog, seed, client_id)` does the building on a client you own.
+Object body frames are the centres of their bounding boxes; an object resting upright on a
+table has z = top + size_z / 2.  Kitchen placements get seeded jitter in position and yaw.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from breakfast_cli.catalog import Catalog
+from breakfast_cli.errors import BreakfastError
+from breakfast_cli.scene import Scene, Table
+from breakfast_cli.sim.objects import Part, create_object_body, create_parts_body
+
+TIME_STEP = 1.0 / 240.0
+GRAVITY = -9.81
+JITTER_XY = 0.012  # m, uniform +- on kitchen placements
+JITTER_YAW = 0.35  # rad, uniform +-
+SLOT_JITTER_XY = 0.008  # the user's hand is not exact either
+TABLE_TOP_THICKNESS = 0.03
+LEG = 0.05
+WALL_HEIGHT = 2.4
+WALL_THICKNESS = 0.1
+PARK_Z = -20.0  # far below the floor: out of the house and out of every view
+TABLE_RGBA = (0.62, 0.47, 0.32, 1.0)
+FLOOR_RGBA = (0.55, 0.55, 0.57, 1.0)
+WALL_RGBA = (0.88, 0.87, 0.84, 1.0)
+
+
+@dataclass
+class World:
+    client: int
+    scene: Scene
+    catalog: Catalog
+    bodies: dict[str, int] = field(default_factory=dict)
+    table_bodies: dict[str, int] = field(default_factory=dict)
+    floor: int = -1
+    walls: list[int] = field(default_factory=list)
+
+    # -- queries -------------------------------------------------------------------------
+    def table(self, name: str) -> Table:
+        if name not in self.scene.tables:
+            raise BreakfastError(f"unknown table '{name}' (tables: {', '.join(self.scene.tables)})")
+        return self.scene.tables[name]
+
+    def table_top_z(self, name: str) -> float:
+        return self.table(name).size[2]
+
+    def object_pose(self, name: str):
+        import pybullet as p
+
+        pos, orn = p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
+        return tuple(pos), tuple(orn)
+
+    def rest_pose(self, name: str, table: str, local_xy, yaw: float = 0.0):
+        """(position, world yaw) of `name` resting upright at `local_xy` on `table`."""
+        t = self.table(table)
+        x, y = t.to_world(local_xy)
+        z = t.size[2] + self.catalog.get(name).size[2] / 2
+        return (x, y, z), t.yaw + yaw
+
+    def set_object_pose(self, name: str, position, yaw: float = 0.0) -> None:
+        import pybullet as p
+
+        q = p.getQuaternionFromEuler((0.0, 0.0, yaw))
+        p.resetBasePositionAndOrientation(self.bodies[name], list(position), q, physicsClientId=self.client)
+        p.resetBaseVelocity(self.bodies[name], [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+
+    def park(self, name: str) -> None:
+        """Take an object out of the house (far below the floor, physics frozen)."""
+        i = self.catalog.index(name)
+        self.set_object_pose(name, (i * 1.0, 0.0, PARK_Z))
+        import pybullet as p
+
+        p.changeDynamics(self.bodies[name], -1, mass=0.0, physicsClientId=self.client)
+
+    def unpark(self, name: str) -> None:
+        import pybullet as p
+
+        p.changeDynamics(self.bodies[name], -1, mass=self.catalog.get(name).mass, physicsClientId=self.client)
+
+    def is_parked(self, name: str) -> bool:
+        return self.object_pose(name)[0][2] < PARK_Z / 2
+
+    def on_table(self, name: str, tolerance: float = 0.03):
+        """The table whose top the object rests on (centre within the top, at rest height), or None."""
+        (x, y, z), _ = self.object_pose(name)
+        half_h = self.catalog.get(name).size[2] / 2
+        for t in self.scene.tables.values():
+            c, s = math.cos(-t.yaw), math.sin(-t.yaw)
+            lx = c * (x - t.center[0]) - s * (y - t.center[1])
+            ly = s * (x - t.center[0]) + c * (y - t.center[1])
+            lowest = min(self.catalog.get(name).size) / 2  # lying on its side still counts
+            if abs(lx) <= t.size[0] / 2 and abs(ly) <= t.size[1] / 2 and \
+                    t.size[2] + lowest - tolerance <= z <= t.size[2] + max(half_h, lowest) + tolerance:
+                return t.name
+        return None
+
+    # -- acting ----------------------------------------------------------------------------
+    def step(self, seconds: float = 1.0) -> None:
+        import pybullet as p
+
+        for _ in range(max(1, int(round(seconds / TIME_STEP)))):
+            p.stepSimulation(physicsClientId=self.client)
+
+    def place_on_dining(self, items, rng=None, settle: float = 0.5) -> dict[str, int]:
+        """The user places `items` on the dining slots (in slot order); returns {name: slot}."""
+        items = list(items)
+        dining = self.scene.dining
+        for item in items:
+            self.catalog.get(item)  # one-line error for an unknown name
+            if item not in self.bodies:
+                raise BreakfastError(f"'{item}' has no body in this world")
+        if len(items) > len(dining.slots):
+            raise BreakfastError(
+                f"{len(items)} objects do not fit the dining table's {len(dining.slots)} place slots")
+        rng = rng if rng is not None else np.random.default_rng(0)
+        placed = {}
+        for slot, item in enumerate(_slot_order(self.catalog, items, dining)):
+            sx, sy = dining.slots[slot]
+            dx, dy = rng.uniform(-SLOT_JITTER_XY, SLOT_JITTER_XY, 2)
+            pos, yaw = self.rest_pose(item, dining.name, (sx + dx, sy + dy), rng.uniform(-0.3, 0.3))
+            self.unpark(item)
+            self.set_object_pose(item, (pos[0], pos[1], pos[2] + 0.002), yaw)
+            placed[item] = slot
+        if settle:
+            self.step(settle)
+        return placed
+
+
+def _slot_order(catalog: Catalog, items, table: Table):
+    """Big flat things (plate, bowl) first so they get slots; the rest in the given order."""
+    return sorted(items, key=lambda n: -catalog.get(n).size[0] * catalog.get(n).size[1] if
+                  catalog.get(n).size[2] < 0.07 and catalog.get(n).size[0] > 0.12 else 0.0)
+
+
+def _table_parts(t: Table) -> list[Part]:
+    sx, sy, h = t.size
+    parts = [Part("box", (sx / 2, sy / 2, TABLE_TOP_THICKNESS / 2), (0.0, 0.0, h - TABLE_TOP_THICKNESS / 2))]
+    leg_h = h - TABLE_TOP_THICKNESS
+    for ix in (-1, 1):
+        for iy in (-1, 1):
+            parts.append(Part("box", (LEG / 2, LEG / 2, leg_h / 2),
+                              (ix * (sx / 2 - LEG), iy * (sy / 2 - LEG), leg_h / 2)))
+    return parts
+
+
+def build_world(scene: Scene, catalog: Catalog, seed: int, client_id: int, settle: float = 0.0) -> World:
+    """Build the household on `client_id`: floor, walls, tables, every scene object on its table."""
+    import pybullet as p
+
+    missing = [n for n in scene.objects if n not in catalog]
+    if missing:
+        raise BreakfastError(f"{scene.source}: objects not in the catalog: {', '.join(missing)}")
+    p.setGravity(0, 0, GRAVITY, physicsClientId=client_id)
+    p.setTimeStep(TIME_STEP, physicsClientId=client_id)
+    world = World(client_id, scene, catalog)
+    rx, ry = scene.room
+    world.floor = create_parts_body([Part("box", (rx / 2 + 1, ry / 2 + 1, 0.05), (0.0, 0.0, -0.05))],
+                                    client_id, 0.0, FLOOR_RGBA, (0, 0, 0))
+    for (cx, cy, hx, hy) in ((rx / 2 + WALL_THICKNESS / 2, 0, WALL_THICKNESS / 2, ry / 2 + WALL_THICKNESS),
+                             (-rx / 2 - WALL_THICKNESS / 2, 0, WALL_THICKNESS / 2, ry / 2 + WALL_THICKNESS),
+                             (0, ry / 2 + WALL_THICKNESS / 2, rx / 2, WALL_THICKNESS / 2),
+                             (0, -ry / 2 - WALL_THICKNESS / 2, rx / 2, WALL_THICKNESS / 2)):
+        world.walls.append(create_parts_body([Part("box", (hx, hy, WALL_HEIGHT / 2), (0, 0, WALL_HEIGHT / 2))],
+                                             client_id, 0.0, WALL_RGBA, (cx, cy, 0)))
+    for t in scene.tables.values():
+        world.table_bodies[t.name] = create_parts_body(_table_parts(t), client_id, 0.0, TABLE_RGBA,
+                                                       (t.center[0], t.center[1], 0.0), t.yaw)
+    rng = np.random.default_rng(seed)
+    for obj in catalog.objects:
+        place = scene.objects.get(obj.name)
+        if place is None:  # an object the scene does not place starts out of the house
+            world.bodies[obj.name] = create_object_body(obj, client_id, (0, 0, PARK_Z))
+            world.park(obj.name)
+            continue
+        dx, dy = rng.uniform(-JITTER_XY, JITTER_XY, 2)
+        yaw = rng.uniform(-JITTER_YAW, JITTER_YAW)
+        pos, wyaw = world.rest_pose(obj.name, place.table, (place.at[0] + dx, place.at[1] + dy), yaw)
+        world.bodies[obj.name] = create_object_body(obj, client_id, (pos[0], pos[1], pos[2] + 0.001), wyaw)
+    if settle:
+        world.step(settle)
+    return world
+
+
+def connect_direct() -> int:
+    """A new DIRECT client; pybullet's build-time banner (written to fd 2) is kept off the terminal."""
+    import os
+    import sys
+
+    import pybullet as p
+
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(devnull)
+        client = p.connect(p.DIRECT)
+        try:  # the banner sits in C's stdio buffer: flush it into /dev/null now
+            import ctypes
+
+            ctypes.CDLL(None).fflush(None)
+        except (OSError, AttributeError):
+            pass
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+    if client < 0:
+        raise RuntimeError("pybullet could not start a DIRECT client")
+    return client
+
+
+@contextlib.contextmanager
+def open_world(scene: Scene | None = None, catalog: Catalog | None = None, seed: int = 0, settle: float = 0.25):
+    """Connect a DIRECT PyBullet client, build the household, yield the World, disconnect."""
+    import pybullet as p
+
+    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.scene import load_scene
+
+    catalog = catalog or load_catalog()
+    scene = scene or load_scene(catalog=catalog)
+    client = connect_direct()
+    try:
+        yield build_world(scene, catalog, seed, client, settle=settle)
+    finally:
+        p.disconnect(physicsClientId=client)

@@ -1,0 +1,74 @@
+"""Every test runs against its own temporary store (BREAKFAST_HOME)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from breakfast_cli.cli import app
+
+
+@pytest.fixture(autouse=True)
+def home(tmp_path, monkeypatch) -> Path:
+    h = tmp_path / "home"
+    monkeypatch.setenv("BREAKFAST_HOME", str(h))
+    return h
+
+
+class Run:
+    """Invoke `breakfast ...` in-process; .json() parses stdout."""
+
+    def __init__(self):
+        self.runner = CliRunner()
+
+    def __call__(self, *args, code: int = 0):
+        result = self.runner.invoke(app, [str(a) for a in args])
+        assert result.exit_code == code, (
+            f"breakfast {' '.join(map(str, args))} exited {result.exit_code}, wanted {code}\n"
+            f"stdout: {result.stdout}\nstderr: {result.stderr}\n{result.exception!r}"
+        )
+        if code == 2:
+            assert result.exception is None or isinstance(result.exception, SystemExit)
+            lines = [line for line in result.stderr.splitlines() if line.strip()]
+            assert lines and "Traceback" not in result.stderr and "Traceback" not in result.stdout
+            if lines[0].startswith("error:"):
+                assert len(lines) == 1, result.stderr
+        return result
+
+    def json(self, *args):
+        return json.loads(self(*args, "--json").stdout)
+
+
+@pytest.fixture
+def run() -> Run:
+    return Run()
+
+
+@pytest.fixture
+def taught(run, home):
+    run("teach", "--from-file", "paper-7")
+    return home
+
+
+def cli_subprocess(*args, env=None, check=True, **kw):
+    """`python -m breakfast_cli ...` in a fresh process (for concurrency and import checks)."""
+    full_env = dict(os.environ, **(env or {}))
+    proc = subprocess.run(
+        [sys.executable, "-m", "breakfast_cli", *map(str, args)], capture_output=True, text=True, env=full_env, **kw
+    )
+    if check:
+        assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def snapshot(home: Path) -> dict[str, bytes]:
+    """Every file in a store (but the lock), to show a failed command changed nothing."""
+    if not home.exists():
+        return {}
+    return {p.name: p.read_bytes() for p in home.iterdir() if p.is_file() and p.name != ".lock"}
