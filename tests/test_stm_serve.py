@@ -62,7 +62,7 @@ def test_stm_choice_is_reproducible(run, taught, tmp_path):
 def test_eat_counts_like_serving(run, taught):
     names = [b["name"] for b in run.json("memory", "list")]
     for name in names[1:]:
-        run("eat", name)
+        run("eat", name, "--stm-days", "7")
     assert run.json("serve", "--seed", "3")["breakfast"] == names[0]
     assert run.json("stm", "show")["window"][0]["reason"] == "eaten"
 

@@ -116,7 +116,7 @@ def _ry(a):
 
 
 # optical frame axes expressed in the head (x forward, y left, z up) frame
-_OPTICAL = np.array([[0, 0, 1.0], [-1.0, 0, 0], [0, -1.0, 0]]).T
+_OPTICAL = np.array([[0, 0, 1.0], [-1.0, 0, 0], [0, -1.0, 0]])
 
 
 def head_camera_pose(base_pose, pan: float = 0.0, tilt: float = 0.0, torso: float = 0.0) -> CameraPose:
@@ -238,7 +238,7 @@ def render_rgbd(client_id: int, pose: CameraPose, seed: int = 0, intrinsics: Int
     _, _, rgba, depth_buf, seg = p.getCameraImage(
         intrinsics.width, intrinsics.height, view_matrix(pose), projection_matrix(intrinsics),
         lightDirection=list(light.direction), lightColor=list(light.colour), lightDistance=5.0,
-        shadow=1, lightAmbientCoeff=light.ambient, lightDiffuseCoeff=light.diffuse,
+        shadow=0, lightAmbientCoeff=light.ambient, lightDiffuseCoeff=light.diffuse,
         lightSpecularCoeff=light.specular, renderer=p.ER_TINY_RENDERER, flags=flags,
         physicsClientId=client_id)
     shape = (intrinsics.height, intrinsics.width)

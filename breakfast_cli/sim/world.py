@@ -214,14 +214,14 @@ def connect_direct() -> int:
     import os
     import sys
 
-    import pybullet as p
-
     sys.stderr.flush()
     saved = os.dup(2)
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 2)
         os.close(devnull)
+        import pybullet as p
+
         client = p.connect(p.DIRECT)
         try:  # the banner sits in C's stdio buffer: flush it into /dev/null now
             import ctypes
@@ -240,8 +240,6 @@ def connect_direct() -> int:
 @contextlib.contextmanager
 def open_world(scene: Scene | None = None, catalog: Catalog | None = None, seed: int = 0, settle: float = 0.25):
     """Connect a DIRECT PyBullet client, build the household, yield the World, disconnect."""
-    import pybullet as p
-
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.scene import load_scene
 
@@ -251,4 +249,6 @@ def open_world(scene: Scene | None = None, catalog: Catalog | None = None, seed:
     try:
         yield build_world(scene, catalog, seed, client, settle=settle)
     finally:
+        import pybullet as p
+
         p.disconnect(physicsClientId=client)

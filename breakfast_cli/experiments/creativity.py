@@ -1,0 +1,186 @@
+"""The paper's simulated creativity experiments, and two measures beyond them.
+
+* ``reproduce``: per seed, draw N raw pseudo-LVs from the memory's Gaussian and
+  count, as the paper does (Experiment 2, "Simulated Experiments"):
+  same_as_memory (raw set equals a stored breakfast: discarded),
+  invalid_repaired (the rest that broke a rule and were repaired),
+  duplicates (repeats among the new ones), distinct_new.
+  Two outcomes the paper does not mention are counted apart, never hidden:
+  no_food (a raw set with no food: nothing to repair, discarded) and
+  repaired_into_memory (repair turned it into a stored breakfast: not new).
+  So N = same + no_food + repaired_into_memory + duplicates + distinct_new.
+* ``jitter_sweep``: the same counts, and leave-one-out recall, per jitter.
+* ``loo_recall``: hold one taught breakfast out, learn from the rest, draw N
+  surprises' worth of samples through the full pipeline; is the held-out one
+  re-created?  A plausibility measure: a method that can re-invent a
+  breakfast the user really eats makes plausible breakfasts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from breakfast_cli.catalog import Catalog
+from breakfast_cli.creativity.create import Creator
+from breakfast_cli.creativity.sampler import DEFAULT_JITTER, row_keys
+from breakfast_cli.encoding import encode_many
+from breakfast_cli.errors import BreakfastError
+
+PRESETS = ("paper-7", "large-20", "unconventional-12")
+COUNTS = ("same_as_memory", "invalid_repaired", "duplicates", "distinct_new")
+EXTRA = ("no_food", "repaired_into_memory")
+# The paper's figures (None: not reported).  large-20's "invalid corrected" is 113 of the 135 that
+# were not the same as memory (the text then says "out of the 113 new ... 36 duplicates", but
+# 200 - 65 - 36 = 99 only works with 135 new).
+PAPER = {
+    "paper-7": {"samples": 50, "same_as_memory": 27, "invalid_repaired": 7, "duplicates": 6, "distinct_new": 17},
+    "large-20": {"samples": 200, "same_as_memory": 65, "invalid_repaired": 113, "duplicates": 36, "distinct_new": 99},
+    "unconventional-12": {"samples": 50, "same_as_memory": None, "invalid_repaired": None, "duplicates": None, "distinct_new": 25},
+}
+DEFAULT_SWEEP = (0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3)
+
+
+def load_presets(names, catalog: Catalog) -> dict[str, list[tuple[str, ...]]]:
+    """Item tuples of each preset, by name ('all' for the three of the paper)."""
+    from breakfast_cli.memory.episodic import load_preset
+    from breakfast_cli.resources import preset_path
+
+    chosen: list[str] = []
+    for n in names or ["all"]:
+        for m in PRESETS if n == "all" else [n]:
+            if m not in chosen:
+                chosen.append(m)
+    return {n: [b.items for b in load_preset(preset_path(n), catalog)] for n in chosen}
+
+
+def check_samples(samples) -> None:
+    if samples is not None and (isinstance(samples, bool) or not isinstance(samples, int) or samples < 1):
+        raise BreakfastError(f"--samples must be a whole number >= 1 (got {samples})")
+
+
+def default_samples(preset: str) -> int:
+    return PAPER.get(preset, {}).get("samples", 50)
+
+
+def reproduce(memory, catalog: Catalog, samples: int, seeds, jitter: float = DEFAULT_JITTER, progress=None) -> dict:
+    """{"samples", "runs": [{"seed", counts...}]} for one memory."""
+    check_samples(samples)
+    creator = Creator(memory, catalog, jitter)
+    runs = []
+    for seed in seeds:
+        counts = creator.run(samples, np.random.default_rng(seed)).counts()
+        runs.append({"seed": int(seed), **counts})
+        if progress:
+            progress()
+    return {"samples": samples, "runs": runs}
+
+
+def summarise(runs: list[dict], key: str) -> tuple[float, float]:
+    """(mean, sd) over runs (sd with ddof=1; 0 for one run)."""
+    v = np.array([r[key] for r in runs], dtype=float)
+    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
+
+
+@dataclass
+class LooResult:
+    recall: float  # mean over seeds of the fraction of held-out breakfasts re-created at least once
+    recall_sd: float  # sd over seeds of that fraction
+    hit_rate: float  # mean fraction of samples that equal the held-out breakfast
+    per_breakfast: list[float]  # fraction of seeds in which each held-out breakfast was re-created
+
+
+def loo_recall(memory, catalog: Catalog, samples: int, seeds, jitter: float = DEFAULT_JITTER, progress=None) -> LooResult:
+    """Leave-one-out recall of the full pipeline (sample, threshold, drop same/no-food, repair)."""
+    check_samples(samples)
+    memory = [tuple(m) for m in memory]
+    if len(memory) < 3:
+        raise BreakfastError("leave-one-out needs at least 3 taught breakfasts (2 left to learn from)")
+    seeds = list(seeds)
+    found = np.zeros((len(seeds), len(memory)), dtype=bool)
+    hits = np.zeros((len(seeds), len(memory)))
+    for i, held in enumerate(memory):
+        creator = Creator(memory[:i] + memory[i + 1 :], catalog, jitter)
+        key = row_keys(encode_many([held], catalog) > 0.5)[0]
+        for s, seed in enumerate(seeds):
+            b = creator.run(samples, np.random.default_rng(seed))
+            match = b.candidate & (b.keys == key)
+            found[s, i] = match.any()
+            hits[s, i] = match.mean()
+        if progress:
+            progress()
+    per_seed = found.mean(axis=1)
+    return LooResult(
+        float(per_seed.mean()),
+        float(per_seed.std(ddof=1)) if len(seeds) > 1 else 0.0,
+        float(hits.mean()),
+        [float(v) for v in found.mean(axis=0)],
+    )
+
+
+def jitter_sweep(memory, catalog: Catalog, jitters, samples: int, seeds, loo_samples: int = 50, progress=None) -> list[dict]:
+    """Per jitter: same-as-memory rate, distinct new (mean, sd) and leave-one-out recall."""
+    seeds = list(seeds)
+    rows = []
+    for j in jitters:
+        rep = reproduce(memory, catalog, samples, seeds, j)
+        loo = loo_recall(memory, catalog, loo_samples, seeds, j)
+        same, same_sd = summarise(rep["runs"], "same_as_memory")
+        dn, dn_sd = summarise(rep["runs"], "distinct_new")
+        rows.append(
+            {
+                "jitter": float(j),
+                "same_as_memory_rate": same / samples,
+                "same_as_memory_rate_sd": same_sd / samples,
+                "distinct_new": dn,
+                "distinct_new_sd": dn_sd,
+                "loo_recall": loo.recall,
+                "loo_recall_sd": loo.recall_sd,
+                "loo_hit_rate": loo.hit_rate,
+            }
+        )
+        if progress:
+            progress()
+    return rows
+
+
+def parse_jitters(text: str) -> list[float]:
+    from breakfast_cli.creativity.sampler import check_jitter
+
+    parts = [p.strip() for p in text.split(",")]
+    if not parts or any(not p for p in parts):
+        raise BreakfastError(f"--jitters must be a comma-separated list of numbers (got '{text}')")
+    return [check_jitter(p) for p in parts]
+
+
+def plot_sweep(sweeps: dict[str, list[dict]], path) -> None:
+    """PNG: same-as-memory rate, distinct new and LOO recall against jitter, one line per preset."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    panels = [
+        ("same_as_memory_rate", "same-as-memory rate"),
+        ("distinct_new", "distinct new (paper's N samples)"),
+        ("loo_recall", "leave-one-out recall"),
+    ]
+    for ax, (key, title) in zip(axes, panels):
+        for preset, rows in sweeps.items():
+            xs = [max(r["jitter"], 1e-5) for r in rows]
+            ys = [r[key] for r in rows]
+            sd_key = f"{key}_sd"
+            err = [r.get(sd_key, 0.0) for r in rows]
+            ax.errorbar(xs, ys, yerr=err, marker="o", capsize=2, label=preset)
+        ax.axvline(DEFAULT_JITTER, color="grey", ls=":", lw=1)
+        ax.set_xscale("log")
+        ax.set_xlabel("jitter (0 drawn at 1e-5)")
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Effect of the covariance jitter (mean ± sd over seeds; dotted: default)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,330 @@
+"""A Fetch-like mobile manipulator in PyBullet (sim_scenes/robot/fetch_like.urdf).
+
+The robot is data (a URDF of primitives); this module loads it and offers its
+senses and motors.  Everything goes through motors and `step()`: the base
+drives by its planar joint motors (base_x, base_y, base_theta), the arm and
+torso by position servos with force limits, the gripper's two prismatic
+fingers by force-limited position servos, so a grasp holds by contact and
+friction only (no constraint welds an object to the hand).
+
+Public API (every call takes the robot's own physicsClientId, no global client):
+
+    robot = Robot(client_id, start=(x, y, yaw))
+    robot.step(seconds)                 # advance physics; robot.sim_time counts simulated s
+    robot.base_pose() -> (x, y, yaw)    # odometry from the base joints
+    robot.arm_conf() -> tuple[7]        # joint angles, Fetch order (ARM_JOINTS)
+    robot.set_arm_conf(q)               # teleport the arm (planning/collision checks only,
+                                        # inside `robot.saved_state()`)
+    robot.move_arm(path, ...)           # follow a joint path with the servos -> bool
+    robot.move_torso(h), robot.point_head(pan, tilt), robot.look_at(xyz)
+    robot.open_gripper(), robot.close_gripper() -> width (m)
+    robot.gripper_width(), robot.finger_contacts() -> (left, right) contact counts
+    robot.tcp_pose() -> (pos, quat)     # grasp centre between the finger pads
+    robot.ik(pos, quat, ...) -> q | None  # arm IK to a TCP pose (checked by forward kinematics)
+    robot.camera_pose() -> (eye, forward, up)  # head camera, for the camera module
+    with robot.saved_state(): ...       # restore every joint afterwards (planning sandbox)
+
+Constants: ARM_JOINTS, TUCK (arm conf for driving), CARRY (arm conf holding an object),
+GRIPPER_MAX (half opening of the fingers, m).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from pathlib import Path
+
+import numpy as np
+
+from breakfast_cli.resources import SCENES_DIR
+
+URDF = SCENES_DIR / "robot" / "fetch_like.urdf"
+ARM_JOINTS = ("shoulder_pan", "shoulder_lift", "upperarm_roll", "elbow_flex", "forearm_roll", "wrist_flex",
+              "wrist_roll")
+BASE_JOINTS = ("base_x", "base_y", "base_theta")
+FINGERS = ("l_finger", "r_finger")
+GRIPPER_MAX = 0.055  # half opening (m): fingers 11 cm apart when open
+GRIP_FORCE = 40.0  # N per finger (Fetch's gripper: about 60 N)
+FINGER_FRICTION = 1.2
+# Arm folded close to the body (driving) and holding an object in front of the chest.
+TUCK = (1.32, 1.40, -0.2, 1.72, 0.0, 1.66, 0.0)
+CARRY = (0.0, -0.6, 0.0, 1.9, 0.0, 0.3, 0.0)
+ARM_FORCES = (120.0, 120.0, 80.0, 80.0, 60.0, 40.0, 40.0)
+ARM_MAX_VEL = (1.25, 1.45, 1.57, 1.5, 1.57, 2.2, 2.2)
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+class Robot:
+    def __init__(self, client_id: int, start=(0.0, 0.0, 0.0), urdf: Path | str = URDF):
+        import pybullet as p
+
+        self.p = p
+        self.client = client_id
+        self.body = p.loadURDF(str(urdf), [0, 0, 0], useFixedBase=True, physicsClientId=client_id,
+                               flags=p.URDF_USE_INERTIA_FROM_FILE)
+        self.joints: dict[str, int] = {}
+        self.links: dict[str, int] = {}
+        self.limits: dict[str, tuple[float, float]] = {}
+        for j in range(p.getNumJoints(self.body, physicsClientId=client_id)):
+            info = p.getJointInfo(self.body, j, physicsClientId=client_id)
+            name, link = info[1].decode(), info[12].decode()
+            self.links[link] = j
+            if info[2] != p.JOINT_FIXED:
+                self.joints[name] = j
+                self.limits[name] = (info[8], info[9])
+        self.movable = [j for j in range(p.getNumJoints(self.body, physicsClientId=client_id))
+                        if p.getJointInfo(self.body, j, physicsClientId=client_id)[2] != p.JOINT_FIXED]
+        self.arm = [self.joints[n] for n in ARM_JOINTS]
+        self.tcp = self.links["tcp_link"]
+        self.camera_link = self.links["head_camera_link"]
+        self.fingers = [self.joints[n] for n in FINGERS]
+        self.sim_time = 0.0
+        self.dt = p.getPhysicsEngineParameters(physicsClientId=client_id)["fixedTimeStep"]
+        for f in self.fingers:
+            p.changeDynamics(self.body, f, lateralFriction=FINGER_FRICTION, spinningFriction=0.003,
+                             frictionAnchor=1, physicsClientId=client_id)
+        self.targets: dict[int, float] = {}
+        self.reset(start)
+
+    # -- state -------------------------------------------------------------------------
+    def reset(self, base=(0.0, 0.0, 0.0), arm=TUCK, torso=0.15, head=(0.0, 0.0)) -> None:
+        """Put the robot somewhere at rest (start of an episode only, never mid-task)."""
+        vals = {"base_x": base[0], "base_y": base[1], "base_theta": base[2], "torso_lift": torso,
+                "head_pan": head[0], "head_tilt": head[1], "l_finger": GRIPPER_MAX, "r_finger": GRIPPER_MAX}
+        vals.update(dict(zip(ARM_JOINTS, arm)))
+        for name, v in vals.items():
+            self.p.resetJointState(self.body, self.joints[name], v, 0.0, physicsClientId=self.client)
+            self.targets[self.joints[name]] = v
+        self._servo()
+
+    def q(self, name: str) -> float:
+        return self.p.getJointState(self.body, self.joints[name], physicsClientId=self.client)[0]
+
+    def base_pose(self) -> tuple[float, float, float]:
+        return (self.q("base_x"), self.q("base_y"), _wrap(self.q("base_theta")))
+
+    def arm_conf(self) -> tuple[float, ...]:
+        return tuple(s[0] for s in self.p.getJointStates(self.body, self.arm, physicsClientId=self.client))
+
+    def set_arm_conf(self, q) -> None:
+        for j, v in zip(self.arm, q):
+            self.p.resetJointState(self.body, j, v, 0.0, physicsClientId=self.client)
+
+    @contextlib.contextmanager
+    def saved_state(self):
+        """Restore every joint of the robot (and the servo targets) on exit."""
+        p = self.p
+        states = [p.getJointState(self.body, j, physicsClientId=self.client)[:2] for j in self.movable]
+        targets = dict(self.targets)
+        try:
+            yield self
+        finally:
+            for j, (pos, vel) in zip(self.movable, states):
+                p.resetJointState(self.body, j, pos, vel, physicsClientId=self.client)
+            self.targets = targets
+
+    def arm_limits(self):
+        return [self.limits[n] for n in ARM_JOINTS]
+
+    # -- kinematics ----------------------------------------------------------------------
+    def link_pose(self, link: int):
+        s = self.p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self.client)
+        return tuple(s[4]), tuple(s[5])
+
+    def tcp_pose(self):
+        return self.link_pose(self.tcp)
+
+    def camera_pose(self):
+        """Head camera: (eye position, unit forward, unit up) in the world."""
+        pos, quat = self.link_pose(self.camera_link)
+        m = np.array(self.p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        return tuple(pos), tuple(m[:, 0]), tuple(m[:, 2])
+
+    def ik(self, pos, quat, seeds=3, tol=0.006, rot_tol=0.08, rng=None):
+        """Arm angles putting the TCP at (pos, quat), or None.  Base, torso and head stay put.
+
+        Uses PyBullet's damped-least-squares IK from the current arm, then from `seeds - 1`
+        random arm configurations; every answer is checked by forward kinematics.
+        """
+        p = self.p
+        lows = [self.limits[n][0] for n in ARM_JOINTS]
+        highs = [self.limits[n][1] for n in ARM_JOINTS]
+        rng = rng if rng is not None else np.random.default_rng(0)
+        best = None
+        with self.saved_state():
+            starts = [self.arm_conf()] + [tuple(rng.uniform(lows, highs)) for _ in range(seeds - 1)]
+            # only the arm may move in IK: its limits are real, every other joint is pinned
+            ll, ul, jr, rest, damp = [], [], [], [], []
+            for j in self.movable:
+                v = p.getJointState(self.body, j, physicsClientId=self.client)[0]
+                if j in self.arm:
+                    k = self.arm.index(j)
+                    ll.append(lows[k]); ul.append(highs[k]); jr.append(highs[k] - lows[k])
+                    damp.append(0.05)
+                else:
+                    ll.append(v - 1e-4); ul.append(v + 1e-4); jr.append(1e-4); damp.append(100.0)
+                rest.append(v)
+            for start in starts:
+                self.set_arm_conf(start)
+                q = None
+                for _ in range(4):
+                    sol = p.calculateInverseKinematics(self.body, self.tcp, list(pos), list(quat), jointDamping=damp,
+                                                       maxNumIterations=100, residualThreshold=1e-4,
+                                                       physicsClientId=self.client)
+                    q = [sol[self.movable.index(j)] for j in self.arm]
+                    q = [min(max(v, lo), hi) for v, lo, hi in zip(q, lows, highs)]
+                    self.set_arm_conf(q)
+                    err, rerr = self._pose_error(pos, quat)
+                    if err < tol and rerr < rot_tol:
+                        break
+                err, rerr = self._pose_error(pos, quat)
+                if err < tol and rerr < rot_tol:
+                    best = tuple(q)
+                    break
+        return best
+
+    def _pose_error(self, pos, quat):
+        cp, cq = self.tcp_pose()
+        err = float(np.linalg.norm(np.subtract(cp, pos)))
+        d = abs(float(np.dot(cq, quat)))
+        return err, 2 * math.acos(min(1.0, d))
+
+    # -- motors ----------------------------------------------------------------------------
+    def _servo(self) -> None:
+        p = self.p
+        for name, j in self.joints.items():
+            if j not in self.targets:
+                continue
+            if name in FINGERS:
+                continue
+            if name in BASE_JOINTS:
+                continue
+            k = self.arm.index(j) if j in self.arm else None
+            force = ARM_FORCES[k] if k is not None else (1500.0 if name == "torso_lift" else 20.0)
+            p.setJointMotorControl2(self.body, j, p.POSITION_CONTROL, targetPosition=self.targets[j], force=force,
+                                    positionGain=0.3, velocityGain=1.0, physicsClientId=self.client)
+        for name in BASE_JOINTS:
+            j = self.joints[name]
+            p.setJointMotorControl2(self.body, j, p.POSITION_CONTROL, targetPosition=self.targets[j], force=3000.0,
+                                    positionGain=0.3, velocityGain=1.0, physicsClientId=self.client)
+
+    def set_targets(self, values: dict[str, float]) -> None:
+        for name, v in values.items():
+            self.targets[self.joints[name]] = v
+        self._servo()
+
+    def step(self, seconds: float | None = None, steps: int | None = None) -> None:
+        n = steps if steps is not None else max(1, int(round(seconds / self.dt)))
+        for _ in range(n):
+            self.p.stepSimulation(physicsClientId=self.client)
+        self.sim_time += n * self.dt
+
+    def settle_joints(self, names, tol=0.01, timeout=3.0) -> bool:
+        """Step until the named joints reach their targets (bounded by `timeout` sim seconds)."""
+        idx = [self.joints[n] for n in names]
+        t = 0.0
+        while t < timeout:
+            self.step(steps=4)
+            t += 4 * self.dt
+            if all(abs(self.p.getJointState(self.body, j, physicsClientId=self.client)[0] - self.targets[j]) < tol
+                   for j in idx):
+                return True
+        return False
+
+    def move_arm(self, path, speed: float = 1.0, timeout: float = 20.0, settle_tol: float = 0.02) -> bool:
+        """Follow a joint-space path (list of 7-vectors) with velocity-limited servo targets."""
+        path = [tuple(q) for q in path]
+        if not path:
+            return True
+        cur = np.array(self.arm_conf())
+        vmax = np.array(ARM_MAX_VEL) * speed
+        t_used = 0.0
+        for goal in path:
+            goal = np.array(goal)
+            dur = float(np.max(np.abs(goal - cur) / vmax))
+            n = max(1, int(math.ceil(dur / self.dt / 2)))
+            for i in range(1, n + 1):
+                q = cur + (goal - cur) * (i / n)
+                self.set_targets(dict(zip(ARM_JOINTS, q)))
+                self.step(steps=2)
+                t_used += 2 * self.dt
+                if t_used > timeout:
+                    return False
+            cur = goal
+        return self.settle_joints(ARM_JOINTS, tol=settle_tol, timeout=2.0)
+
+    def move_torso(self, height: float, timeout: float = 8.0) -> bool:
+        lo, hi = self.limits["torso_lift"]
+        self.set_targets({"torso_lift": min(max(height, lo), hi)})
+        return self.settle_joints(["torso_lift"], tol=0.005, timeout=timeout)
+
+    def point_head(self, pan: float, tilt: float, timeout: float = 2.0) -> bool:
+        lp, hp = self.limits["head_pan"]
+        lt, ht = self.limits["head_tilt"]
+        self.set_targets({"head_pan": min(max(pan, lp), hp), "head_tilt": min(max(tilt, lt), ht)})
+        return self.settle_joints(["head_pan", "head_tilt"], tol=0.01, timeout=timeout)
+
+    def head_angles_for(self, target_xyz) -> tuple[float, float]:
+        """Pan and tilt that point the head camera at a world point (approximately)."""
+        p = self.p
+        pan_pos, _ = self.link_pose(self.joints["head_pan"])
+        pan_pos = p.getLinkState(self.body, self.joints["head_pan"], physicsClientId=self.client)[4]
+        x, y, yaw = self.base_pose()
+        dx, dy = target_xyz[0] - pan_pos[0], target_xyz[1] - pan_pos[1]
+        pan = _wrap(math.atan2(dy, dx) - yaw)
+        tilt_pos = p.getLinkState(self.body, self.joints["head_tilt"], physicsClientId=self.client)[4]
+        horiz = math.hypot(target_xyz[0] - tilt_pos[0], target_xyz[1] - tilt_pos[1])
+        tilt = math.atan2(tilt_pos[2] - target_xyz[2], horiz)
+        return pan, tilt
+
+    def look_at(self, target_xyz, timeout: float = 2.0) -> bool:
+        return self.point_head(*self.head_angles_for(target_xyz), timeout=timeout)
+
+    # -- gripper -----------------------------------------------------------------------------
+    def gripper_width(self) -> float:
+        return sum(self.p.getJointState(self.body, f, physicsClientId=self.client)[0] for f in self.fingers)
+
+    def _finger_cmd(self, target: float, force: float) -> None:
+        for f in self.fingers:
+            self.targets[f] = target
+            self.p.setJointMotorControl2(self.body, f, self.p.POSITION_CONTROL, targetPosition=target, force=force,
+                                         maxVelocity=0.1, physicsClientId=self.client)
+
+    def open_gripper(self, timeout: float = 1.0) -> float:
+        self._finger_cmd(GRIPPER_MAX, GRIP_FORCE)
+        t = 0.0
+        while t < timeout and self.gripper_width() < 2 * GRIPPER_MAX - 0.002:
+            self.step(steps=4)
+            t += 4 * self.dt
+        return self.gripper_width()
+
+    def close_gripper(self, timeout: float = 1.5, force: float = GRIP_FORCE) -> float:
+        """Squeeze until the fingers stop moving (on an object) or close fully; returns the width."""
+        self._finger_cmd(0.0, force)
+        t, last = 0.0, self.gripper_width()
+        still = 0
+        while t < timeout:
+            self.step(steps=6)
+            t += 6 * self.dt
+            w = self.gripper_width()
+            still = still + 1 if abs(w - last) < 2e-4 else 0
+            last = w
+            if still >= 3 or w < 0.002:
+                break
+        return self.gripper_width()
+
+    def finger_contacts(self) -> tuple[int, int]:
+        """Touch sensing: contact points on each finger pad with anything outside the robot."""
+        out = []
+        for f in self.fingers:
+            pts = self.p.getContactPoints(bodyA=self.body, linkIndexA=f, physicsClientId=self.client)
+            out.append(sum(1 for c in pts if c[2] != self.body and c[9] > 0.0))
+        return tuple(out)
+
+    def holding(self) -> bool:
+        """Proprioception + touch: both pads touch something and the fingers are not shut."""
+        left, right = self.finger_contacts()
+        return left > 0 and right > 0 and self.gripper_width() > 0.006
