@@ -2,27 +2,30 @@
 
 The paper fits the mean mu and covariance Sigma of the n stored object LVs
 and samples N(mu, Sigma).  With n stored LVs in d dimensions Sigma has rank at
-most n - 1 < d, so it is singular: it has no Cholesky factor, and the samples
-live in the (n-1)-dimensional affine span of the stored LVs.  We handle it
-explicitly with one hyperparameter, the **jitter** ``j``:
+most n - 1 < d: it is singular, has no Cholesky factor, and its samples live
+in the (n-1)-dimensional affine span of the stored LVs.  Two decisions:
 
-    Sigma_j = Sigma + j * I          (Sigma: sample covariance, ddof = 1)
+* We never factor Sigma.  With the centred data C (n x d) and
+  Sigma = C^T C / (n - 1) (sample covariance, ddof = 1),
+  ``mu + C^T z / sqrt(n - 1)`` with z ~ N(0, I_n) is exactly N(mu, Sigma),
+  singular or not.  It is unique (no eigenvector sign or basis choice, so the
+  same seed gives the same samples on every BLAS) and costs n normals a row.
+* The documented hyperparameter is the **jitter** j added to the diagonal:
+  N(mu, Sigma + j I), drawn as the above plus sqrt(j) * N(0, I_d).  j > 0 lets
+  every dimension move off the span, including objects never seen in memory
+  (mean 0, variance j: present with probability P(Z > 0.5 / sqrt(j))).
 
-``j > 0`` makes Sigma_j positive definite (Cholesky factor) and lets every
-dimension move a little, including objects never seen in memory (mean 0,
-variance j: such an object appears with probability P(Z > 0.5 / sqrt(j))).
-``j = 0`` is allowed and samples the degenerate Gaussian exactly through a
-symmetric square root (eigendecomposition, negative round-off clipped).
-
-The default, ``DEFAULT_JITTER``, is not fitted to the paper's table.  It is
-the value on the grid {0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3} that
-maximises the mean leave-one-out recall over the three presets (hold one taught
-breakfast out, draw 50 repaired surprises from the rest, is it re-created?),
-seeds 0..19; see docs/creativity.md for the sweep and the exact command.
+``DEFAULT_JITTER`` is not fitted to the paper's table.  It is chosen by
+leave-one-out recall (hold one taught breakfast out, draw 50 samples from the
+rest through the whole pipeline, is it re-created?) over the three presets,
+seeds 0..99, on the grid {0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3},
+taking the largest jitter within one standard error of the best (the
+one-standard-error rule).  docs/creativity.md has the sweep, the figure and the
+command that made them.
 
 A pseudo-LV is thresholded at 0.5: an object is in the set when its value is
-above 0.5.  Everything is drawn as one (N, d) batch: one normal draw, one
-matrix product, one comparison.
+above 0.5.  Everything is drawn as one (N, .) batch: normal draws, one matrix
+product, one comparison; no Python loop over samples or dimensions.
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ def check_jitter(jitter) -> float:
 
 
 class GaussianSampler:
-    """N(mu, Sigma + jitter * I) fitted to (n, d) object LVs."""
+    """N(mu, Sigma + jitter * I) fitted to (n, d) object LVs, drawn through the data factor."""
 
     def __init__(self, lvs: np.ndarray, jitter: float = DEFAULT_JITTER):
         lvs = np.asarray(lvs, dtype=np.float64)
@@ -57,24 +60,27 @@ class GaussianSampler:
             raise BreakfastError("the sampler needs at least one stored breakfast")
         self.jitter = check_jitter(jitter)
         self.mean = lvs.mean(axis=0)
-        d = lvs.shape[1]
-        self.cov = np.cov(lvs, rowvar=False, ddof=1).reshape(d, d) if len(lvs) > 1 else np.zeros((d, d))
-        cov = self.cov + self.jitter * np.eye(d)
-        if self.jitter > 0:
-            self.factor = np.linalg.cholesky(cov)
-        else:
-            w, v = np.linalg.eigh(cov)
-            self.factor = v * np.sqrt(np.clip(w, 0.0, None))
-        self._factor_t = np.ascontiguousarray(self.factor.T)
+        n = len(lvs)
+        # factor^T factor = Sigma (ddof = 1); zero for a single LV
+        self.factor = (lvs - self.mean) / math.sqrt(n - 1) if n > 1 else np.zeros_like(lvs)
+        self._sd = math.sqrt(self.jitter)
 
     @property
     def dim(self) -> int:
         return len(self.mean)
 
+    @property
+    def cov(self) -> np.ndarray:
+        """Sigma + jitter * I (for inspection; never factored)."""
+        return self.factor.T @ self.factor + self.jitter * np.eye(self.dim)
+
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """(n, d) pseudo-LVs (real-valued)."""
-        z = rng.standard_normal((n, self.dim))
-        return z @ self._factor_t + self.mean
+        x = rng.standard_normal((n, len(self.factor))) @ self.factor
+        x += self.mean
+        if self._sd > 0:
+            x += self._sd * rng.standard_normal((n, self.dim))
+        return x
 
     def sample_sets(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """(n, d) bool: thresholded pseudo-LVs."""

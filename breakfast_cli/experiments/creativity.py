@@ -85,10 +85,16 @@ def summarise(runs: list[dict], key: str) -> tuple[float, float]:
 
 @dataclass
 class LooResult:
-    recall: float  # mean over seeds of the fraction of held-out breakfasts re-created at least once
+    """Leave-one-out recall, for the raw thresholded samples and after the full pipeline."""
+
+    recall: float  # mean over seeds of the fraction of held-out breakfasts re-created (after repair)
     recall_sd: float  # sd over seeds of that fraction
-    hit_rate: float  # mean fraction of samples that equal the held-out breakfast
-    per_breakfast: list[float]  # fraction of seeds in which each held-out breakfast was re-created
+    raw_recall: float  # the same for raw thresholded samples (the Gaussian alone, before rules)
+    raw_recall_sd: float
+    hit_rate: float  # mean fraction of samples whose repaired set equals the held-out breakfast
+    raw_hit_rate: float  # mean fraction of raw samples equal to it
+    per_breakfast: list[float]  # fraction of seeds in which each held-out breakfast was re-created (after repair)
+    raw_per_breakfast: list[float]
 
 
 def loo_recall(memory, catalog: Catalog, samples: int, seeds, jitter: float = DEFAULT_JITTER, progress=None) -> LooResult:
@@ -100,6 +106,7 @@ def loo_recall(memory, catalog: Catalog, samples: int, seeds, jitter: float = DE
     seeds = list(seeds)
     found = np.zeros((len(seeds), len(memory)), dtype=bool)
     hits = np.zeros((len(seeds), len(memory)))
+    raw_found, raw_hits = found.copy(), hits.copy()
     for i, held in enumerate(memory):
         creator = Creator(memory[:i] + memory[i + 1 :], catalog, jitter)
         key = row_keys(encode_many([held], catalog) > 0.5)[0]
@@ -108,14 +115,22 @@ def loo_recall(memory, catalog: Catalog, samples: int, seeds, jitter: float = DE
             match = b.candidate & (b.keys == key)
             found[s, i] = match.any()
             hits[s, i] = match.mean()
+            raw_match = row_keys(b.raw) == key
+            raw_found[s, i] = raw_match.any()
+            raw_hits[s, i] = raw_match.mean()
         if progress:
             progress()
-    per_seed = found.mean(axis=1)
+    sd = lambda v: float(v.std(ddof=1)) if len(seeds) > 1 else 0.0  # noqa: E731
+    per_seed, raw_per_seed = found.mean(axis=1), raw_found.mean(axis=1)
     return LooResult(
         float(per_seed.mean()),
-        float(per_seed.std(ddof=1)) if len(seeds) > 1 else 0.0,
+        sd(per_seed),
+        float(raw_per_seed.mean()),
+        sd(raw_per_seed),
         float(hits.mean()),
+        float(raw_hits.mean()),
         [float(v) for v in found.mean(axis=0)],
+        [float(v) for v in raw_found.mean(axis=0)],
     )
 
 
@@ -138,6 +153,9 @@ def jitter_sweep(memory, catalog: Catalog, jitters, samples: int, seeds, loo_sam
                 "loo_recall": loo.recall,
                 "loo_recall_sd": loo.recall_sd,
                 "loo_hit_rate": loo.hit_rate,
+                "loo_raw_recall": loo.raw_recall,
+                "loo_raw_recall_sd": loo.raw_recall_sd,
+                "loo_raw_hit_rate": loo.raw_hit_rate,
             }
         )
         if progress:

@@ -91,6 +91,17 @@ class CameraPose:
         return {"R": self.R.round(6).tolist(), "t": self.t.round(6).tolist()}
 
     @classmethod
+    def from_eye_forward_up(cls, eye, forward, up) -> "CameraPose":
+        """From an eye position, a forward (optical axis) and an up vector (e.g. Robot.camera_pose())."""
+        z = np.asarray(forward, float)
+        z = z / np.linalg.norm(z)
+        up = np.asarray(up, float)
+        y = -(up - z * (up @ z))
+        y = y / np.linalg.norm(y)
+        x = np.cross(y, z)
+        return cls(np.stack([x, y, z], axis=1), np.asarray(eye, float))
+
+    @classmethod
     def from_dict(cls, d) -> "CameraPose":
         return cls(np.asarray(d["R"], float).reshape(3, 3), np.asarray(d["t"], float).reshape(3))
 

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- A Fetch-like mobile manipulator for breakfast-cli, from primitives (no meshes).
      Virtual planar base (base_x, base_y, base_theta motors) so the base drives through physics;
-     torso lift 0..0.40 m; pan/tilt head with head_camera_link looking along its +x;
+     torso lift 0..0.386 m; head chain offsets as in Fetch URDF; pan/tilt head with head_camera_link looking along its +x;
      7-DOF arm in Fetch joint order; parallel gripper: l_finger/r_finger = half opening 0..0.055 m;
      tcp_link = grasp centre between the finger pads. Frames: x forward, z up. -->
 <robot name="fetch_like">
@@ -52,9 +52,9 @@
   </link>
   <joint name="torso_lift" type="prismatic">
     <parent link="base_link"/><child link="torso_lift_link"/>
-    <origin xyz="-0.09 0 0.37" rpy="0 0 0"/>
+    <origin xyz="-0.086875 0 0.37743" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="0.4" effort="1500" velocity="0.1"/>
+    <limit lower="0.0" upper="0.386" effort="1500" velocity="0.1"/>
     <dynamics damping="0.5" friction="0.0"/>
   </joint>
   <link name="head_pan_link">
@@ -64,7 +64,7 @@
   </link>
   <joint name="head_pan" type="revolute">
     <parent link="torso_lift_link"/><child link="head_pan_link"/>
-    <origin xyz="0.06 0 0.52" rpy="0 0 0"/>
+    <origin xyz="0.053125 0 0.603001" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.57" upper="1.57" effort="10" velocity="1.57"/>
     <dynamics damping="0.5" friction="0.0"/>
@@ -78,7 +78,7 @@
   </link>
   <joint name="head_tilt" type="revolute">
     <parent link="head_pan_link"/><child link="head_tilt_link"/>
-    <origin xyz="0.12 0 0.1" rpy="0 0 0"/>
+    <origin xyz="0.14253 0 0.057999" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.76" upper="1.45" effort="10" velocity="1.57"/>
     <dynamics damping="0.5" friction="0.0"/>
@@ -88,7 +88,7 @@
   </link>
   <joint name="head_camera" type="fixed">
     <parent link="head_tilt_link"/><child link="head_camera_link"/>
-    <origin xyz="0.08 0 0" rpy="0 0 0"/>
+    <origin xyz="0.055 0 0.0225" rpy="0 0 0"/>
   </joint>
   <link name="shoulder_pan_link">
     <inertial><origin xyz="0 0 0"/><mass value="2.3"/><inertia ixx="0.00483" ixy="0" ixz="0" iyy="0.00483" iyz="0" izz="0.00414"/></inertial>
@@ -97,7 +97,7 @@
   </link>
   <joint name="shoulder_pan" type="revolute">
     <parent link="torso_lift_link"/><child link="shoulder_pan_link"/>
-    <origin xyz="0.21 0 0.36" rpy="0 0 0"/>
+    <origin xyz="0.207 0 0.349" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.6" upper="1.6" effort="60" velocity="1.25"/>
     <dynamics damping="0.5" friction="0.0"/>

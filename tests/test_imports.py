@@ -1,0 +1,34 @@
+"""`breakfast --help` and symbolic `serve` must not pull in heavy libraries."""
+
+import json
+import subprocess
+import sys
+import textwrap
+
+HEAVY = ["scipy.stats", "pybullet", "cv2", "matplotlib"]
+
+
+def modules_after(args, home):
+    probe = textwrap.dedent(
+        f"""
+        import json, sys
+        sys.argv = ["breakfast", *{list(map(str, args))!r}]
+        from breakfast_cli.cli import main
+        try:
+            main()
+        except SystemExit:
+            pass
+        sys.stderr.write(json.dumps(sorted(sys.modules)))
+        """
+    )
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env={"BREAKFAST_HOME": str(home), "PATH": ""})
+    return set(json.loads(proc.stderr.strip().splitlines()[-1]))
+
+
+def test_help_and_serve_stay_light(tmp_path):
+    home = tmp_path / "h"
+    modules_after(["teach", "--from-file", "paper-7"], home)
+    for args in (["--help"], ["serve"], ["serve", "fruit-plate", "--json"]):
+        loaded = modules_after(args, home)
+        assert not [m for m in HEAVY if m in loaded], args
+    assert "numpy" not in modules_after(["--help"], home)
