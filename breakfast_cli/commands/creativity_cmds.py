@@ -1,0 +1,332 @@
+"""surprise, graph, reproduce creativity | creativity-sweep | creativity-loo."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range
+from breakfast_cli.errors import BreakfastError
+
+FORMATS = ("text", "json", "dot", "png")
+JITTER_HELP = "Added to the covariance diagonal (default: chosen by leave-one-out recall; see docs/creativity.md)."
+
+
+def _default_jitter():
+    from breakfast_cli.creativity.sampler import DEFAULT_JITTER
+
+    return DEFAULT_JITTER
+
+
+def _seeds(text: str) -> list[int]:
+    seeds = parse_seed_range(text)
+    if not seeds:
+        raise BreakfastError(f"no seeds in '{text}'")
+    return seeds
+
+
+def _write(path: Path, text: str) -> None:
+    try:
+        path.write_text(text)
+    except OSError as exc:
+        raise BreakfastError(f"cannot write {path}: {exc.strerror or exc}") from None
+
+
+def _check_out_dir(path: Path) -> None:
+    if not path.parent.exists() or not path.parent.is_dir():
+        raise BreakfastError(f"cannot write {path}: directory {path.parent} does not exist")
+    if path.is_dir():
+        raise BreakfastError(f"cannot write {path}: it is a directory")
+
+
+def _print_surprise(out, i: int, s, explain: bool, seed) -> None:
+    head = f"surprise {i}: " if i else "surprise: "
+    out.print(f"[bold]{head}{', '.join(s.items)}[/bold]")
+    if not explain:
+        return
+    out.print(f"  sampled pseudo-LV (thresholded at 0.5): {', '.join(s.sampled) or '(empty)'}")
+    rej = {k: v for k, v in s.rejected.items() if v}
+    why = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in rej.items())
+    out.print(f"  attempts: {s.attempts}" + (f" (dropped: {why})" if why else ""))
+    if not s.added:
+        out.print("  valid as sampled: every food's requirements hold")
+    for a in s.added:
+        out.print(f"  added [bold]{a.item}[/bold] for {a.for_}: {a.rule}")
+    if seed is not None and i <= 1:
+        out.print(f"  [dim](seed {seed})[/dim]")
+
+
+HEADERS = {
+    "same_as_memory": "same as memory",
+    "invalid_repaired": "invalid repaired",
+    "duplicates": "duplicates",
+    "distinct_new": "distinct new",
+    "no_food": "no food*",
+    "repaired_into_memory": "into memory*",
+}
+
+
+def _reproduce_table(results, jitter: float, seeds: list[int]):
+    """One row per preset; each cell: ours (mean ± sd over seeds), then the paper's figure."""
+    from rich.table import Table
+
+    from breakfast_cli.experiments.creativity import COUNTS, EXTRA, PAPER, summarise
+
+    span = f"seeds {seeds[0]}..{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else f"{len(seeds)} seeds"
+    table = Table(
+        title=f"Creativity, simulated (paper, Experiment 2): ours, mean±sd over {span}; \\[paper]",
+        caption=f"jitter {jitter:g}.  * not in the paper: sets without food are dropped; sets repaired into a "
+        "taught breakfast (into memory) are not new.  Paper figures only where N is the paper's.",
+    )
+    table.add_column("preset, N", style="bold", overflow="fold")
+    for key in COUNTS + EXTRA:
+        table.add_column(HEADERS[key], justify="right", overflow="fold")
+    for res in results:
+        paper = PAPER.get(res["preset"], {})
+        same_n = paper.get("samples") == res["samples"]
+        cells = []
+        for key in COUNTS + EXTRA:
+            m, sd = summarise(res["runs"], key)
+            theirs = paper.get(key) if same_n else None
+            cells.append(f"{m:.1f}±{sd:.1f}" + (f"\n\\[{theirs}]" if theirs is not None else ""))
+        table.add_row(f"{res['preset']}\nN={res['samples']}", *cells)
+    return table
+
+
+def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
+    @command(app, "surprise")
+    def surprise_cmd(
+        ctx: typer.Context,
+        seed: Optional[int] = typer.Option(None, "--seed", help="Seed (same seed, same surprise); default: fresh randomness."),
+        count: int = typer.Option(1, "--count", help="How many distinct new breakfasts."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+        explain: bool = typer.Option(False, "--explain", help="Show the raw sample and every repair with its reason."),
+        jitter: Optional[float] = typer.Option(None, "--jitter", help=JITTER_HELP),
+    ) -> None:
+        """Create a breakfast never taught: sample the Gaussian of memory, repair it by the learned rules."""
+        from breakfast_cli.creativity import surprise
+
+        state = get_state(ctx)
+        if count < 1:
+            raise BreakfastError(f"--count must be at least 1 (got {count})")
+        found = surprise(state.memory(), state.catalog, seed=seed, count=count, jitter=_default_jitter() if jitter is None else jitter)
+        if json_out:
+            emit_json(found[0].to_json() if count == 1 else [s.to_json() for s in found])
+            return
+        out = console()
+        for i, s in enumerate(found, 1):
+            _print_surprise(out, i if count > 1 else 0, s, explain, seed)
+
+    @command(app, "graph")
+    def graph_cmd(
+        ctx: typer.Context,
+        fmt: str = typer.Option("text", "--format", help="text | json | dot | png."),
+        out: Optional[Path] = typer.Option(None, "--out", help="Write to this file (needed for png)."),
+        json_out: bool = typer.Option(False, "--json", help="Same as --format json."),
+    ) -> None:
+        """The is_required rules learned from the taught breakfasts (the paper's knowledge graph)."""
+        if json_out:
+            fmt = "json"
+        if fmt not in FORMATS:
+            raise BreakfastError(f"--format must be one of {', '.join(FORMATS)} (got '{fmt}')")
+        if fmt == "png" and out is None:
+            raise BreakfastError("--format png needs --out FILE.png")
+        if out is not None:
+            _check_out_dir(out)
+        from breakfast_cli.creativity import graph_render
+        from breakfast_cli.creativity.rules import learn_rules
+
+        state = get_state(ctx)
+        graph = learn_rules(state.memory(), state.catalog)
+        if fmt == "png":
+            try:
+                graph_render.to_png(graph, out)
+            except OSError as exc:
+                raise BreakfastError(f"cannot write {out}: {exc.strerror or exc}") from None
+            typer.echo(f"wrote {out}")
+            return
+        if fmt == "json":
+            import json
+
+            text = json.dumps(graph.to_json(), indent=2) + "\n"
+        elif fmt == "dot":
+            text = graph_render.to_dot(graph)
+        else:
+            if out is None:
+                if not graph.rules:
+                    typer.echo(f"no rules yet: no breakfasts taught in {state.home}")
+                else:
+                    console().print(graph_render.to_tree(graph))
+                return
+            from io import StringIO
+
+            from rich.console import Console
+
+            buf = StringIO()
+            Console(file=buf, width=100, no_color=True).print(graph_render.to_tree(graph))
+            text = buf.getvalue()
+        if out is None:
+            sys.stdout.write(text)
+        else:
+            _write(out, text)
+            typer.echo(f"wrote {out}")
+
+    @command(reproduce_app, "creativity")
+    def reproduce_creativity(
+        ctx: typer.Context,
+        preset: Optional[List[str]] = typer.Option(
+            None, "--preset", help="paper-7 | large-20 | unconventional-12 | all | a YAML file (repeatable; default all)."
+        ),
+        samples: Optional[int] = typer.Option(None, "--samples", help="Raw samples per run (default: the paper's: 50, 200, 50)."),
+        seeds: str = typer.Option("0..9", "--seeds", help="Seeds A..B (one run each)."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+        jitter: Optional[float] = typer.Option(None, "--jitter", help=JITTER_HELP),
+    ) -> None:
+        """The paper's simulated creativity experiments: same as memory, invalid repaired, duplicates, distinct new."""
+        from rich.progress import Progress
+
+        from breakfast_cli.creativity.sampler import check_jitter
+        from breakfast_cli.experiments.creativity import check_samples, default_samples, load_presets, reproduce
+
+        state = get_state(ctx)
+        seed_list = _seeds(seeds)
+        check_samples(samples)
+        j = check_jitter(_default_jitter() if jitter is None else jitter)
+        memories = load_presets(preset, state.catalog)
+        results = []
+        with Progress(console=console(), transient=True, disable=json_out or not sys.stderr.isatty()) as prog:
+            task = prog.add_task("creativity runs", total=len(memories) * len(seed_list))
+            for name, mem in memories.items():
+                n = samples if samples is not None else default_samples(name)
+                res = reproduce(mem, state.catalog, n, seed_list, j, progress=lambda: prog.advance(task))
+                results.append({"preset": name, "samples": n, "jitter": j, "runs": res["runs"]})
+        if json_out:
+            emit_json(results)
+            return
+        console().print(_reproduce_table(results, j, seed_list))
+
+    @command(reproduce_app, "creativity-sweep")
+    def creativity_sweep(
+        ctx: typer.Context,
+        preset: Optional[List[str]] = typer.Option(None, "--preset", help="Presets (repeatable, or all; default all)."),
+        jitters: str = typer.Option("0,1e-4,3e-4,1e-3,3e-3,0.01,0.03,0.1,0.3", "--jitters", help="Comma-separated jitters."),
+        samples: Optional[int] = typer.Option(None, "--samples", help="Raw samples per run (default: the paper's per preset)."),
+        loo_samples: int = typer.Option(50, "--loo-samples", help="Samples per held-out breakfast for leave-one-out recall."),
+        seeds: str = typer.Option("0..19", "--seeds", help="Seeds A..B."),
+        plot: Optional[Path] = typer.Option(None, "--plot", help="Also draw the sweep into this PNG file."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Beyond the paper: same-as-memory rate, distinct new and leave-one-out recall against the jitter."""
+        from rich.progress import Progress
+        from rich.table import Table
+
+        from breakfast_cli.experiments.creativity import (
+            check_samples,
+            default_samples,
+            jitter_sweep,
+            load_presets,
+            parse_jitters,
+            plot_sweep,
+        )
+
+        state = get_state(ctx)
+        seed_list = _seeds(seeds)
+        check_samples(samples)
+        check_samples(loo_samples)
+        js = parse_jitters(jitters)
+        if plot is not None:
+            _check_out_dir(plot)
+        memories = load_presets(preset, state.catalog)
+        sweeps = {}
+        with Progress(console=console(), transient=True, disable=json_out or not sys.stderr.isatty()) as prog:
+            task = prog.add_task("jitter sweep", total=len(memories) * len(js))
+            for name, mem in memories.items():
+                n = samples if samples is not None else default_samples(name)
+                sweeps[name] = jitter_sweep(mem, state.catalog, js, n, seed_list, loo_samples, progress=lambda: prog.advance(task))
+        if plot is not None:
+            try:
+                plot_sweep(sweeps, plot)
+            except OSError as exc:
+                raise BreakfastError(f"cannot write {plot}: {exc.strerror or exc}") from None
+        if json_out:
+            emit_json([{"preset": p, "seeds": seed_list, "rows": rows} for p, rows in sweeps.items()])
+            return
+        out = console()
+        for name, rows in sweeps.items():
+            n = samples if samples is not None else default_samples(name)
+            t = Table(title=f"{name}: jitter sweep, {n} samples per run, LOO with {loo_samples} samples, seeds {seeds}")
+            for col in ("jitter", "same-as-memory rate", "distinct new", "LOO recall (repaired)", "LOO recall (raw)"):
+                t.add_column(col, justify="right")
+            for r in rows:
+                t.add_row(
+                    f"{r['jitter']:g}",
+                    f"{r['same_as_memory_rate']:.3f} ± {r['same_as_memory_rate_sd']:.3f}",
+                    f"{r['distinct_new']:.1f} ± {r['distinct_new_sd']:.1f}",
+                    f"{r['loo_recall']:.3f} ± {r['loo_recall_sd']:.3f}",
+                    f"{r['loo_raw_recall']:.3f} ± {r['loo_raw_recall_sd']:.3f}",
+                )
+            out.print(t)
+        if plot is not None:
+            out.print(f"wrote {plot}")
+
+    @command(reproduce_app, "creativity-loo")
+    def creativity_loo(
+        ctx: typer.Context,
+        preset: Optional[List[str]] = typer.Option(None, "--preset", help="Presets (repeatable, or all; default all)."),
+        samples: int = typer.Option(50, "--samples", help="Samples drawn from the rest per held-out breakfast."),
+        seeds: str = typer.Option("0..19", "--seeds", help="Seeds A..B."),
+        jitter: Optional[float] = typer.Option(None, "--jitter", help=JITTER_HELP),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Beyond the paper: leave one taught breakfast out; how often do samples from the rest re-create it?"""
+        from rich.table import Table
+
+        from breakfast_cli.creativity.sampler import check_jitter
+        from breakfast_cli.experiments.creativity import check_samples, load_presets, loo_recall
+
+        state = get_state(ctx)
+        seed_list = _seeds(seeds)
+        check_samples(samples)
+        j = check_jitter(_default_jitter() if jitter is None else jitter)
+        memories = load_presets(preset, state.catalog)
+        results = []
+        for name, mem in memories.items():
+            r = loo_recall(mem, state.catalog, samples, seed_list, j)
+            results.append((name, mem, r))
+        if json_out:
+            emit_json(
+                [
+                    {
+                        "preset": name,
+                        "samples": samples,
+                        "jitter": j,
+                        "seeds": seed_list,
+                        "recall": r.recall,
+                        "recall_sd": r.recall_sd,
+                        "raw_recall": r.raw_recall,
+                        "raw_recall_sd": r.raw_recall_sd,
+                        "breakfasts": [
+                            {"items": list(m), "recreated": a, "raw_recreated": b}
+                            for m, a, b in zip(mem, r.per_breakfast, r.raw_per_breakfast)
+                        ],
+                    }
+                    for name, mem, r in results
+                ]
+            )
+            return
+        out = console()
+        for name, mem, r in results:
+            t = Table(
+                title=f"{name}: leave-one-out, {samples} samples, jitter {j:g}; recall {r.recall:.3f} ± {r.recall_sd:.3f} "
+                f"(raw {r.raw_recall:.3f} ± {r.raw_recall_sd:.3f})"
+            )
+            t.add_column("held-out breakfast")
+            t.add_column("re-created (repaired)", justify="right")
+            t.add_column("re-created (raw)", justify="right")
+            for m, a, b in zip(mem, r.per_breakfast, r.raw_per_breakfast):
+                t.add_row(", ".join(m), f"{a:.2f}", f"{b:.2f}")
+            out.print(t)
+        out.print("[dim]re-created: fraction of seeds in which at least one sample equals the held-out breakfast[/dim]")
