@@ -61,38 +61,40 @@ def _print_surprise(out, i: int, s, explain: bool, seed) -> None:
 
 HEADERS = {
     "same_as_memory": "same as memory",
-    "invalid_repaired": "invalid repaired",
+    "invalid_repaired": "invalid, repaired",
     "duplicates": "duplicates",
     "distinct_new": "distinct new",
-    "no_food": "no food*",
-    "repaired_into_memory": "into memory*",
+    "no_food": "no food *",
+    "repaired_into_memory": "into memory *",
 }
 
 
 def _reproduce_table(results, jitter: float, seeds: list[int]):
-    """One row per preset; each cell: ours (mean ± sd over seeds), then the paper's figure."""
+    """One column per preset, one row per count; each cell: ours (mean ± sd over seeds) [the paper's]."""
+    from rich import box
     from rich.table import Table
 
     from breakfast_cli.experiments.creativity import COUNTS, EXTRA, PAPER, summarise
 
     span = f"seeds {seeds[0]}..{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else f"{len(seeds)} seeds"
     table = Table(
-        title=f"Creativity, simulated (paper, Experiment 2): ours, mean±sd over {span}; \\[paper]",
-        caption=f"jitter {jitter:g}.  * not in the paper: sets without food are dropped; sets repaired into a "
-        "taught breakfast (into memory) are not new.  Paper figures only where N is the paper's.",
+        title=f"Creativity, simulated (paper, Experiment 2)\nours: mean ± sd over {span}, jitter {jitter:g}; \\[paper]",
+        caption="* not in the paper: sets with no food are dropped; sets that repair turns into a taught "
+        "breakfast are not new.  Paper figures shown only where N is the paper's.",
+        box=box.SIMPLE_HEAD,
     )
-    table.add_column("preset, N", style="bold", overflow="fold")
-    for key in COUNTS + EXTRA:
-        table.add_column(HEADERS[key], justify="right", overflow="fold")
+    table.add_column("per run", style="bold", no_wrap=True)
     for res in results:
-        paper = PAPER.get(res["preset"], {})
-        same_n = paper.get("samples") == res["samples"]
+        table.add_column(res["preset"], justify="right", no_wrap=True)
+    table.add_row("samples N", *[str(r["samples"]) for r in results], end_section=True)
+    for key in COUNTS + EXTRA:
         cells = []
-        for key in COUNTS + EXTRA:
+        for res in results:
+            paper = PAPER.get(res["preset"], {})
+            theirs = paper.get(key) if paper.get("samples") == res["samples"] else None
             m, sd = summarise(res["runs"], key)
-            theirs = paper.get(key) if same_n else None
-            cells.append(f"{m:.1f}±{sd:.1f}" + (f"\n\\[{theirs}]" if theirs is not None else ""))
-        table.add_row(f"{res['preset']}\nN={res['samples']}", *cells)
+            cells.append(f"{m:.1f}±{sd:.1f}" + (f" \\[{theirs}]" if theirs is not None else ""))
+        table.add_row(HEADERS[key], *cells, end_section=key == COUNTS[-1])
     return table
 
 
