@@ -61,10 +61,20 @@ def features(seg, rgb: np.ndarray, intr, depth_med: float) -> np.ndarray:
 
 
 def lift(seg, table_z: float, top: float) -> np.ndarray:
-    """World position of the object's bounding-box centre from its top surface points."""
+    """World position of the object's bounding-box centre from its top-surface points.
+
+    The xy is the mid-range of those points along their principal axes, not their mean:
+    nearer surface covers more pixels, so a pixel mean leans toward the camera.
+    """
     h = seg.heights
-    sel = h > top - max(0.01, 0.25 * top)
+    sel = h > top - max(0.01, 0.1 * top)
     if np.count_nonzero(sel) < 5:
-        sel = h > np.median(h)
-    xy = np.median(seg.pts[sel, :2], axis=0)
-    return np.array([xy[0], xy[1], table_z + top / 2.0])
+        sel = h >= np.median(h)
+    xy = seg.pts[sel, :2]
+    m = xy.mean(axis=0)
+    c = xy - m
+    _, evecs = np.linalg.eigh(c.T @ c)
+    proj = c @ evecs
+    mid = (np.percentile(proj, 3, axis=0) + np.percentile(proj, 97, axis=0)) / 2
+    centre = m + evecs @ mid
+    return np.array([centre[0], centre[1], table_z + top / 2.0])

@@ -46,15 +46,35 @@ FINGERS = ("l_finger", "r_finger")
 GRIPPER_MAX = 0.055  # half opening (m): fingers 11 cm apart when open
 GRIP_FORCE = 40.0  # N per finger (Fetch's gripper: about 60 N)
 FINGER_FRICTION = 1.2
-# Arm folded close to the body (driving) and holding an object in front of the chest.
-TUCK = (1.32, 1.40, -0.2, 1.72, 0.0, 1.66, 0.0)
-CARRY = (0.0, -0.6, 0.0, 1.9, 0.0, 0.3, 0.0)
+# Driving and carrying posture: the hand beside the robot's left shoulder, pointing down, the
+# TCP ~0.5 m left of the base centre and ~1.05 m up (torso at WORK_TORSO), so a held object
+# hangs above table height and outside the camera's view.
+SIDE = (1.55, -1.42, 0.0, 1.69, 0.0, 1.31, 0.0)
+TUCK = SIDE
+CARRY = SIDE
+WORK_TORSO = 0.30
+IK_REST = (0.0, -0.5, 0.0, 1.6, 0.0, 1.0, 0.0)  # preferred elbow-up reaching posture (IK null space)
 ARM_FORCES = (120.0, 120.0, 80.0, 80.0, 60.0, 40.0, 40.0)
 ARM_MAX_VEL = (1.25, 1.45, 1.57, 1.5, 1.57, 2.2, 2.2)
 
 
 def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def _rotvec(r: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis * angle) of a rotation matrix."""
+    c = max(-1.0, min(1.0, (np.trace(r) - 1) / 2))
+    angle = math.acos(c)
+    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    s = math.sin(angle)
+    if s < 1e-6:
+        if c > 0:
+            return v / 2
+        # 180 degrees: axis from the diagonal
+        axis = np.sqrt(np.maximum((np.diag(r) + 1) / 2, 0.0))
+        return axis * math.pi
+    return v * (angle / (2 * s))
 
 
 class Robot:
@@ -90,7 +110,7 @@ class Robot:
         self.reset(start)
 
     # -- state -------------------------------------------------------------------------
-    def reset(self, base=(0.0, 0.0, 0.0), arm=TUCK, torso=0.15, head=(0.0, 0.0)) -> None:
+    def reset(self, base=(0.0, 0.0, 0.0), arm=TUCK, torso=WORK_TORSO, head=(0.0, 0.0)) -> None:
         """Put the robot somewhere at rest (start of an episode only, never mid-task)."""
         vals = {"base_x": base[0], "base_y": base[1], "base_theta": base[2], "torso_lift": torso,
                 "head_pan": head[0], "head_tilt": head[1], "l_finger": GRIPPER_MAX, "r_finger": GRIPPER_MAX}
@@ -143,54 +163,75 @@ class Robot:
         m = np.array(self.p.getMatrixFromQuaternion(quat)).reshape(3, 3)
         return tuple(pos), tuple(m[:, 0]), tuple(m[:, 2])
 
-    def ik(self, pos, quat, seeds=3, tol=0.006, rot_tol=0.08, rng=None):
+    def ik(self, pos, quat, seeds=3, tol=0.005, rot_tol=0.06, rng=None, from_rest=False, free_axis=None,
+           iters=60):
         """Arm angles putting the TCP at (pos, quat), or None.  Base, torso and head stay put.
 
-        Uses PyBullet's damped-least-squares IK from the current arm, then from `seeds - 1`
-        random arm configurations; every answer is checked by forward kinematics.
+        Damped least squares on the arm's 7 columns of PyBullet's Jacobian, with joint limits,
+        from the current arm (first from IK_REST, an elbow-up posture, with from_rest), then
+        from random arm configurations, up to `seeds` starts.  `free_axis` (a world unit
+        vector) leaves the rotation about that axis free (a round object's grasp yaw).
+        Every answer is checked by forward kinematics.
         """
-        p = self.p
-        lows = [self.limits[n][0] for n in ARM_JOINTS]
-        highs = [self.limits[n][1] for n in ARM_JOINTS]
         rng = rng if rng is not None else np.random.default_rng(0)
-        best = None
+        lows = np.array([lo for lo, _ in self.arm_limits()])
+        highs = np.array([hi for _, hi in self.arm_limits()])
+        r_t = np.array(self.p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        pos = np.asarray(pos, float)
+        proj = None
+        if free_axis is not None:
+            a = np.asarray(free_axis, float) / np.linalg.norm(free_axis)
+            proj = np.eye(3) - np.outer(a, a)
         with self.saved_state():
-            starts = [self.arm_conf()] + [tuple(rng.uniform(lows, highs)) for _ in range(seeds - 1)]
-            # only the arm may move in IK: its limits are real, every other joint is pinned
-            ll, ul, jr, rest, damp = [], [], [], [], []
-            for j in self.movable:
-                v = p.getJointState(self.body, j, physicsClientId=self.client)[0]
-                if j in self.arm:
-                    k = self.arm.index(j)
-                    ll.append(lows[k]); ul.append(highs[k]); jr.append(highs[k] - lows[k])
-                    damp.append(0.05)
-                else:
-                    ll.append(v - 1e-4); ul.append(v + 1e-4); jr.append(1e-4); damp.append(100.0)
-                rest.append(v)
-            for start in starts:
-                self.set_arm_conf(start)
-                q = None
-                for _ in range(4):
-                    sol = p.calculateInverseKinematics(self.body, self.tcp, list(pos), list(quat), jointDamping=damp,
-                                                       maxNumIterations=100, residualThreshold=1e-4,
-                                                       physicsClientId=self.client)
-                    q = [sol[self.movable.index(j)] for j in self.arm]
-                    q = [min(max(v, lo), hi) for v, lo, hi in zip(q, lows, highs)]
+            starts = ([IK_REST] if from_rest else []) + [self.arm_conf()]
+            starts += [tuple(rng.uniform(lows, highs)) for _ in range(max(0, seeds - len(starts)))]
+            for start in starts[:max(seeds, 1) + (1 if from_rest else 0)]:
+                q = np.clip(np.array(start, float), lows, highs)
+                for _ in range(iters):
                     self.set_arm_conf(q)
-                    err, rerr = self._pose_error(pos, quat)
-                    if err < tol and rerr < rot_tol:
+                    cp, cq = self.tcp_pose()
+                    e_pos = pos - np.asarray(cp)
+                    r_c = np.array(self.p.getMatrixFromQuaternion(cq)).reshape(3, 3)
+                    e_rot = _rotvec(r_t @ r_c.T)
+                    if proj is not None:
+                        e_rot = proj @ e_rot
+                    if np.linalg.norm(e_pos) < tol * 0.3 and np.linalg.norm(e_rot) < rot_tol * 0.3:
                         break
-                err, rerr = self._pose_error(pos, quat)
+                    jl, ja = self._arm_jacobian()
+                    if proj is not None:
+                        ja = proj @ ja
+                    jac = np.vstack([jl, 0.3 * ja])
+                    err = np.concatenate([e_pos, 0.3 * e_rot])
+                    lam = 0.02
+                    dq = jac.T @ np.linalg.solve(jac @ jac.T + lam * lam * np.eye(6), err)
+                    step = np.max(np.abs(dq))
+                    if step > 0.3:
+                        dq *= 0.3 / step
+                    q = np.clip(q + dq, lows, highs)
+                self.set_arm_conf(q)
+                err, rerr = self._pose_error(pos, quat, proj)
                 if err < tol and rerr < rot_tol:
-                    best = tuple(q)
-                    break
-        return best
+                    return tuple(float(v) for v in q)
+        return None
 
-    def _pose_error(self, pos, quat):
+    def _arm_jacobian(self):
+        p = self.p
+        states = p.getJointStates(self.body, self.movable, physicsClientId=self.client)
+        qs = [s[0] for s in states]
+        zeros = [0.0] * len(qs)
+        jl, ja = p.calculateJacobian(self.body, self.tcp, [0, 0, 0], qs, zeros, zeros, physicsClientId=self.client)
+        cols = [self.movable.index(j) for j in self.arm]
+        return np.asarray(jl)[:, cols], np.asarray(ja)[:, cols]
+
+    def _pose_error(self, pos, quat, proj=None):
         cp, cq = self.tcp_pose()
         err = float(np.linalg.norm(np.subtract(cp, pos)))
-        d = abs(float(np.dot(cq, quat)))
-        return err, 2 * math.acos(min(1.0, d))
+        r_t = np.array(self.p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        r_c = np.array(self.p.getMatrixFromQuaternion(cq)).reshape(3, 3)
+        e = _rotvec(r_t @ r_c.T)
+        if proj is not None:
+            e = proj @ e
+        return err, float(np.linalg.norm(e))
 
     # -- motors ----------------------------------------------------------------------------
     def _servo(self) -> None:

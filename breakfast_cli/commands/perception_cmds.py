@@ -1,0 +1,180 @@
+"""perception train | eval, and capture: the robot's eyes on the command line."""
+
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from breakfast_cli.cli_support import command, console, emit_json, get_state
+from breakfast_cli.errors import BreakfastError
+
+perception_app = typer.Typer(help="Train and evaluate the object detector on synthetic RGB-D captures.",
+                             rich_markup_mode=None, no_args_is_help=True)
+
+DETECTOR_HELP = "builtin (default), darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES[,SIZE]."
+
+
+@contextlib.contextmanager
+def progress_bar(total: int, label: str, quiet: bool):
+    """A rich progress bar on a terminal; nothing when quiet (--json) or not a terminal."""
+    con = console()
+    if quiet or not con.is_terminal:
+        yield lambda: None
+        return
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn, TimeRemainingColumn
+
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), TimeRemainingColumn(), console=con, transient=True) as bar:
+        task = bar.add_task(label, total=total)
+        yield lambda: bar.advance(task)
+
+
+def _check_count(value: int, what: str) -> None:
+    if value < 1:
+        raise BreakfastError(f"{what} must be at least 1 (got {value})")
+
+
+def eval_table(report: dict):
+    from rich.table import Table
+
+    t = Table(title=f"perception eval: {report['images']} held-out captures (odd seeds)")
+    t.add_column("object", style="bold")
+    t.add_column("precision", justify="right")
+    t.add_column("recall", justify="right")
+    t.add_column("support", justify="right")
+    for name, row in report["classes"].items():
+        style = "" if row["precision"] >= 0.95 and row["recall"] >= 0.95 else "red"
+        t.add_row(name, f"{row['precision']:.3f}", f"{row['recall']:.3f}", str(row["support"]), style=style)
+    return t
+
+
+def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
+    @command(perception_app, "train")
+    def train_cmd(
+        ctx: typer.Context,
+        images: int = typer.Option(400, "--images", help="Synthetic captures to render (even seeds)."),
+        seed: int = typer.Option(0, "--seed", help="Base seed of the training set."),
+        model_dir: Optional[Path] = typer.Option(None, "--model-dir", help="Where to save (default data/perception/)."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Render a synthetic training set, train the detector, save it."""
+        _check_count(images, "--images")
+        from breakfast_cli.perception.detector import MODEL_DIR
+        from breakfast_cli.perception.train import train
+        from breakfast_cli.sim.world import open_world
+
+        state = get_state(ctx)
+        target = model_dir or MODEL_DIR
+        with open_world(state.scene, state.catalog, seed=seed, settle=0) as world, \
+                progress_bar(images, "rendering and training", json_out) as tick:
+            summary = train(world, images, seed, progress=tick, model_dir=target)
+        summary.pop("detector")
+        summary["seconds"] = round(summary["seconds"], 1)
+        if json_out:
+            emit_json(summary)
+        else:
+            typer.echo(f"trained on {summary['segments']} segments from {images} captures "
+                       f"({summary['classes']} classes) in {summary['seconds']} s; saved to {target}")
+
+    @command(perception_app, "eval")
+    def eval_cmd(
+        ctx: typer.Context,
+        images: int = typer.Option(200, "--images", help="Held-out captures to render (odd seeds)."),
+        seed: int = typer.Option(0, "--seed", help="Base seed of the test set."),
+        model_dir: Optional[Path] = typer.Option(None, "--model-dir", help="Model to evaluate (default data/perception/)."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Per-class precision/recall and 3D position error on held-out synthetic captures."""
+        _check_count(images, "--images")
+        from breakfast_cli.perception.detector import load_builtin
+        from breakfast_cli.perception.train import evaluate
+        from breakfast_cli.sim.world import open_world
+
+        state = get_state(ctx)
+        detector = load_builtin(model_dir, state.catalog)
+        with open_world(state.scene, state.catalog, seed=seed, settle=0) as world, \
+                progress_bar(images, "evaluating", json_out) as tick:
+            report = evaluate(world, detector, images, seed, progress=tick)
+        if json_out:
+            emit_json(report)
+            return
+        con = console()
+        con.print(eval_table(report))
+        pe = report["position_error_m"]
+        con.print(f"3D position error: median {pe['median'] * 100:.2f} cm, p95 {pe['p95'] * 100:.2f} cm; "
+                  f"detection+lifting {report['ms_per_frame']:.1f} ms/frame "
+                  f"(render {report['render_ms_per_frame']:.1f} ms); "
+                  f"{report['hidden_objects_not_scored']} hidden objects not scored")
+
+    @command(app, "capture")
+    def capture_cmd(
+        ctx: typer.Context,
+        out: Path = typer.Option(..., "--out", help="Directory for the images and detections.json."),
+        look: str = typer.Option("dining", "--look", help="Table to look at: kitchen-1, kitchen-2, kitchen-3, dining."),
+        seed: int = typer.Option(0, "--seed", help="Seed of the household jitter, lighting and sensor noise."),
+        views: int = typer.Option(3, "--views", help="Head poses sweeping the table (1 or more)."),
+        detector: Optional[str] = typer.Option(None, "--detector", help=DETECTOR_HELP),
+        json_out: bool = typer.Option(False, "--json", help="Print the detections JSON."),
+    ) -> None:
+        """Look at a table in the simulated household; save annotated RGB, depth and detections."""
+        _check_count(views, "--views")
+        from breakfast_cli.perception.detector import load_detector
+        from breakfast_cli.sim.world import open_world
+
+        state = get_state(ctx)
+        if look not in state.scene.tables:
+            from breakfast_cli.errors import closest
+
+            raise BreakfastError(f"unknown table '{look}'{closest(look, state.scene.tables)} "
+                                 f"(tables: {', '.join(state.scene.tables)})")
+        det = load_detector(detector, state.catalog)
+        if out.exists() and not out.is_dir():
+            raise BreakfastError(f"--out {out} exists and is not a directory")
+        from breakfast_cli.perception.observe import observe_table
+
+        with open_world(state.scene, state.catalog, seed=seed) as world:
+            obs = observe_table(world, look, det, seed=seed, n_views=views)
+        doc = write_capture(out, obs)
+        if json_out:
+            emit_json(doc)
+        else:
+            seen = ", ".join(d.label for d in obs.objects) or "nothing"
+            typer.echo(f"{look}: saw {seen}; wrote {len(obs.views)} view(s) to {out}")
+
+    app.add_typer(perception_app, name="perception")
+
+
+def write_capture(out: Path, obs) -> dict:
+    """view{i}_rgb.png (raw), view{i}_annotated.png, view{i}_depth.png (uint16 mm), .npy (m), detections.json."""
+    import json
+
+    import cv2
+    import numpy as np
+
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise BreakfastError(f"cannot create --out {out} ({exc.strerror})") from None
+    from breakfast_cli.perception.observe import annotate
+
+    doc = {"table": obs.table, "objects": [d.as_dict() for d in obs.objects], "views": []}
+    for i, (frame, dets) in enumerate(obs.views):
+        stem = f"view{i}"
+        cv2.imwrite(str(out / f"{stem}_rgb.png"), cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
+        cv2.imwrite(str(out / f"{stem}_annotated.png"), annotate(frame.rgb, dets))
+        mm = np.clip(np.round(frame.depth * 1000.0), 0, 65535).astype(np.uint16)
+        cv2.imwrite(str(out / f"{stem}_depth.png"), mm)
+        np.save(out / f"{stem}_depth.npy", frame.depth)
+        i_ = frame.intrinsics
+        doc["views"].append({
+            "rgb": f"{stem}_rgb.png", "annotated": f"{stem}_annotated.png", "depth_png_mm": f"{stem}_depth.png",
+            "depth_npy_m": f"{stem}_depth.npy",
+            "intrinsics": {"width": i_.width, "height": i_.height, "fx": i_.fx, "fy": i_.fy, "cx": i_.cx, "cy": i_.cy},
+            "camera_pose": frame.pose.as_dict(),
+            "detections": [d.as_dict() for d in dets],
+        })
+    (out / "detections.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    return doc

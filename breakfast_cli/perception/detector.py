@@ -1,0 +1,209 @@
+"""The detection type, the built-in RGB-D detector and the detector loader.
+
+    det = load_detector(None)                          # built-in model from data/perception/
+    det = load_detector("darknet:yolo.cfg,yolo.weights,obj.names")   # your own YOLO (cv2.dnn)
+    det = load_detector("onnx:yolo.onnx,obj.names")
+    detections = det.detect(rgb, depth, intrinsics, pose)
+
+`Detection(label, score, box=(x, y, w, h) pixels, position=(x, y, z) world metres or None)`.
+The built-in detector: segments above the table plane (segment.py), colour and shape
+features (features.py), a random forest (cv2.ml.RTrees) over them with a "background" class
+for what is no catalog object, and the lift to 3D with a per-class offset learned in
+training (the visible top surface is not the bounding-box centre).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from breakfast_cli.errors import BreakfastError
+from breakfast_cli.resources import DATA_DIR
+
+MODEL_DIR = DATA_DIR / "perception"
+META_FILE = "model.json"
+FOREST_FILE = "rtrees.yml.gz"
+BACKGROUND = "__background__"
+MODEL_FORMAT = 1
+RETRAIN = "retrain with `breakfast perception train`"
+NMS_RADIUS = 0.06  # m: two detections of one label closer than this are one object
+
+
+@dataclass
+class Detection:
+    label: str
+    score: float
+    box: tuple[int, int, int, int]  # x, y, w, h in pixels
+    position: tuple[float, float, float] | None  # world, metres
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["score"] = round(float(self.score), 4)
+        d["box"] = [int(v) for v in self.box]
+        d["position"] = None if self.position is None else [round(float(v), 4) for v in self.position]
+        return d
+
+
+def _view_frame(cam_t, pos):
+    r = np.array([pos[0] - cam_t[0], pos[1] - cam_t[1]])
+    r = r / max(np.linalg.norm(r), 1e-9)
+    return r, np.array([-r[1], r[0]])
+
+
+def to_view_offset(cam_t, lifted, truth) -> np.ndarray:
+    """truth - lifted in (radial, lateral, z) of the horizontal view direction."""
+    r, l = _view_frame(cam_t, lifted)
+    d = np.asarray(truth) - np.asarray(lifted)
+    return np.array([d[:2] @ r, d[:2] @ l, d[2]])
+
+
+def from_view_offset(cam_t, lifted, off) -> np.ndarray:
+    r, l = _view_frame(cam_t, lifted)
+    xy = np.asarray(lifted[:2]) + off[0] * r + off[1] * l
+    return np.array([xy[0], xy[1], lifted[2] + off[2]])
+
+
+def segment_features(rgb, depth, intr, pose):
+    """(SceneCut, feature matrix, lifted positions) of one RGB-D frame."""
+    from breakfast_cli.perception.features import N_FEATURES, features, lift, top_height
+    from breakfast_cli.perception.segment import cut_scene
+
+    cut = cut_scene(depth, intr, pose)
+    feats = np.zeros((len(cut.segments), N_FEATURES), np.float32)
+    lifted = np.zeros((len(cut.segments), 3))
+    for i, seg in enumerate(cut.segments):
+        zmed = float(np.median(cut.depth[seg.ys, seg.xs]))
+        feats[i] = features(seg, rgb, intr, zmed)
+        top = top_height(seg)
+        table_z = -cut.plane[1] / cut.plane[0][2]
+        lifted[i] = lift(seg, table_z, top)
+    return cut, feats, lifted
+
+
+def nms(dets: list[Detection]) -> list[Detection]:
+    """Keep the best-scoring detection of a label among those within NMS_RADIUS of it."""
+    kept: list[Detection] = []
+    for d in sorted(dets, key=lambda d: -d.score):
+        if d.position is not None and any(
+                k.label == d.label and k.position is not None and
+                math.dist(k.position[:2], d.position[:2]) < NMS_RADIUS for k in kept):
+            continue
+        kept.append(d)
+    return kept
+
+
+def check_image(rgb, depth=None, intr=None):
+    if not isinstance(rgb, np.ndarray) or rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise BreakfastError("the RGB image must be an H x W x 3 8-bit image")
+    if depth is not None and depth.shape != rgb.shape[:2]:
+        raise BreakfastError(
+            f"the depth image is {depth.shape[1]}x{depth.shape[0]} but the RGB image is "
+            f"{rgb.shape[1]}x{rgb.shape[0]}: they must be the same size")
+
+
+class BuiltinDetector:
+    """Segments + cv2.ml.RTrees classifier + lifting (see the module docstring)."""
+
+    name = "builtin"
+
+    def __init__(self, forest, classes: list[str], offsets: dict[str, list[float]], meta: dict):
+        self.forest = forest
+        self.classes = classes
+        self.offsets = {k: np.asarray(v, float) for k, v in offsets.items()}
+        self.meta = meta
+        self.last_ms = 0.0
+
+    def classify(self, feats: np.ndarray):
+        """(class index, score) per row: the forest's majority vote and its share of the trees."""
+        if len(feats) == 0:
+            return np.zeros(0, int), np.zeros(0)
+        import cv2
+
+        votes = self.forest.getVotes(feats.astype(np.float32), cv2.ml.ROW_SAMPLE)
+        header = votes[0].astype(int)  # class labels
+        counts = votes[1:].astype(np.float64)
+        best = np.argmax(counts, axis=1)
+        score = counts[np.arange(len(counts)), best] / np.maximum(counts.sum(axis=1), 1)
+        return header[best], score
+
+    def detect(self, rgb, depth, intr, pose) -> list[Detection]:
+        check_image(rgb, depth)
+        if depth is None:
+            raise BreakfastError("the built-in detector needs a depth image (--depth)")
+        t0 = time.perf_counter()
+        cut, feats, lifted = segment_features(rgb, depth, intr, pose)
+        idx, score = self.classify(feats)
+        dets = []
+        for seg, k, s, pos in zip(cut.segments, idx, score, lifted):
+            label = self.classes[k]
+            if label == BACKGROUND:
+                continue
+            if label in self.offsets:
+                pos = from_view_offset(pose.t, pos, self.offsets[label])
+            dets.append(Detection(label, float(s), seg.box, tuple(float(v) for v in pos)))
+        out = nms(dets)
+        self.last_ms = (time.perf_counter() - t0) * 1000.0
+        return out
+
+
+def save_model(forest, classes, offsets, meta, model_dir: Path = MODEL_DIR) -> None:
+    import os
+
+    model_dir.mkdir(parents=True, exist_ok=True)
+    tmp = model_dir / (FOREST_FILE + ".tmp.yml.gz")
+    forest.save(str(tmp))
+    os.replace(tmp, model_dir / FOREST_FILE)
+    doc = {"format": MODEL_FORMAT, "classes": classes, "offsets": {k: [round(float(x), 5) for x in v]
+                                                                   for k, v in offsets.items()}, **meta}
+    tmpj = model_dir / (META_FILE + ".tmp")
+    tmpj.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    os.replace(tmpj, model_dir / META_FILE)
+
+
+def load_builtin(model_dir: Path | None = None, catalog=None) -> BuiltinDetector:
+    import cv2
+
+    model_dir = Path(model_dir) if model_dir else MODEL_DIR
+    meta_path, forest_path = model_dir / META_FILE, model_dir / FOREST_FILE
+    for path in (meta_path, forest_path):
+        if not path.is_file():
+            raise BreakfastError(f"perception model file {path} is missing: {RETRAIN}")
+    try:
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+        classes = meta["classes"]
+        offsets = meta.get("offsets", {})
+        if meta.get("format") != MODEL_FORMAT or not isinstance(classes, list) or not classes:
+            raise ValueError
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError):
+        raise BreakfastError(f"perception model file {meta_path} is corrupt: {RETRAIN}") from None
+    try:
+        forest = cv2.ml.RTrees_load(str(forest_path))
+        ok = forest is not None and forest.isTrained()
+    except cv2.error:
+        ok = False
+    if not ok:
+        raise BreakfastError(f"perception model file {forest_path} is corrupt: {RETRAIN}")
+    if catalog is not None:
+        unknown = [c for c in classes if c != BACKGROUND and c not in catalog]
+        if unknown:
+            raise BreakfastError(
+                f"perception model {meta_path} knows objects not in the catalog ({', '.join(unknown)}): {RETRAIN}")
+    return BuiltinDetector(forest, classes, offsets, meta)
+
+
+def load_detector(spec: str | None = None, catalog=None, model_dir: Path | None = None):
+    """A detector from a spec: None/'builtin', 'darknet:CFG,WEIGHTS,NAMES' or 'onnx:MODEL,NAMES'."""
+    if spec is None or spec == "builtin":
+        return load_builtin(model_dir, catalog)
+    kind, _, rest = spec.partition(":")
+    if kind in ("darknet", "onnx"):
+        from breakfast_cli.perception.yolo import load_yolo
+
+        return load_yolo(kind, rest, catalog)
+    raise BreakfastError(
+        f"unknown --detector '{spec}': use builtin, darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES")

@@ -1,0 +1,100 @@
+"""Look at a whole table from where the robot stands, in a few head poses, and fuse what is seen.
+
+    views = table_views(table)                 # [(base_pose, pan, tilt, torso)] from its approach
+    result = observe_table(world, "dining", detector, seed=0)
+    result.objects   # fused Detections (one per physical object), world positions
+    result.views     # [(Frame, [Detection])] per head pose
+
+The paper's robot moved its head until it found what it looked for; here the head sweeps a
+table in TABLE_PANS head poses from the table's approach pose, torso up, and detections from
+all views within FUSE_RADIUS of each other are one object whose label is the one with the
+highest summed score.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from breakfast_cli.perception.detector import Detection
+from breakfast_cli.sim.camera import Frame, head_camera_pose, look_at, render_rgbd
+
+FUSE_RADIUS = 0.05
+TORSO = 0.35
+SWEEP = (-0.42, 0.0, 0.42)  # table-local y of the points the head looks at, times the half length
+
+
+@dataclass
+class Observation:
+    table: str
+    objects: list[Detection]
+    views: list[tuple[Frame, list[Detection]]]
+
+
+def table_views(table, n_views: int = 3, torso: float = TORSO):
+    """Head poses sweeping a table from its approach pose."""
+    base = table.approach
+    half = table.size[1] / 2
+    fracs = SWEEP if n_views == 3 else (0.0,) if n_views == 1 else tuple(np.linspace(-0.42, 0.42, n_views) / 0.42 * 0.42)
+    out = []
+    for f in fracs:
+        local = (0.0, f / 0.42 * half * 0.62 if n_views > 1 else 0.0)
+        x, y = table.to_world(local)
+        pan, tilt = look_at(base, (x, y, table.size[2]), torso)
+        out.append((base, pan, tilt, torso))
+    return out
+
+
+def fuse(per_view: list[list[Detection]]) -> list[Detection]:
+    clusters: list[list[Detection]] = []
+    for dets in per_view:
+        for d in dets:
+            if d.position is None:
+                continue
+            for c in clusters:
+                centre = np.mean([e.position[:2] for e in c], axis=0)
+                if math.dist(centre, d.position[:2]) < FUSE_RADIUS:
+                    c.append(d)
+                    break
+            else:
+                clusters.append([d])
+    fused = []
+    for c in clusters:
+        totals: dict[str, float] = {}
+        for d in c:
+            totals[d.label] = totals.get(d.label, 0.0) + d.score
+        label = max(totals, key=totals.get)
+        same = [d for d in c if d.label == label]
+        pos = tuple(float(v) for v in np.mean([d.position for d in same], axis=0))
+        best = max(same, key=lambda d: d.score)
+        fused.append(Detection(label, totals[label] / len(c), best.box, pos))
+    return fused
+
+
+def observe_table(world, table_name: str, detector, seed: int = 0, n_views: int = 3) -> Observation:
+    table = world.table(table_name)
+    views = []
+    for i, (base, pan, tilt, torso) in enumerate(table_views(table, n_views)):
+        pose = head_camera_pose(base, pan, tilt, torso)
+        frame = render_rgbd(world.client, pose, seed=seed * 7919 + i)
+        dets = detector.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        views.append((frame, dets))
+    return Observation(table_name, fuse([d for _, d in views]), views)
+
+
+def annotate(rgb: np.ndarray, dets: list[Detection]) -> np.ndarray:
+    """The RGB image with boxes and labels drawn (BGR out, for cv2.imwrite)."""
+    import cv2
+
+    img = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
+    for d in dets:
+        x, y, w, h = d.box
+        cv2.rectangle(img, (x, y), (x + w, y + h), (0, 255, 0), 2)
+        text = f"{d.label} {d.score:.2f}"
+        (tw, th), _ = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.45, 1)
+        ty = max(y, th + 4)
+        cv2.rectangle(img, (x, ty - th - 4), (x + tw + 4, ty), (0, 255, 0), -1)
+        cv2.putText(img, text, (x + 2, ty - 3), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+    return img

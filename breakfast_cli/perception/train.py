@@ -1,0 +1,190 @@
+"""Train the built-in detector on synthetic captures (even seeds) and evaluate it (odd seeds).
+
+    summary = train(images=400, seed=0, progress=cb)      # saves to data/perception/
+    report = evaluate(detector, images=200, seed=0)        # the `perception eval` figures
+
+Scoring: a detection is a true positive when an unmatched ground-truth object of its label
+lies within MATCH_RADIUS (xy) of it, matched greedily by score.  Objects showing fewer than
+MIN_VISIBLE_PX pixels (hidden behind others or out of view) are not expected; a detection
+on one of those counts neither way.  Position error: 3D distance from a true positive's
+position to the object's true bounding-box centre.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from breakfast_cli.perception.dataset import MIN_VISIBLE_PX, eval_seed, make_capture, train_seed
+from breakfast_cli.perception.detector import (
+    BACKGROUND,
+    MODEL_DIR,
+    BuiltinDetector,
+    save_model,
+    segment_features,
+    to_view_offset,
+)
+
+MATCH_RADIUS = 0.05
+MIN_LABEL_SHARE = 0.6  # a training segment takes an object's label when most pixels are its
+
+
+def _label_segments(cut, cap, body_to_name):
+    """Training labels from the label mask: the majority body of each segment, or background."""
+    labels, truth_pos = [], []
+    truth_by_body = {t.body: t for t in cap.truth}
+    mask = cap.frame.label_mask
+    for seg in cut.segments:
+        ids, counts = np.unique(mask[seg.ys, seg.xs], return_counts=True)
+        k = int(np.argmax(counts))
+        body, share = int(ids[k]), counts[k] / counts.sum()
+        if body in truth_by_body and share >= MIN_LABEL_SHARE:
+            labels.append(body_to_name[body])
+            truth_pos.append(truth_by_body[body].position)
+        elif body in truth_by_body:
+            labels.append(None)  # a mixed segment: neither object nor background, left out
+            truth_pos.append(None)
+        else:
+            labels.append(BACKGROUND)
+            truth_pos.append(None)
+    return labels, truth_pos
+
+
+def collect(world, seeds, clutter: bool, progress=None):
+    """Features, labels, lifted and true positions, camera positions over captures."""
+    body_to_name = {b: n for n, b in world.bodies.items()}
+    X, y, lifted, truth, cams = [], [], [], [], []
+    for s in seeds:
+        cap = make_capture(world, s, clutter=clutter)
+        f = cap.frame
+        cut, feats, lift = segment_features(f.rgb, f.depth, f.intrinsics, f.pose)
+        labels, tpos = _label_segments(cut, cap, body_to_name)
+        for i, lab in enumerate(labels):
+            if lab is None:
+                continue
+            X.append(feats[i])
+            y.append(lab)
+            lifted.append(lift[i])
+            truth.append(tpos[i])
+            cams.append(f.pose.t)
+        if progress:
+            progress()
+    return X, y, lifted, truth, cams
+
+
+def fit_forest(X, y_idx, seed: int, trees: int = 120):
+    import cv2
+
+    cv2.setRNGSeed(seed)
+    forest = cv2.ml.RTrees_create()
+    forest.setMaxDepth(18)
+    forest.setMinSampleCount(2)
+    forest.setActiveVarCount(0)
+    forest.setCalculateVarImportance(False)
+    forest.setTermCriteria((cv2.TERM_CRITERIA_MAX_ITER, trees, 0))
+    forest.train(np.asarray(X, np.float32), cv2.ml.ROW_SAMPLE, np.asarray(y_idx, np.int32))
+    return forest
+
+
+def train(world, images: int, seed: int = 0, progress=None, model_dir=MODEL_DIR, save: bool = True) -> dict:
+    t0 = time.perf_counter()
+    seeds = [train_seed(seed, i) for i in range(images)]
+    X, y, lifted, truth, cams = collect(world, seeds, clutter=True, progress=progress)
+    classes = list(world.catalog.names) + [BACKGROUND]
+    present = sorted(set(y), key=classes.index)
+    if len(present) < 2:
+        from breakfast_cli.errors import BreakfastError
+
+        raise BreakfastError("too few training segments: render more images (--images)")
+    y_idx = [classes.index(v) for v in y]
+    forest = fit_forest(X, y_idx, seed)
+    # per-class lifting offsets: median residual in the view frame
+    offsets = {}
+    for name in world.catalog.names:
+        res = [to_view_offset(c, l, t) for lab, l, t, c in zip(y, lifted, truth, cams) if lab == name]
+        if res:
+            offsets[name] = np.median(np.asarray(res), axis=0).tolist()
+    counts = {c: y.count(c) for c in classes if y.count(c)}
+    meta = {"trained_on": {"images": images, "seed": seed, "seeds": "even", "segments": len(y),
+                           "per_class": counts}}
+    if save:
+        save_model(forest, classes, offsets, meta, model_dir)
+    return {"images": images, "segments": len(y), "classes": len(present), "seconds": time.perf_counter() - t0,
+            "model_dir": str(model_dir), "detector": BuiltinDetector(forest, classes, offsets, meta)}
+
+
+def match(dets, truth):
+    """Greedy matching -> (tp list of (label, error), fp labels, fn labels)."""
+    expected = [t for t in truth if t.visible_px >= MIN_VISIBLE_PX]
+    hidden = [t for t in truth if t.visible_px < MIN_VISIBLE_PX]
+    used = set()
+    tps, fps = [], []
+    for d in sorted(dets, key=lambda d: -d.score):
+        if d.position is None:
+            fps.append(d.label)
+            continue
+        best, best_dist = None, MATCH_RADIUS
+        for i, t in enumerate(expected):
+            if i in used or t.name != d.label:
+                continue
+            dist = math.dist(d.position[:2], t.position[:2])
+            if dist < best_dist:
+                best, best_dist = i, dist
+        if best is not None:
+            used.add(best)
+            tps.append((d.label, math.dist(d.position, expected[best].position)))
+        elif any(math.dist(d.position[:2], t.position[:2]) < MATCH_RADIUS for t in hidden):
+            continue  # found something we did not expect to be visible: no penalty either way
+        else:
+            fps.append(d.label)
+    fns = [t.name for i, t in enumerate(expected) if i not in used]
+    return tps, fps, fns, len(hidden)
+
+
+def evaluate(world, detector, images: int, seed: int = 0, progress=None) -> dict:
+    names = world.catalog.names
+    tp = {n: 0 for n in names}
+    fp = {n: 0 for n in names}
+    fn = {n: 0 for n in names}
+    errors, det_ms, render_ms, hidden = [], [], [], 0
+    for i in range(images):
+        cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False)
+        f = cap.frame
+        t0 = time.perf_counter()
+        dets = detector.detect(f.rgb, f.depth, f.intrinsics, f.pose)
+        det_ms.append((time.perf_counter() - t0) * 1000.0)
+        render_ms.append(f.render_ms)
+        tps, fps, fns, h = match(dets, cap.truth)
+        hidden += h
+        for lab, err in tps:
+            tp[lab] += 1
+            errors.append(err)
+        for lab in fps:
+            if lab in fp:
+                fp[lab] += 1
+        for lab in fns:
+            fn[lab] += 1
+        if progress:
+            progress()
+    classes = {}
+    for n in names:
+        support = tp[n] + fn[n]
+        if support == 0 and fp[n] == 0:
+            continue
+        classes[n] = {
+            "precision": round(tp[n] / (tp[n] + fp[n]), 4) if tp[n] + fp[n] else 0.0,
+            "recall": round(tp[n] / support, 4) if support else 0.0,
+            "support": support,
+        }
+    err = np.asarray(errors) if errors else np.asarray([float("nan")])
+    return {
+        "images": images,
+        "classes": classes,
+        "position_error_m": {"median": round(float(np.median(err)), 5), "p95": round(float(np.percentile(err, 95)), 5)},
+        "ms_per_frame": round(float(np.mean(det_ms)), 2) if det_ms else 0.0,
+        "render_ms_per_frame": round(float(np.mean(render_ms)), 2) if render_ms else 0.0,
+        "hidden_objects_not_scored": hidden,
+        "match_radius_m": MATCH_RADIUS,
+    }

@@ -1,0 +1,406 @@
+"""Pick and place from PERCEIVED poses: grasp poses, IK, collision-checked arm motion, verify.
+
+Nothing here reads an object's true pose: a pick starts from where perception saw the
+object (a world xyz of its centre and, for boxes, a yaw estimated from the depth points),
+the catalog's size and shape, and the robot's map (static table and wall bodies).  Other
+perceived objects become collision proxies in a `PlanningScene`.
+
+    ps = PlanningScene(client_id, static_bodies=[table ids..., wall ids...])
+    ps.add("cup", obj, xyz, yaw)             # a perceived object as a collision proxy
+    grasp = plan_grasp(obj, xyz, yaw, table_z, base_yaw) -> GraspPlan (TCP poses)
+    result = pick(robot, ps, obj, xyz, yaw, table_z, rng) -> PickResult(ok, reason, grasp)
+    result = place(robot, ps, obj, grasp, target_xyz, table_z, rng) -> PlaceResult(ok, reason)
+    estimate_yaw(points_xyz) -> float | None # object yaw from its top-face points (PCA)
+    arm_collision_fn(robot, ps, held=None, ignore=()) -> conf -> bool
+
+Top-down grasps: the gripper points down, the fingers close across the object's narrow
+horizontal axis, the pads meet the object's upper part (or its equator for a sphere) and
+never go lower than FINGER_CLEARANCE above the table top.  Verification is by touch and
+proprioception only: both finger pads in contact and the fingers stopped apart.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from breakfast_cli.catalog import CatalogObject
+from breakfast_cli.planning.motion import box_sampler, euclidean, interpolate_extend, plan_motion
+from breakfast_cli.sim.robot import CARRY, GRIPPER_MAX, TUCK, Robot
+
+PAD_ABOVE_TCP = 0.035  # the palm's face is this far above the TCP when pointing down
+PAD_BELOW_TCP = 0.025  # fingertips below the TCP
+FINGER_CLEARANCE = 0.008  # fingertips stay this high above the table top
+GRASP_DEPTH = 0.026  # TCP below the object's top (top < palm by ~1 cm)
+PREGRASP_UP = 0.09  # pre-grasp / post-lift height above the grasp pose
+LIFT_UP = 0.12
+PLACE_DROP = 0.006  # release with the object's bottom this high over the table
+COLLISION_MARGIN = 0.004
+MIN_HELD_WIDTH = 0.006  # fingers nearer than this are shut on nothing
+
+
+def topdown_quat(psi: float):
+    """TCP orientation pointing straight down, fingers closing along (-sin psi, cos psi)."""
+    import pybullet as p
+
+    return p.getQuaternionFromEuler((0.0, math.pi / 2, psi))
+
+
+def _wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass
+class Proxy:
+    label: str
+    shape: int
+    pos: tuple
+    quat: tuple
+    size: tuple
+
+
+def _shape_for(obj: CatalogObject, client: int, pad: float = 0.0):
+    import pybullet as p
+
+    sx, sy, sz = obj.size
+    if obj.shape in ("cylinder", "hollow_cylinder"):
+        return p.createCollisionShape(p.GEOM_CYLINDER, radius=min(sx, sy) / 2 + pad, height=sz + 2 * pad,
+                                      physicsClientId=client)
+    if obj.shape == "sphere":
+        return p.createCollisionShape(p.GEOM_SPHERE, radius=min(obj.size) / 2 + pad, physicsClientId=client)
+    return p.createCollisionShape(p.GEOM_BOX, halfExtents=[sx / 2 + pad, sy / 2 + pad, sz / 2 + pad],
+                                  physicsClientId=client)
+
+
+class PlanningScene:
+    """What the robot believes is around it: its map's static bodies and perceived objects."""
+
+    def __init__(self, client_id: int, static_bodies=()):
+        self.client = client_id
+        self.static = list(static_bodies)
+        self.proxies: dict[str, Proxy] = {}
+        self._shapes: dict[tuple, int] = {}
+
+    def shape(self, obj: CatalogObject) -> int:
+        key = (obj.shape, obj.size)
+        if key not in self._shapes:
+            self._shapes[key] = _shape_for(obj, self.client)
+        return self._shapes[key]
+
+    def add(self, label: str, obj: CatalogObject, xyz, yaw: float = 0.0) -> None:
+        import pybullet as p
+
+        quat = p.getQuaternionFromEuler((0, 0, yaw or 0.0))
+        self.proxies[label] = Proxy(label, self.shape(obj), tuple(xyz), tuple(quat), obj.size)
+
+    def remove(self, label: str) -> None:
+        self.proxies.pop(label, None)
+
+
+ARM_LINK_NAMES = ("shoulder_pan_link", "shoulder_lift_link", "upperarm_roll_link", "elbow_flex_link",
+                  "forearm_roll_link", "wrist_flex_link", "wrist_roll_link", "gripper_link", "l_finger_link",
+                  "r_finger_link")
+SELF_PAIRS_BODY = ("base_link", "torso_lift_link", "head_pan_link", "head_tilt_link")
+
+
+def arm_collision_fn(robot: Robot, ps: PlanningScene, held=None, ignore=(), margin: float = COLLISION_MARGIN):
+    """conf -> True when the arm (and the held object's proxy) would collide.
+
+    Sets the arm joints: call it inside `robot.saved_state()`.  `held` = (shape, pos, quat)
+    of the held object in the TCP frame; `ignore` = proxy labels not to check (the target).
+    """
+    import pybullet as p
+
+    c = robot.client
+    body = robot.body
+    arm_links = [robot.links[n] for n in ARM_LINK_NAMES]
+    far_links = arm_links[3:]  # elbow onward can fold onto the body
+    body_links = [robot.links[n] for n in SELF_PAIRS_BODY]
+    bx, by, _ = robot.base_pose()
+    static = [b for b in ps.static if _near(c, b, bx, by)]
+    proxies = [pr for pr in ps.proxies.values() if pr.label not in ignore
+               and math.hypot(pr.pos[0] - bx, pr.pos[1] - by) < 1.6]
+
+    def collides(q) -> bool:
+        robot.set_arm_conf(q)
+        for b in static:
+            for ln in arm_links:
+                if p.getClosestPoints(body, b, margin, linkIndexA=ln, physicsClientId=c):
+                    return True
+        for pr in proxies:
+            for ln in arm_links:
+                if p.getClosestPoints(body, -1, margin, linkIndexA=ln, collisionShapeB=pr.shape,
+                                      collisionShapePositionB=pr.pos, collisionShapeOrientationB=pr.quat,
+                                      physicsClientId=c):
+                    return True
+        for ln in far_links:
+            for bl in body_links:
+                if p.getClosestPoints(body, body, 0.0, linkIndexA=ln, linkIndexB=bl, physicsClientId=c):
+                    return True
+        if held is not None:
+            shape, hp, hq = held
+            tp, tq = robot.tcp_pose()
+            wp, wq = p.multiplyTransforms(tp, tq, hp, hq)
+            if wp[2] < 0.05:
+                return True
+            for b in static:
+                if p.getClosestPoints(b, -1, margin, collisionShapeB=shape, collisionShapePositionB=wp,
+                                      collisionShapeOrientationB=wq, physicsClientId=c):
+                    return True
+            for ln in body_links:
+                if p.getClosestPoints(body, -1, margin, linkIndexA=ln, collisionShapeB=shape,
+                                      collisionShapePositionB=wp, collisionShapeOrientationB=wq,
+                                      physicsClientId=c):
+                    return True
+            for pr in proxies:
+                if p.getClosestPoints(-1, -1, margin, collisionShapeA=pr.shape, collisionShapePositionA=pr.pos,
+                                      collisionShapeOrientationA=pr.quat, collisionShapeB=shape,
+                                      collisionShapePositionB=wp, collisionShapeOrientationB=wq,
+                                      physicsClientId=c):
+                    return True
+        return False
+
+    return collides
+
+
+def _near(client, body, x, y, radius=2.2) -> bool:
+    import pybullet as p
+
+    lo, hi = p.getAABB(body, physicsClientId=client)
+    dx = max(lo[0] - x, 0.0, x - hi[0])
+    dy = max(lo[1] - y, 0.0, y - hi[1])
+    return math.hypot(dx, dy) < radius
+
+
+def estimate_yaw(points) -> float | None:
+    """Yaw of a box-like object's long horizontal axis from its top-face points (PCA), or None."""
+    pts = np.asarray(points, float)
+    if len(pts) < 20:
+        return None
+    top = pts[pts[:, 2] > pts[:, 2].max() - 0.012]
+    if len(top) < 15:
+        return None
+    xy = top[:, :2] - top[:, :2].mean(axis=0)
+    cov = xy.T @ xy / len(xy)
+    w, v = np.linalg.eigh(cov)
+    if w[1] < 1.3 * w[0]:  # too round to tell
+        return None
+    major = v[:, 1]
+    return float(math.atan2(major[1], major[0]))
+
+
+@dataclass
+class GraspPlan:
+    psi: float  # gripper yaw about z (top-down)
+    grasp: tuple  # TCP position at grasp
+    pregrasp: tuple
+    lift: tuple
+    tcp_to_center: float  # perceived object centre z minus TCP z at the grasp (negative)
+    width: float  # object's extent across the fingers (as believed)
+
+
+def closing_width(obj: CatalogObject, phi_rel: float) -> float:
+    """Object extent along a closing direction at angle phi_rel to the object's x axis."""
+    sx, sy, _ = obj.size
+    if obj.shape in ("cylinder", "hollow_cylinder", "sphere"):
+        return min(sx, sy)
+    return abs(sx * math.cos(phi_rel)) + abs(sy * math.sin(phi_rel))
+
+
+def plan_grasp(obj: CatalogObject, xyz, yaw, table_z: float, base_yaw: float) -> GraspPlan:
+    """Top-down grasp for a perceived object centre `xyz` (and yaw, None when unknown)."""
+    x, y, zc = xyz
+    sx, sy, sz = obj.size
+    if obj.shape in ("cylinder", "hollow_cylinder", "sphere") or yaw is None:
+        # round (or yaw unknown): close across the robot's lateral axis, wrist untwisted
+        if yaw is None and obj.shape == "box" and abs(sx - sy) > 0.01:
+            # assume square to the table (how things are set down); the long axis is y
+            phi = base_yaw + (math.pi / 2 if sx > sy else 0.0) + math.pi / 2
+        else:
+            phi = base_yaw + math.pi / 2
+    else:
+        # estimated yaw is of the long horizontal axis; close across the short one
+        phi = yaw + math.pi / 2
+    psi = _wrap(phi - math.pi / 2)
+    # keep the wrist near untwisted relative to the base (gripper symmetric: psi mod pi)
+    while _wrap(psi - base_yaw) > math.pi / 2:
+        psi -= math.pi
+    while _wrap(psi - base_yaw) < -math.pi / 2:
+        psi += math.pi
+    top = zc + sz / 2
+    if obj.shape == "sphere":
+        z = zc
+    else:
+        z = top - min(GRASP_DEPTH, 0.6 * sz)
+    z = max(z, table_z + FINGER_CLEARANCE + PAD_BELOW_TCP)
+    z = min(z, top - 0.004)  # never grasp above the object
+    grasp = (x, y, z)
+    pre = (x, y, max(z, top + 0.015) + PREGRASP_UP)
+    lift = (x, y, z + LIFT_UP)
+    width = min(sx, sy) if obj.shape != "box" else min(sx, sy)
+    return GraspPlan(psi, grasp, pre, lift, zc - z, width)
+
+
+@dataclass
+class PickResult:
+    ok: bool
+    reason: str = ""
+    grasp: GraspPlan | None = None
+    width: float = 0.0
+    sim_seconds: float = 0.0
+
+
+@dataclass
+class PlaceResult:
+    ok: bool
+    reason: str = ""
+    sim_seconds: float = 0.0
+
+
+def _arm_sampler(robot: Robot, rng):
+    lows = [lo for lo, _ in robot.arm_limits()]
+    highs = [hi for _, hi in robot.arm_limits()]
+    return box_sampler(lows, highs, rng)
+
+
+def plan_arm(robot: Robot, goal, collision_fn, rng, max_time: float = 1.5):
+    with robot.saved_state():
+        path = plan_motion(robot.arm_conf(), goal, _arm_sampler(robot, rng), euclidean,
+                           interpolate_extend(0.06), collision_fn, rng=rng, max_iterations=1500,
+                           max_time=max_time)
+    return path
+
+
+def cartesian_path(robot: Robot, start_pos, end_pos, quat, step: float = 0.025, rng=None):
+    """IK waypoints along a straight TCP line (each seeded from the last), or None."""
+    n = max(1, int(math.ceil(euclidean(start_pos, end_pos) / step)))
+    out = []
+    with robot.saved_state():
+        for i in range(1, n + 1):
+            t = i / n
+            pos = tuple(a + (b - a) * t for a, b in zip(start_pos, end_pos))
+            q = robot.ik(pos, quat, seeds=1, rng=rng)
+            if q is None:
+                return None
+            if out and max(abs(a - b) for a, b in zip(q, out[-1])) > 0.6:
+                return None  # IK jumped to another branch: not a straight line
+            out.append(q)
+            robot.set_arm_conf(q)
+    return out
+
+
+def _ik_reachable(robot: Robot, pos, quat, collision_fn, rng, tries: int = 6):
+    """A collision-free IK solution for a TCP pose, or None."""
+    with robot.saved_state():
+        for k in range(tries):
+            q = robot.ik(pos, quat, seeds=2 if k == 0 else 3, rng=rng, from_rest=(k == 0))
+            if q is not None and not collision_fn(q):
+                return q
+    return None
+
+
+def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z: float, rng,
+         label: str | None = None) -> PickResult:
+    """Approach from above, descend, close, lift, verify by touch; arm ends in CARRY."""
+    import pybullet as p
+
+    t0 = robot.sim_time
+    label = label or obj.name
+    bx, by, byaw = robot.base_pose()
+    g = plan_grasp(obj, xyz, yaw, table_z, byaw)
+    quat = topdown_quat(g.psi)
+    free = arm_collision_fn(robot, ps, ignore=(label,))
+    with robot.saved_state():
+        q_pre = _ik_reachable(robot, g.pregrasp, quat, free, rng)
+    if q_pre is None:
+        return PickResult(False, "no collision-free IK for the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
+    path = plan_arm(robot, q_pre, free, rng)
+    if path is None:
+        return PickResult(False, "no arm path to the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
+    robot.open_gripper()
+    if not robot.move_arm(path):
+        return PickResult(False, "arm did not reach the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
+    with robot.saved_state():
+        robot.set_arm_conf(q_pre)
+        down = cartesian_path(robot, g.pregrasp, g.grasp, quat, rng=rng)
+    if down is None:
+        return PickResult(False, "no straight descent to the grasp", g, sim_seconds=robot.sim_time - t0)
+    robot.move_arm(down, speed=0.35)
+    width = robot.close_gripper()
+    robot.step(0.15)
+    # lift straight up
+    with robot.saved_state():
+        up = cartesian_path(robot, robot.tcp_pose()[0], g.lift, quat, rng=rng)
+    if up is None:
+        up = [q_pre]
+    robot.move_arm(up, speed=0.3)
+    robot.step(0.2)
+    width = robot.gripper_width()
+    if not robot.holding() or width < MIN_HELD_WIDTH:
+        robot.open_gripper()
+        return PickResult(False, "grasp not verified: fingers feel no object", g, width,
+                          sim_seconds=robot.sim_time - t0)
+    # to the carrying posture, with the object's proxy hanging from the hand
+    held = held_proxy(ps, obj, g)
+    carry_free = arm_collision_fn(robot, ps, held=held, ignore=(label,))
+    path = plan_arm(robot, CARRY, carry_free, rng)
+    if path is None:
+        path = [CARRY]  # nothing better: straight (servo-limited) motion
+    robot.move_arm(path, speed=0.6)
+    ps.remove(label)
+    return PickResult(True, "", g, robot.gripper_width(), sim_seconds=robot.sim_time - t0)
+
+
+def held_proxy(ps: PlanningScene, obj: CatalogObject, g: GraspPlan):
+    """(shape, pos, quat) of the held object's proxy in the TCP frame.
+
+    TCP frame pointing down: its x axis is world -z, so the object centre (below the TCP by
+    -g.tcp_to_center in world z) sits at +x in the TCP frame.
+    """
+    return (ps.shape(obj), (-g.tcp_to_center, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+
+
+def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, target_xy, table_z: float, rng,
+          place_yaw: float | None = None) -> PlaceResult:
+    """Put the held object down with its centre at target_xy on a table of height table_z."""
+    t0 = robot.sim_time
+    bx, by, byaw = robot.base_pose()
+    psi = g.psi if place_yaw is None else place_yaw
+    # same wrist yaw relative to the base as when picked keeps the object's orientation sane
+    quat = topdown_quat(psi)
+    zc = table_z + obj.size[2] / 2 + PLACE_DROP
+    tcp_z = zc - g.tcp_to_center
+    put = (target_xy[0], target_xy[1], tcp_z)
+    above = (target_xy[0], target_xy[1], tcp_z + 0.10)
+    held = held_proxy(ps, obj, g)
+    free = arm_collision_fn(robot, ps, held=held)
+    with robot.saved_state():
+        q_above = _ik_reachable(robot, above, quat, free, rng)
+    if q_above is None:
+        return PlaceResult(False, "no collision-free IK above the place slot", robot.sim_time - t0)
+    path = plan_arm(robot, q_above, free, rng)
+    if path is None:
+        return PlaceResult(False, "no arm path to the place slot", robot.sim_time - t0)
+    if not robot.move_arm(path, speed=0.6):
+        return PlaceResult(False, "arm did not reach above the place slot", robot.sim_time - t0)
+    with robot.saved_state():
+        robot.set_arm_conf(q_above)
+        down = cartesian_path(robot, above, put, quat, rng=rng)
+    if down is None:
+        return PlaceResult(False, "no straight descent to the place slot", robot.sim_time - t0)
+    robot.move_arm(down, speed=0.3)
+    robot.open_gripper()
+    robot.step(0.15)
+    with robot.saved_state():
+        up = cartesian_path(robot, robot.tcp_pose()[0], above, quat, rng=rng)
+    robot.move_arm(up or [q_above], speed=0.4)
+    return PlaceResult(True, "", robot.sim_time - t0)
+
+
+def retreat(robot: Robot, ps: PlanningScene, rng, posture=TUCK) -> bool:
+    """Back to a driving posture along a collision-free path (straight if planning fails)."""
+    free = arm_collision_fn(robot, ps)
+    path = plan_arm(robot, posture, free, rng)
+    return robot.move_arm(path or [posture], speed=0.8)
