@@ -126,7 +126,8 @@ def test_sweep_and_loo(run, tmp_path):
     docs = run.json(
         "reproduce", "creativity-sweep", "--preset", "paper-7", "--jitters", "0,0.3", "--seeds", "0..1", "--plot", png
     )
-    rows = docs[0]["rows"]
+    rows = docs["presets"][0]["rows"]
+    assert docs["choice"]["one_se"] in (0.0, 0.3)
     assert [r["jitter"] for r in rows] == [0.0, 0.3]
     assert png.read_bytes()[:4] == b"\x89PNG"
     # a large jitter makes the samples stray from memory: fewer exact re-creations

@@ -227,6 +227,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
         from breakfast_cli.experiments.creativity import (
             check_samples,
+            choose_jitter,
             default_samples,
             jitter_sweep,
             load_presets,
@@ -253,8 +254,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                 plot_sweep(sweeps, plot)
             except OSError as exc:
                 raise BreakfastError(f"cannot write {plot}: {exc.strerror or exc}") from None
+        choice = choose_jitter(sweeps)
         if json_out:
-            emit_json([{"preset": p, "seeds": seed_list, "rows": rows} for p, rows in sweeps.items()])
+            emit_json(
+                {"presets": [{"preset": p, "seeds": seed_list, "rows": rows} for p, rows in sweeps.items()], "choice": choice}
+            )
             return
         out = console()
         for name, rows in sweeps.items():
@@ -271,6 +275,14 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                     f"{r['loo_raw_recall']:.3f} ± {r['loo_raw_recall_sd']:.3f}",
                 )
             out.print(t)
+        t = Table(title=f"choosing the jitter: mean leave-one-out recall over {', '.join(sweeps)} (± standard error)")
+        t.add_column("jitter", justify="right")
+        t.add_column("LOO recall", justify="right")
+        for j, m, se in zip(choice["jitters"], choice["mean_loo_recall"], choice["se"]):
+            mark = " <- best" if j == choice["argmax"] else ""
+            mark += " <- one-SE rule" if j == choice["one_se"] else ""
+            t.add_row(f"{j:g}", f"{m:.4f} ± {se:.4f}{mark}")
+        out.print(t)
         if plot is not None:
             out.print(f"wrote {plot}")
 

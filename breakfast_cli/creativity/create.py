@@ -94,19 +94,34 @@ class Creator:
         self.food_mask = np.array([o.is_food for o in catalog.objects])
 
     def classify(self, raw: np.ndarray) -> Batch:
+        """The pipeline on a batch.  Work is done once per distinct raw set (samples repeat a
+        lot: a few thousand distinct sets in 200,000 draws) and scattered back."""
         raw = np.asarray(raw, dtype=bool)
-        same = np.isin(row_keys(raw), self.memory_keys)
-        no_food = ~same & ~raw[:, self.food_mask].any(axis=1)
-        cand = ~same & ~no_food
-        invalid = np.zeros(len(raw), dtype=bool)
-        final = raw.copy()
-        if cand.any():
-            sub = raw[cand]
-            invalid[cand] = ~self.repairer.valid(sub)
-            final[cand] = self.repairer.repair_many(sub)[0]
-        keys = row_keys(final)
-        final_in_memory = cand & np.isin(keys, self.memory_keys)
-        return Batch(raw, same, no_food, invalid, final, final_in_memory, keys)
+        raw_keys = row_keys(raw)
+        _, first, inverse = np.unique(raw_keys, return_index=True, return_inverse=True)
+        inverse = inverse.reshape(-1)
+        u_raw, u_keys = raw[first], raw_keys[first]
+        u_same = np.isin(u_keys, self.memory_keys)
+        u_no_food = ~u_same & ~u_raw[:, self.food_mask].any(axis=1)
+        u_cand = ~u_same & ~u_no_food
+        u_invalid = np.zeros(len(u_raw), dtype=bool)
+        u_final = u_raw.copy()
+        if u_cand.any():
+            sub = u_raw[u_cand]
+            fixed = self.repairer.repair_many(sub)[0]
+            u_invalid[u_cand] = (fixed != sub).any(axis=1)  # repair adds to a set iff it broke a rule
+            u_final[u_cand] = fixed
+        u_final_keys = row_keys(u_final)
+        u_final_in_memory = u_cand & np.isin(u_final_keys, self.memory_keys)
+        return Batch(
+            raw,
+            u_same[inverse],
+            u_no_food[inverse],
+            u_invalid[inverse],
+            u_final[inverse],
+            u_final_in_memory[inverse],
+            u_final_keys[inverse],
+        )
 
     def run(self, n: int, rng: np.random.Generator) -> Batch:
         return self.classify(self.sampler.sample_sets(n, rng))

@@ -68,28 +68,34 @@ class Repairer:
         self.combo_size = self.combos.sum(axis=1).astype(np.int64)
         self.combo_req = np.array(combo_req, dtype=np.int64)
         self.combo_freq = np.array(combo_freq, dtype=np.int64)
-        # membership[c, r]: combo c is an alternative of requirement r
-        self.membership = np.zeros((k, len(reqs)), dtype=np.int64)
-        self.membership[np.arange(k), self.combo_req] = 1
-        # Lexicographic choice key inside a requirement: fewer new items, more frequent, first listed.
+        # the combos of requirement r are rows start[r]:start[r + 1]
+        self.start = np.searchsorted(self.combo_req, np.arange(len(reqs) + 1))
+        # membership[c, r] = 1: combo c is an alternative of requirement r
+        self._membership = np.zeros((k, len(reqs)), dtype=np.float32)
+        self._membership[np.arange(k), self.combo_req] = 1
+        # Choice key inside a requirement, lexicographic: fewer new items, more frequent, first listed.
         fmax = int(self.combo_freq.max(initial=0)) + 1
         self._tie = (fmax - self.combo_freq) * (k + 1) + np.arange(k)
         self._new_weight = fmax * (k + 1) + k + 1
-        self._combos_f = self.combos.astype(np.float32)
+        self._combos_f = np.ascontiguousarray(self.combos.T.astype(np.float32))  # (d, k)
+        self._size_f = self.combo_size.astype(np.float32)
 
     # -- checks -----------------------------------------------------------------------------
     def _present(self, s: np.ndarray) -> np.ndarray:
-        """(N, k) number of each combo's items present."""
-        return np.rint(s.astype(np.float32) @ self._combos_f.T).astype(np.int64)
+        """(N, k) float32: number of each combo's items present (exact small integers)."""
+        return s.astype(np.float32) @ self._combos_f
+
+    def _broken(self, s: np.ndarray, present: np.ndarray) -> np.ndarray:
+        full = (present == self._size_f).astype(np.float32)
+        satisfied = (full @ self._membership) > 0
+        return s[:, self.req_food] & ~satisfied
 
     def broken(self, s: np.ndarray) -> np.ndarray:
         """(N, R) bool: requirement r is broken by row n."""
         s = np.asarray(s, dtype=bool)
         if not self.reqs:
             return np.zeros((len(s), 0), dtype=bool)
-        full = self._present(s) == self.combo_size  # (N, k) combo fully present
-        satisfied = (full.astype(np.int64) @ self.membership) > 0
-        return s[:, self.req_food] & ~satisfied
+        return self._broken(s, self._present(s))
 
     def valid(self, s: np.ndarray) -> np.ndarray:
         """(N,) bool: every requirement of every present food holds."""
@@ -97,8 +103,10 @@ class Repairer:
 
     # -- repair -----------------------------------------------------------------------------
     def repair_many(self, s: np.ndarray, log: bool = False):
-        """Repair every row.  Returns (repaired copy, steps) where steps is a list of
-        (row indices, requirement index per row, combo index per row) per round if log."""
+        """Repair every row, all rows in lock-step (one numpy round per fix).
+
+        Returns (repaired copy, steps); with log, steps holds per round
+        (row indices, requirement index per row, combo index per row)."""
         s = np.array(s, dtype=bool, copy=True)
         steps = []
         if not self.reqs:
@@ -109,18 +117,19 @@ class Repairer:
                 break
             sub = s[rows]
             present = self._present(sub)
-            full = present == self.combo_size
-            satisfied = (full.astype(np.int64) @ self.membership) > 0
-            broken = sub[:, self.req_food] & ~satisfied
+            broken = self._broken(sub, present)
             bad = broken.any(axis=1)
             rows, broken, present = rows[bad], broken[bad], present[bad]
             if len(rows) == 0:
                 break
-            req = broken.argmax(axis=1)  # first broken in fix order
-            new = self.combo_size[None, :] - present  # (N', k) items each combo would add
-            key = new * self._new_weight + self._tie[None, :]
-            key = np.where(self.combo_req[None, :] == req[:, None], key, np.iinfo(np.int64).max)
-            choice = key.argmin(axis=1)
+            req = broken.argmax(axis=1)  # the first broken requirement in fix order
+            choice = np.empty(len(rows), dtype=np.int64)
+            for r in np.unique(req):  # a loop over requirements, not over samples or dimensions
+                mine = np.flatnonzero(req == r)
+                lo, hi = self.start[r], self.start[r + 1]
+                new = self.combo_size[lo:hi] - present[mine, lo:hi].astype(np.int64)
+                key = new * self._new_weight + self._tie[lo:hi]
+                choice[mine] = lo + key.argmin(axis=1)
             s[rows] |= self.combos[choice]
             if log:
                 steps.append((rows.copy(), req, choice))

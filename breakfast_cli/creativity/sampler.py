@@ -5,15 +5,17 @@ and samples N(mu, Sigma).  With n stored LVs in d dimensions Sigma has rank at
 most n - 1 < d: it is singular, has no Cholesky factor, and its samples live
 in the (n-1)-dimensional affine span of the stored LVs.  Two decisions:
 
-* We never factor Sigma.  With the centred data C (n x d) and
+* Without jitter we never factor Sigma.  With the centred data C (n x d) and
   Sigma = C^T C / (n - 1) (sample covariance, ddof = 1),
   ``mu + C^T z / sqrt(n - 1)`` with z ~ N(0, I_n) is exactly N(mu, Sigma),
-  singular or not.  It is unique (no eigenvector sign or basis choice, so the
-  same seed gives the same samples on every BLAS) and costs n normals a row.
+  singular or not, and costs n normals a row.
 * The documented hyperparameter is the **jitter** j added to the diagonal:
-  N(mu, Sigma + j I), drawn as the above plus sqrt(j) * N(0, I_d).  j > 0 lets
-  every dimension move off the span, including objects never seen in memory
-  (mean 0, variance j: present with probability P(Z > 0.5 / sqrt(j))).
+  N(mu, Sigma + j I).  For j > 0 the matrix is positive definite and we draw
+  through its Cholesky factor (d normals a row).  j > 0 lets every dimension
+  move off the span, including objects never seen in memory (mean 0,
+  variance j: present with probability P(Z > 0.5 / sqrt(j))).
+  Both factors are unique (no eigenvector sign or basis choice), so a seed
+  gives the same samples whatever the LAPACK.
 
 ``DEFAULT_JITTER`` is not fitted to the paper's table.  It is chosen by
 leave-one-out recall (hold one taught breakfast out, draw 50 samples from the
@@ -52,7 +54,7 @@ def check_jitter(jitter) -> float:
 
 
 class GaussianSampler:
-    """N(mu, Sigma + jitter * I) fitted to (n, d) object LVs, drawn through the data factor."""
+    """N(mu, Sigma + jitter * I) fitted to (n, d) object LVs."""
 
     def __init__(self, lvs: np.ndarray, jitter: float = DEFAULT_JITTER):
         lvs = np.asarray(lvs, dtype=np.float64)
@@ -60,10 +62,15 @@ class GaussianSampler:
             raise BreakfastError("the sampler needs at least one stored breakfast")
         self.jitter = check_jitter(jitter)
         self.mean = lvs.mean(axis=0)
-        n = len(lvs)
-        # factor^T factor = Sigma (ddof = 1); zero for a single LV
-        self.factor = (lvs - self.mean) / math.sqrt(n - 1) if n > 1 else np.zeros_like(lvs)
-        self._sd = math.sqrt(self.jitter)
+        n, d = lvs.shape
+        # data factor: data^T data = Sigma (ddof = 1); zero for a single LV
+        data = (lvs - self.mean) / math.sqrt(n - 1) if n > 1 else np.zeros_like(lvs)
+        self._sigma = data.T @ data
+        if self.jitter > 0:
+            # factor^T factor = cov; C-contiguous (a transposed view makes the matmul ~5x slower)
+            self.factor = np.ascontiguousarray(np.linalg.cholesky(self._sigma + self.jitter * np.eye(d)).T)
+        else:
+            self.factor = np.ascontiguousarray(data)
 
     @property
     def dim(self) -> int:
@@ -71,15 +78,13 @@ class GaussianSampler:
 
     @property
     def cov(self) -> np.ndarray:
-        """Sigma + jitter * I (for inspection; never factored)."""
-        return self.factor.T @ self.factor + self.jitter * np.eye(self.dim)
+        """Sigma + jitter * I."""
+        return self._sigma + self.jitter * np.eye(self.dim)
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """(n, d) pseudo-LVs (real-valued)."""
         x = rng.standard_normal((n, len(self.factor))) @ self.factor
         x += self.mean
-        if self._sd > 0:
-            x += self._sd * rng.standard_normal((n, self.dim))
         return x
 
     def sample_sets(self, n: int, rng: np.random.Generator) -> np.ndarray:

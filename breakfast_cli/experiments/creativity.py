@@ -152,6 +152,7 @@ def jitter_sweep(memory, catalog: Catalog, jitters, samples: int, seeds, loo_sam
                 "distinct_new_sd": dn_sd,
                 "loo_recall": loo.recall,
                 "loo_recall_sd": loo.recall_sd,
+                "loo_recall_se": loo.recall_sd / np.sqrt(len(seeds)),
                 "loo_hit_rate": loo.hit_rate,
                 "loo_raw_recall": loo.raw_recall,
                 "loo_raw_recall_sd": loo.raw_recall_sd,
@@ -161,6 +162,27 @@ def jitter_sweep(memory, catalog: Catalog, jitters, samples: int, seeds, loo_sam
         if progress:
             progress()
     return rows
+
+
+def choose_jitter(sweeps: dict[str, list[dict]]) -> dict:
+    """The evidence for the default jitter: mean leave-one-out recall (after repair) over the
+    swept presets, with its standard error (presets independent: sqrt(sum se^2) / P).
+    ``argmax``: the best jitter; ``one_se``: the largest jitter within one standard error of
+    the best (the one-standard-error rule: among equally good, the better-conditioned)."""
+    tables = list(sweeps.values())
+    jitters = [r["jitter"] for r in tables[0]]
+    mean = np.array([np.mean([rows[i]["loo_recall"] for rows in tables]) for i in range(len(jitters))])
+    se = np.array([np.sqrt(sum(rows[i]["loo_recall_se"] ** 2 for rows in tables)) / len(tables) for i in range(len(jitters))])
+    best = int(mean.argmax())
+    ok = [i for i in range(len(jitters)) if mean[i] >= mean[best] - se[best]]
+    one_se = max(ok, key=lambda i: jitters[i])
+    return {
+        "jitters": jitters,
+        "mean_loo_recall": [float(v) for v in mean],
+        "se": [float(v) for v in se],
+        "argmax": jitters[best],
+        "one_se": jitters[one_se],
+    }
 
 
 def parse_jitters(text: str) -> list[float]:
@@ -183,7 +205,7 @@ def plot_sweep(sweeps: dict[str, list[dict]], path) -> None:
     panels = [
         ("same_as_memory_rate", "same-as-memory rate"),
         ("distinct_new", "distinct new (paper's N samples)"),
-        ("loo_recall", "leave-one-out recall"),
+        ("loo_recall", "leave-one-out recall (dashed: raw samples)"),
     ]
     for ax, (key, title) in zip(axes, panels):
         for preset, rows in sweeps.items():
@@ -191,7 +213,10 @@ def plot_sweep(sweeps: dict[str, list[dict]], path) -> None:
             ys = [r[key] for r in rows]
             sd_key = f"{key}_sd"
             err = [r.get(sd_key, 0.0) for r in rows]
-            ax.errorbar(xs, ys, yerr=err, marker="o", capsize=2, label=preset)
+            line = ax.errorbar(xs, ys, yerr=err, marker="o", capsize=2, label=preset)
+            if key == "loo_recall":
+                raw = [r["loo_raw_recall"] for r in rows]
+                ax.plot(xs, raw, ls="--", marker=".", color=line[0].get_color(), alpha=0.6)
         ax.axvline(DEFAULT_JITTER, color="grey", ls=":", lw=1)
         ax.set_xscale("log")
         ax.set_xlabel("jitter (0 drawn at 1e-5)")
