@@ -181,3 +181,13 @@ def test_loo_needs_three_breakfasts(run, tmp_path):
     f = tmp_path / "two.yaml"
     f.write_text("schema_version: 1\nbreakfasts:\n  - {name: a, items: [milk, cup]}\n  - {name: b, items: [apple]}\n")
     assert "at least 3" in run("reproduce", "creativity-loo", "--preset", f, code=2).stderr
+
+
+def test_markdown_table_for_reports(run):
+    from breakfast_cli.experiments.creativity import markdown_table
+
+    docs = run.json("reproduce", "creativity", "--preset", "paper-7", "--seeds", "0..1")
+    md = markdown_table(docs)
+    assert md.startswith("| per run | paper-7, N=50 |")
+    assert "**[27]**" in md and "no food (not in paper)" in md
+    assert len(md.strip().splitlines()) == 2 + 6

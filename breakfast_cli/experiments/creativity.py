@@ -227,3 +227,21 @@ def plot_sweep(sweeps: dict[str, list[dict]], path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def markdown_table(results: list[dict]) -> str:
+    """The reproduce table as Markdown (for `reproduce all` reports): one column per preset,
+    ours as mean ± sd over the runs, the paper's figure in brackets where N is the paper's.
+    ``results``: the `reproduce creativity --json` list."""
+    head = "| per run | " + " | ".join(f"{r['preset']}, N={r['samples']}" for r in results) + " |"
+    lines = [head, "|---" * (len(results) + 1) + "|"]
+    for key in COUNTS + EXTRA:
+        cells = []
+        for r in results:
+            paper = PAPER.get(r["preset"], {})
+            theirs = paper.get(key) if paper.get("samples") == r["samples"] else None
+            m, sd = summarise(r["runs"], key)
+            cells.append(f"{m:.1f} ± {sd:.1f}" + (f" **[{theirs}]**" if theirs is not None else ""))
+        label = key.replace("_", " ") + (" (not in paper)" if key in EXTRA else "")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
