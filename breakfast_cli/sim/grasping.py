@@ -199,6 +199,7 @@ class GraspPlan:
     lift: tuple
     tcp_to_center: float  # perceived object centre z minus TCP z at the grasp (negative)
     width: float  # object's extent across the fingers (as believed)
+    base_yaw: float = 0.0  # base heading when the grasp was planned
 
 
 def closing_width(obj: CatalogObject, phi_rel: float) -> float:
@@ -240,7 +241,7 @@ def plan_grasp(obj: CatalogObject, xyz, yaw, table_z: float, base_yaw: float) ->
     pre = (x, y, max(z, top + 0.015) + PREGRASP_UP)
     lift = (x, y, z + LIFT_UP)
     width = min(sx, sy) if obj.shape != "box" else min(sx, sy)
-    return GraspPlan(psi, grasp, pre, lift, zc - z, width)
+    return GraspPlan(psi, grasp, pre, lift, zc - z, width, base_yaw)
 
 
 @dataclass
@@ -302,8 +303,12 @@ def _ik_reachable(robot: Robot, pos, quat, collision_fn, rng, tries: int = 6):
 
 
 def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z: float, rng,
-         label: str | None = None) -> PickResult:
-    """Approach from above, descend, close, lift, verify by touch; arm ends in CARRY."""
+         label: str | None = None, on_closed=None) -> PickResult:
+    """Approach from above, descend, close, lift, verify by touch; arm ends in CARRY.
+
+    `yaw`: perceived direction of a box's long horizontal axis (None: unknown or round).
+    `on_closed()`: called right after the fingers close (the executor's scorer looks then).
+    """
     import pybullet as p
 
     t0 = robot.sim_time
@@ -329,6 +334,8 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
         return PickResult(False, "no straight descent to the grasp", g, sim_seconds=robot.sim_time - t0)
     robot.move_arm(down, speed=0.35)
     width = robot.close_gripper()
+    if on_closed is not None:
+        on_closed()
     robot.step(0.15)
     # lift straight up
     with robot.saved_state():
@@ -363,12 +370,15 @@ def held_proxy(ps: PlanningScene, obj: CatalogObject, g: GraspPlan):
 
 
 def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, target_xy, table_z: float, rng,
-          place_yaw: float | None = None) -> PlaceResult:
-    """Put the held object down with its centre at target_xy on a table of height table_z."""
+          on_release=None) -> PlaceResult:
+    """Put the held object down with its centre at target_xy on a table of height table_z.
+
+    The wrist keeps the yaw relative to the base it had at the pick.  `on_release()` is
+    called right before the fingers open.
+    """
     t0 = robot.sim_time
     bx, by, byaw = robot.base_pose()
-    psi = g.psi if place_yaw is None else place_yaw
-    # same wrist yaw relative to the base as when picked keeps the object's orientation sane
+    psi = _wrap(g.psi - g.base_yaw + byaw)
     quat = topdown_quat(psi)
     zc = table_z + obj.size[2] / 2 + PLACE_DROP
     tcp_z = zc - g.tcp_to_center
@@ -391,6 +401,8 @@ def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, tar
     if down is None:
         return PlaceResult(False, "no straight descent to the place slot", robot.sim_time - t0)
     robot.move_arm(down, speed=0.3)
+    if on_release is not None:
+        on_release()
     robot.open_gripper()
     robot.step(0.15)
     with robot.saved_state():

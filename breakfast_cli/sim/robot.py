@@ -257,6 +257,11 @@ class Robot:
             self.targets[self.joints[name]] = v
         self._servo()
 
+    def set_time_step(self, dt: float) -> None:
+        """Change the physics time step of this robot's client (and the robot's clock)."""
+        self.p.setTimeStep(dt, physicsClientId=self.client)
+        self.dt = dt
+
     def step(self, seconds: float | None = None, steps: int | None = None) -> None:
         n = steps if steps is not None else max(1, int(round(seconds / self.dt)))
         for _ in range(n):

@@ -1,0 +1,313 @@
+"""Base navigation: an occupancy grid of the scene's floor map, A*, and driving by the base motors.
+
+The map is what the robot's SLAM would give it: the room's walls and every table's
+footprint (from the scene file), nothing about objects.  Obstacles are inflated by the
+base radius plus a margin, so any free cell is a collision-free base position.  A planned
+path is followed by the base motors with bounded speed and acceleration (turn, drive,
+turn), stepping the physics the whole way; a held object rides along by friction only.
+A goal that cannot be reached is a reported failure, never a teleport.
+
+    grid = OccupancyGrid.from_scene(scene, resolution=0.05, inflate=BASE_RADIUS + MARGIN)
+    path = grid.plan((x0, y0), (x1, y1)) -> list[(x, y)] | None        # A*, 8-connected
+    nav = Navigator(scene)
+    result = nav.go_to(robot, (x, y, yaw)) -> NavResult(ok, reason, distance, sim_seconds)
+    result = nav.dock(robot, distance)  # straight forward (+) or back (-), checked against the
+                                        # map with the bare base radius (tables' edges)
+    nav.work_pose(table, target_xy, reach) -> (x, y, yaw)  # stand facing a table so target_xy is
+                                        # `reach` ahead, as near as the table edge allows
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from breakfast_cli.scene import Scene, Table
+
+BASE_RADIUS = 0.26
+MARGIN = 0.08  # planning clearance beyond the base radius
+DOCK_CLEARANCE = 0.025  # closest the base's edge comes to a table edge when docked
+MAX_SPEED = 1.0  # m/s (Fetch: 1.0)
+MAX_ACCEL = 0.8  # m/s^2
+MAX_TURN = 1.5  # rad/s
+TURN_ACCEL = 3.0  # rad/s^2
+DOCK_SPEED = 0.4  # m/s, straight in and out at a table
+CONTROL_STEPS = 2  # physics steps per control tick (1/60 s at 120 Hz)
+NAV_TIMEOUT = 60.0  # simulated seconds for one go_to
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def table_corners(t: Table, pad: float = 0.0):
+    c, s = math.cos(t.yaw), math.sin(t.yaw)
+    hx, hy = t.size[0] / 2 + pad, t.size[1] / 2 + pad
+    return [(t.center[0] + c * x - s * y, t.center[1] + s * x + c * y) for x, y in
+            ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))]
+
+
+def _dist_to_table(t: Table, x, y) -> np.ndarray:
+    """Distance from points to a table's footprint rectangle (0 inside)."""
+    c, s = math.cos(-t.yaw), math.sin(-t.yaw)
+    dx, dy = x - t.center[0], y - t.center[1]
+    lx, ly = c * dx - s * dy, s * dx + c * dy
+    ex = np.maximum(np.abs(lx) - t.size[0] / 2, 0.0)
+    ey = np.maximum(np.abs(ly) - t.size[1] / 2, 0.0)
+    return np.hypot(ex, ey)
+
+
+class OccupancyGrid:
+    def __init__(self, clearance: np.ndarray, origin, resolution: float, inflate: float):
+        self.clearance = clearance  # distance (m) from each cell centre to the nearest obstacle
+        self.origin = origin
+        self.res = resolution
+        self.inflate = inflate
+        self.free = clearance > inflate
+
+    @classmethod
+    def from_scene(cls, scene: Scene, resolution: float = 0.05, inflate: float = BASE_RADIUS + MARGIN):
+        rx, ry = scene.room
+        nx, ny = int(round(rx / resolution)), int(round(ry / resolution))
+        origin = (-rx / 2, -ry / 2)
+        xs = origin[0] + (np.arange(nx) + 0.5) * resolution
+        ys = origin[1] + (np.arange(ny) + 0.5) * resolution
+        gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        walls = np.minimum.reduce([gx - origin[0], -origin[0] - gx, gy - origin[1], -origin[1] - gy])
+        clearance = walls
+        for t in scene.tables.values():
+            clearance = np.minimum(clearance, _dist_to_table(t, gx, gy))
+        return cls(clearance, origin, resolution, inflate)
+
+    @classmethod
+    def clearance_at(cls, scene: Scene, x: float, y: float) -> float:
+        rx, ry = scene.room
+        d = min(x + rx / 2, rx / 2 - x, y + ry / 2, ry / 2 - y)
+        for t in scene.tables.values():
+            d = min(d, float(_dist_to_table(t, np.array(x), np.array(y))))
+        return d
+
+    def cell(self, x, y):
+        return (int(math.floor((x - self.origin[0]) / self.res)), int(math.floor((y - self.origin[1]) / self.res)))
+
+    def centre(self, i, j):
+        return (self.origin[0] + (i + 0.5) * self.res, self.origin[1] + (j + 0.5) * self.res)
+
+    def inside(self, i, j) -> bool:
+        return 0 <= i < self.free.shape[0] and 0 <= j < self.free.shape[1]
+
+    def is_free(self, x, y) -> bool:
+        i, j = self.cell(x, y)
+        return self.inside(i, j) and bool(self.free[i, j])
+
+    def line_free(self, a, b) -> bool:
+        n = max(1, int(math.ceil(math.dist(a, b) / (self.res / 2))))
+        return all(self.is_free(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n) for k in range(n + 1))
+
+    def plan(self, start, goal, max_expansions: int = 200000):
+        """A* from start to goal (world xy); the smoothed waypoint list, or None."""
+        s, g = self.cell(*start), self.cell(*goal)
+        if not (self.inside(*s) and self.inside(*g)) or not self.free[g]:
+            return None
+        if not self.free[s]:
+            s = self._nearest_free(s)
+            if s is None:
+                return None
+        moves = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
+                 (1, 1, math.sqrt(2)), (1, -1, math.sqrt(2)), (-1, 1, math.sqrt(2)), (-1, -1, math.sqrt(2))]
+        h = lambda c: math.hypot(c[0] - g[0], c[1] - g[1])  # noqa: E731
+        openq = [(h(s), 0.0, s)]
+        came = {s: None}
+        cost = {s: 0.0}
+        expansions = 0
+        while openq and expansions < max_expansions:
+            _, gc, cur = heapq.heappop(openq)
+            if cur == g:
+                break
+            if gc > cost.get(cur, math.inf):
+                continue
+            expansions += 1
+            for di, dj, w in moves:
+                nb = (cur[0] + di, cur[1] + dj)
+                if not self.inside(*nb) or not self.free[nb]:
+                    continue
+                # prefer cells with room to spare: a mild cost for hugging obstacles
+                extra = 0.3 * max(0.0, 0.5 - float(self.clearance[nb])) / 0.5
+                nc = gc + w * (1.0 + extra)
+                if nc < cost.get(nb, math.inf):
+                    cost[nb] = nc
+                    came[nb] = cur
+                    heapq.heappush(openq, (nc + h(nb), nc, nb))
+        if g not in came:
+            return None
+        cells = []
+        c = g
+        while c is not None:
+            cells.append(c)
+            c = came[c]
+        pts = [self.centre(*c) for c in reversed(cells)]
+        pts[0] = tuple(start) if self.is_free(*start) else pts[0]
+        pts[-1] = tuple(goal)
+        return self._smooth(pts)
+
+    def _nearest_free(self, c, radius: int = 6):
+        best = None
+        for di in range(-radius, radius + 1):
+            for dj in range(-radius, radius + 1):
+                nb = (c[0] + di, c[1] + dj)
+                if self.inside(*nb) and self.free[nb]:
+                    d = di * di + dj * dj
+                    if best is None or d < best[0]:
+                        best = (d, nb)
+        return None if best is None else best[1]
+
+    def _smooth(self, pts):
+        out = [pts[0]]
+        i = 0
+        while i < len(pts) - 1:
+            j = len(pts) - 1
+            while j > i + 1 and not self.line_free(pts[i], pts[j]):
+                j -= 1
+            out.append(pts[j])
+            i = j
+        return out
+
+
+@dataclass
+class NavResult:
+    ok: bool
+    reason: str = ""
+    distance: float = 0.0
+    sim_seconds: float = 0.0
+    path: list | None = None
+
+
+class Navigator:
+    def __init__(self, scene: Scene, resolution: float = 0.05):
+        self.scene = scene
+        self.grid = OccupancyGrid.from_scene(scene, resolution)
+
+    # -- poses ------------------------------------------------------------------------
+    def work_pose(self, table: Table, target_xy, reach: float = 0.62):
+        """Base pose facing `table` (its approach yaw) with target_xy `reach` ahead, or nearer
+        the table when the edge stops the base first."""
+        yaw = table.approach[2]
+        fx, fy = math.cos(yaw), math.sin(yaw)
+        tx, ty = target_xy
+        # slide along the approach line sideways to face the target, then forward
+        ax, ay = table.approach[0], table.approach[1]
+        lat = (tx - ax) * -fy + (ty - ay) * fx
+        along = (tx - ax) * fx + (ty - ay) * fy
+        # how far forward the base may go: until its edge is DOCK_CLEARANCE from the table
+        x0, y0 = ax - fy * lat, ay + fx * lat
+        best = 0.0
+        d = 0.0
+        while d < along:
+            cx, cy = x0 + fx * d, y0 + fy * d
+            if OccupancyGrid.clearance_at(self.scene, cx, cy) < BASE_RADIUS + DOCK_CLEARANCE:
+                break
+            best = d
+            d += 0.005
+        forward = min(best, max(0.0, along - reach))
+        return (x0 + fx * forward, y0 + fy * forward, yaw), (x0, y0, yaw)
+
+    # -- driving ----------------------------------------------------------------------
+    def go_to(self, robot, goal, timeout: float = NAV_TIMEOUT) -> NavResult:
+        """Plan on the map and drive there; (x, y, yaw) goal."""
+        t0 = robot.sim_time
+        x, y, _ = robot.base_pose()
+        if math.hypot(goal[0] - x, goal[1] - y) < 0.02:
+            ok = self._turn_to(robot, goal[2], t0 + timeout)
+            return NavResult(ok, "" if ok else "timed out turning", 0.0, robot.sim_time - t0, [(x, y)])
+        path = self.grid.plan((x, y), (goal[0], goal[1]))
+        if path is None:
+            return NavResult(False, f"no collision-free base path to ({goal[0]:.2f}, {goal[1]:.2f})",
+                             0.0, 0.0, None)
+        dist = 0.0
+        deadline = t0 + timeout
+        for a, b in zip(path, path[1:]):
+            if math.dist(a, b) < 1e-3:
+                continue
+            heading = math.atan2(b[1] - a[1], b[0] - a[0])
+            if not self._turn_to(robot, heading, deadline):
+                return NavResult(False, "timed out turning", dist, robot.sim_time - t0, path)
+            if not self._drive_straight(robot, b, deadline, self.grid):
+                return NavResult(False, "timed out or blocked driving", dist, robot.sim_time - t0, path)
+            dist += math.dist(a, b)
+        ok = self._turn_to(robot, goal[2], deadline)
+        return NavResult(ok, "" if ok else "timed out turning", dist, robot.sim_time - t0, path)
+
+    def dock(self, robot, target_xy, timeout: float = 15.0) -> NavResult:
+        """Drive straight (forward or back, no turning) to target_xy near a table edge."""
+        t0 = robot.sim_time
+        x, y, yaw = robot.base_pose()
+        n = max(1, int(math.dist((x, y), target_xy) / 0.01))
+        for k in range(n + 1):
+            px = x + (target_xy[0] - x) * k / n
+            py = y + (target_xy[1] - y) * k / n
+            if OccupancyGrid.clearance_at(self.scene, px, py) < BASE_RADIUS + DOCK_CLEARANCE - 1e-3:
+                return NavResult(False, "the dock line runs into a table", 0.0, 0.0)
+        ok = self._drive_straight(robot, target_xy, t0 + timeout, None, allow_reverse=True)
+        return NavResult(ok, "" if ok else "timed out docking", math.dist((x, y), target_xy), robot.sim_time - t0)
+
+    def _tick(self, robot, x, y, yaw):
+        robot.set_targets({"base_x": x, "base_y": y, "base_theta": yaw})
+        robot.step(steps=CONTROL_STEPS)
+
+    def _turn_to(self, robot, heading, deadline) -> bool:
+        x, y, yaw0 = robot.base_pose()
+        theta = robot.q("base_theta")
+        delta = _wrap(heading - yaw0)
+        if abs(delta) < 1e-3:
+            return True
+        dt = CONTROL_STEPS * robot.dt
+        # trapezoidal profile on the angle
+        done, v = 0.0, 0.0
+        total = abs(delta)
+        sign = 1.0 if delta > 0 else -1.0
+        while done < total:
+            if robot.sim_time > deadline:
+                return False
+            remaining = total - done
+            v_stop = math.sqrt(2 * TURN_ACCEL * remaining)
+            v = min(v + TURN_ACCEL * dt, MAX_TURN, v_stop)
+            v = max(v, 0.05)
+            done = min(total, done + v * dt)
+            self._tick(robot, x, y, theta + sign * done)
+        return self._settle(robot, deadline)
+
+    def _drive_straight(self, robot, goal_xy, deadline, grid, allow_reverse=False) -> bool:
+        x0, y0, yaw = robot.base_pose()
+        theta = robot.q("base_theta")
+        total = math.dist((x0, y0), goal_xy)
+        if total < 1e-4:
+            return True
+        ux, uy = (goal_xy[0] - x0) / total, (goal_xy[1] - y0) / total
+        dt = CONTROL_STEPS * robot.dt
+        done, v = 0.0, 0.0
+        vmax = MAX_SPEED if grid is not None else DOCK_SPEED
+        while done < total:
+            if robot.sim_time > deadline:
+                return False
+            remaining = total - done
+            v_stop = math.sqrt(2 * MAX_ACCEL * remaining)
+            v = min(v + MAX_ACCEL * dt, vmax, v_stop)
+            v = max(v, 0.03)
+            done = min(total, done + v * dt)
+            self._tick(robot, x0 + ux * done, y0 + uy * done, theta)
+        return self._settle(robot, deadline)
+
+    def _settle(self, robot, deadline, tol: float = 0.004) -> bool:
+        for _ in range(60):
+            x, y, _ = robot.base_pose()
+            tx = robot.targets[robot.joints["base_x"]]
+            ty = robot.targets[robot.joints["base_y"]]
+            if math.hypot(tx - x, ty - y) < tol:
+                return True
+            if robot.sim_time > deadline:
+                return False
+            robot.step(steps=CONTROL_STEPS)
+        return False
