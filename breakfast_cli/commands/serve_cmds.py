@@ -9,23 +9,54 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.cli_support import command, console, emit_json, get_state
+from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range
+from breakfast_cli.errors import BreakfastError
 
-REASON_TEXT = {"requested": "as requested", "least-eaten": "least eaten in the last {k} days"}
+REASON_TEXT = {
+    "requested": "as requested",
+    "least-eaten": "least eaten in the last {k} days",
+    "surprise": "a new breakfast, never taught",
+}
 
 
-def _print_served(served, k: int) -> None:
+def print_served(served, k: int) -> None:
+    """The day's choice and the task plan, and with --sim the per-object outcomes."""
     from rich.table import Table
 
     out = console()
     why = REASON_TEXT[served.reason].format(k=k)
     out.print(f"[bold]day {served.day}[/bold]: serving [bold]{served.breakfast}[/bold] ({why}): {', '.join(served.items)}")
-    table = Table(title="task plan")
-    table.add_column("#", justify="right")
-    table.add_column("step")
-    for i, step in enumerate(served.plan, 1):
-        table.add_row(str(i), step.describe())
+    if served.outcome is None:
+        table = Table(title="task plan")
+        table.add_column("#", justify="right")
+        table.add_column("step")
+        for i, step in enumerate(served.plan, 1):
+            table.add_row(str(i), step.describe())
+        out.print(table)
+        return
+    print_outcome(served.outcome)
+
+
+def print_outcome(outcome: dict) -> None:
+    from rich.table import Table
+
+    out = console()
+    table = Table(title="what the robot did (scored against the simulator's ground truth)")
+    for col in ("object", "result", "PE", "ME", "GE", "pose error"):
+        table.add_column(col)
+    mark = lambda flag: "[red]yes[/red]" if flag else "no"  # noqa: E731
+    for o in outcome["objects"]:
+        if o["user_fetch"]:
+            table.add_row(o["item"], "[dim]fetched by the user[/dim]", "", "", "", "")
+            continue
+        err = "" if o.get("pose_error_m") is None else f"{100 * o['pose_error_m']:.1f} cm"
+        result = "[green]at its slot[/green]" if o["delivered"] else "[red]not delivered[/red]"
+        table.add_row(o["item"], result, mark(o["pe"]), mark(o["me"]), mark(o["ge"]), err)
     out.print(table)
+    verdict = "[green]correct[/green]" if outcome["correct"] else "[red]incorrect[/red]"
+    out.print(
+        f"breakfast {verdict}: {outcome['sim_seconds']:.0f} simulated s, {outcome['wall_seconds']:.1f} wall s"
+    )
 
 
 @contextlib.contextmanager
@@ -56,18 +87,27 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days."),
         seed: Optional[int] = typer.Option(None, "--seed", help="Seed for breaking ties between least-eaten options."),
         stm_days: Optional[int] = typer.Option(None, "--stm-days", help="STM window k in days (stored for later runs)."),
+        sim: bool = typer.Option(False, "--sim", help="Have the simulated robot lay the table in the PyBullet household."),
+        captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save the camera views and the final table here."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
-        """Serve a breakfast: print the robot's task plan and log the day in STM."""
+        """Serve a breakfast: print the task plan (or, with --sim, execute it) and log the day in STM."""
         from breakfast_cli.memory import stm
         from breakfast_cli.serving import serve_once
 
         state = get_state(ctx)
-        served = serve_once(state, name, seed, stm_days)
+        execute = None
+        if sim:
+            from breakfast_cli.experiments.sim_days import sim_executor
+
+            execute = sim_executor(state, seed or 0, captures)
+        elif captures is not None:
+            raise BreakfastError("--captures needs --sim")
+        served = serve_once(state, name, seed, stm_days, execute=execute)
         if json_out:
             emit_json(served.to_json())
         else:
-            _print_served(served, stm_days or stm.load(state.store).k)
+            print_served(served, stm_days or stm.load(state.store).k)
 
     @command(app, "simulate-days")
     def simulate_days(
@@ -79,15 +119,24 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             None, "--preset", help="Breakfasts to teach first (default paper-7; with --home, the memory as it is)."
         ),
         seed: int = typer.Option(0, "--seed", help="Seed for requested days and STM ties."),
+        sim: bool = typer.Option(False, "--sim", help="Have the simulated robot lay every table in the PyBullet household."),
+        seeds: Optional[str] = typer.Option(None, "--seeds", help="With --sim: seeds to run, A..B (default: --seed)."),
+        workers: int = typer.Option(1, "--workers", help="With --sim: seeds run in this many parallel processes."),
+        captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save camera views and final tables here."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
-        """Experiment 1's multi-day protocol (symbolic): requested days and STM days."""
+        """Experiment 1's multi-day protocol: requested days and STM days (symbolic, or --sim for real)."""
         from breakfast_cli.experiments.days import check_protocol, run_days, summary
         from breakfast_cli.memory import stm
 
         stm.check_k(stm_days)
         check_protocol(days, stm_every)
         state = get_state(ctx)
+        if sim:
+            _simulate_days_sim(state, days, stm_every, stm_days, preset, parse_seed_range(seeds or str(seed)), workers, captures, json_out)
+            return
+        if seeds is not None or workers != 1 or captures is not None:
+            raise BreakfastError("--seeds, --workers and --captures need --sim")
         with _protocol_state(state, preset) as run_state:
             served = run_days(run_state, days, stm_every, stm_days, seed)
             names = [b.name for b in run_state.memory()]
@@ -125,3 +174,108 @@ def _print_protocol(served, rows, days, stm_every, k, seed) -> None:
     for name, row in rows.items():
         table.add_row(name, str(row["chosen"]), str(row["by_stm"]))
     out.print(table)
+
+
+def sim_jobs(state, days, stm_every, k, preset, seeds, captures=None) -> list[dict]:
+    """One protocol job per seed, over --home's memory when given, else the preset."""
+    from breakfast_cli.resources import preset_path
+
+    memory = None
+    if state.home_option is not None and preset is None:
+        memory = [b.to_json() for b in state.memory()]
+        if not memory:
+            raise BreakfastError("no breakfasts are taught in --home: pass --preset or teach some first")
+    else:
+        preset_path(preset or "paper-7")  # an unknown preset fails now, not in a worker
+    return [
+        {"seed": s, "days": days, "stm_every": stm_every, "k": k, "preset": preset or "paper-7", "memory": memory,
+         "catalog_path": state.catalog_path, "scene_path": state.scene_path,
+         "captures": str(captures) if captures else None}
+        for s in seeds
+    ]
+
+
+def run_sim_protocol(jobs, workers: int, quiet: bool) -> list[list[dict]]:
+    """Run the jobs with a rich progress bar across days and seeds (quiet under --json)."""
+    from breakfast_cli.experiments.sim_days import run_protocol
+
+    if workers < 1:
+        raise BreakfastError(f"--workers must be at least 1 (got {workers})")
+    if quiet:
+        return run_protocol(jobs, workers)
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    total_days = sum(j["days"] for j in jobs)
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=console(), transient=True) as bar:
+        if workers > 1 and len(jobs) > 1:
+            task = bar.add_task(f"{len(jobs)} seeds on {workers} workers", total=len(jobs))
+            return run_protocol(jobs, workers, on_seed=lambda: bar.advance(task))
+        task = bar.add_task(f"{len(jobs)} seed(s) x {jobs[0]['days']} days", total=total_days)
+        return run_protocol(jobs, 1, on_day=lambda: bar.advance(task))
+
+
+def _simulate_days_sim(state, days, stm_every, k, preset, seeds, workers, captures, json_out) -> None:
+    from breakfast_cli.experiments import paper_tables as pt
+    from breakfast_cli.experiments.days import summary
+
+    jobs = sim_jobs(state, days, stm_every, k, preset, seeds, captures)
+    runs = run_sim_protocol(jobs, workers, json_out)
+    names = [b["name"] for b in jobs[0]["memory"]] if jobs[0]["memory"] else None
+    if names is None:
+        from breakfast_cli.memory.episodic import load_preset
+        from breakfast_cli.resources import preset_path
+
+        names = [b.name for b in load_preset(preset_path(jobs[0]["preset"]), state.catalog)]
+    doc = {
+        "runs": [{"seed": s, "days": run, "summary": _summary(run, names)} for s, run in zip(seeds, runs)],
+        "accuracy": pt.setup_accuracy(runs),
+        "objects": pt.table2(runs, state.catalog),
+        "timing": pt.timing(runs),
+    }
+    if len(seeds) == 1:
+        doc["days"], doc["summary"] = runs[0], doc["runs"][0]["summary"]
+    if json_out:
+        emit_json(doc)
+        return
+    print_sim_protocol(doc, days, stm_every, k)
+
+
+def _summary(run, names):
+    out = {n: {"chosen": 0, "by_stm": 0, "correct": 0} for n in names}
+    for d in run:
+        row = out.setdefault(d["breakfast"], {"chosen": 0, "by_stm": 0, "correct": 0})
+        row["chosen"] += 1
+        row["by_stm"] += d["reason"] == "least-eaten"
+        row["correct"] += bool(d["correct"])
+    return out
+
+
+def print_sim_protocol(doc, days, stm_every, k) -> None:
+    from rich.table import Table
+
+    out = console()
+    for run in doc["runs"]:
+        log = Table(title=f"seed {run['seed']}: {days} days, STM every {stm_every}th day, k = {k}")
+        for col in ("day", "breakfast", "chosen by", "result", "failed objects"):
+            log.add_column(col)
+        for d in run["days"]:
+            failed = [f"{o['item']} ({'/'.join(e.upper() for e in ('pe', 'me', 'ge') if o[e])})"
+                      for o in d["objects"] if not o["user_fetch"] and (o["me"] or o["pe"] or o["ge"])]
+            log.add_row(str(d["day"]), d["breakfast"], "STM" if d["reason"] == "least-eaten" else "user",
+                        "[green]correct[/green]" if d["correct"] else "[red]incorrect[/red]", ", ".join(failed))
+        out.print(log)
+    acc = doc["accuracy"]
+    objects = Table(title="per-object errors over all seeds (paper's Table II beside)")
+    for col in ("object", "PE", "ME", "GE", "paper PE", "paper ME", "paper GE"):
+        objects.add_column(col)
+    for r in doc["objects"]:
+        p = r["paper"]
+        objects.add_row(r["object"], r["pe"], r["me"], r["ge"], p["pe"], p["me"], p["ge"])
+    out.print(objects)
+    t = doc["timing"]
+    out.print(
+        f"correct setups per seed: {', '.join(acc['per_seed'])} (mean {acc['mean_correct']:.1f}/{acc['days']}; "
+        f"paper {acc['paper']})\nmedian time per setup: {t['median_wall_seconds']:.1f} wall s, "
+        f"{t['median_sim_seconds']:.0f} simulated s (paper's robot: about {t['paper_seconds']:.0f} s)"
+    )

@@ -29,9 +29,13 @@ class Day:
     items: tuple[str, ...]
     reason: str
     at: str = ""
+    correct: bool | None = None  # set when the robot really laid the table (serve --sim)
 
     def to_json(self) -> dict:
-        return {"day": self.day, "breakfast": self.breakfast, "items": list(self.items), "reason": self.reason, "at": self.at}
+        doc = {"day": self.day, "breakfast": self.breakfast, "items": list(self.items), "reason": self.reason, "at": self.at}
+        if self.correct is not None:
+            doc["correct"] = self.correct
+        return doc
 
 
 @dataclass
@@ -91,7 +95,10 @@ def parse_stm(doc, source: str) -> ShortTermMemory:
             raise BreakfastError(f"{where}: needs a breakfast name and a list of items")
         if d.get("reason") not in REASONS:
             raise BreakfastError(f"{where}: reason must be one of {', '.join(REASONS)}")
-        days.append(Day(n, d["breakfast"], tuple(map(str, d.get("items", []))), d["reason"], str(d.get("at", ""))))
+        correct = d.get("correct")
+        if correct is not None and not isinstance(correct, bool):
+            raise BreakfastError(f"{where}: 'correct' must be true or false")
+        days.append(Day(n, d["breakfast"], tuple(map(str, d.get("items", []))), d["reason"], str(d.get("at", "")), correct))
         last = n
     return ShortTermMemory(k, days)
 
@@ -104,13 +111,14 @@ def save(store: Store, stm: ShortTermMemory) -> None:
     store.write_json(FILE, {"schema_version": SCHEMA_VERSION, "k": stm.k, "days": [d.to_json() for d in stm.days]})
 
 
-def log_day(store: Store, breakfast: str, items, reason: str, k: int | None = None) -> Day:
+def log_day(store: Store, breakfast: str, items, reason: str, k: int | None = None, correct: bool | None = None) -> Day:
     """Append the next day to the log (and set k when given), under the lock."""
     with store.locked():
         stm = load(store)
         if k is not None:
             stm.k = check_k(k)
-        day = Day(stm.next_day, breakfast, tuple(items), reason, datetime.now(timezone.utc).isoformat(timespec="seconds"))
+        now = datetime.now(timezone.utc).isoformat(timespec="seconds")
+        day = Day(stm.next_day, breakfast, tuple(items), reason, now, correct)
         stm.days.append(day)
         save(store, stm)
     return day
