@@ -107,7 +107,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         con.print(f"3D position error: median {pe['median'] * 100:.2f} cm, p95 {pe['p95'] * 100:.2f} cm; "
                   f"detection+lifting {report['ms_per_frame']:.1f} ms/frame "
                   f"(render {report['render_ms_per_frame']:.1f} ms); "
-                  f"{report['hidden_objects_not_scored']} hidden objects not scored")
+                  f"{report['not_scored']['hidden_or_truncated']} objects hidden or cut by the frame not scored")
 
     @command(app, "capture")
     def capture_cmd(

@@ -37,6 +37,12 @@ class Truth:
     position: tuple[float, float, float]
     visible_px: int
     body: int
+    truncated: bool = False  # its pixels touch the image border
+
+    @property
+    def expected(self) -> bool:
+        """Fully in the frame and not hidden: a detector should find it."""
+        return self.visible_px >= MIN_VISIBLE_PX and not self.truncated
 
 
 @dataclass
@@ -162,8 +168,10 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
     truth = []
     for name in on:
         body = world.bodies[name]
-        vis = int(np.count_nonzero(frame.label_mask == body))
-        truth.append(Truth(name, world.object_pose(name)[0], vis, body))
+        ys, xs = np.nonzero(frame.label_mask == body)
+        h, w = frame.label_mask.shape
+        cut = bool(len(xs)) and (xs.min() <= 0 or ys.min() <= 0 or xs.max() >= w - 1 or ys.max() >= h - 1)
+        truth.append(Truth(name, world.object_pose(name)[0], int(len(xs)), body, cut))
     cap = Capture(seed, t.name, frame, truth, extra)
     for b in extra:
         p.removeBody(b, physicsClientId=world.client)

@@ -9,7 +9,9 @@
 The built-in detector: segments above the table plane (segment.py), colour and shape
 features (features.py), a random forest (cv2.ml.RTrees) over them with a "background" class
 for what is no catalog object, and the lift to 3D with a per-class offset learned in
-training (the visible top surface is not the bounding-box centre).
+training (the visible top surface is not the bounding-box centre).  Segments touching the
+image border are not reported: part of the object is outside the frame, so neither its
+class nor its position can be trusted; the robot turns its head instead (observe.py).
 """
 
 from __future__ import annotations
@@ -117,6 +119,10 @@ class BuiltinDetector:
         self.offsets = {k: np.asarray(v, float) for k, v in offsets.items()}
         self.meta = meta
         self.last_ms = 0.0
+        # an object cut by the frame edge is not reported (its 3D position would be wrong):
+        # the robot looks again with another head pose (observe.py)
+        self.keep_truncated = False
+        self.sizes: dict[str, float] = {}  # longest footprint side per class (from the catalog)
 
     def classify(self, feats: np.ndarray):
         """(class index, score) per row: the forest's majority vote and its share of the trees."""
@@ -131,6 +137,34 @@ class BuiltinDetector:
         score = counts[np.arange(len(counts)), best] / np.maximum(counts.sum(axis=1), 1)
         return header[best], score
 
+    def _merge_parts(self, label, parts, cut):
+        """Segments of one label closer than 0.8 object lengths are one object split by an
+        occluder: merge their points and lift again (there is one object of each kind)."""
+        from breakfast_cli.perception.features import lift, top_height
+        from breakfast_cli.perception.segment import Segment
+
+        radius = max(NMS_RADIUS, 0.8 * self.sizes.get(label, 0.0))
+        parts = sorted(parts, key=lambda p: -p[1])
+        merged = []
+        while parts:
+            seed, rest = parts[0], parts[1:]
+            group = [seed] + [p for p in rest if math.dist(p[2][:2], seed[2][:2]) < radius]
+            parts = [p for p in rest if not any(p is g for g in group)]
+            if len(group) == 1:
+                merged.append(tuple(seed))
+                continue
+            segs = [g[0] for g in group]
+            x0 = min(sg.box[0] for sg in segs)
+            y0 = min(sg.box[1] for sg in segs)
+            x1 = max(sg.box[0] + sg.box[2] for sg in segs)
+            y1 = max(sg.box[1] + sg.box[3] for sg in segs)
+            seg = Segment(np.concatenate([sg.ys for sg in segs]), np.concatenate([sg.xs for sg in segs]),
+                          np.concatenate([sg.pts for sg in segs]), np.concatenate([sg.heights for sg in segs]),
+                          (x0, y0, x1 - x0, y1 - y0))
+            table_z = -cut.plane[1] / cut.plane[0][2]
+            merged.append((seg, max(g[1] for g in group), lift(seg, table_z, top_height(seg))))
+        return merged
+
     def detect(self, rgb, depth, intr, pose) -> list[Detection]:
         check_image(rgb, depth)
         if depth is None:
@@ -138,14 +172,18 @@ class BuiltinDetector:
         t0 = time.perf_counter()
         cut, feats, lifted = segment_features(rgb, depth, intr, pose)
         idx, score = self.classify(feats)
-        dets = []
+        groups: dict[str, list] = {}
         for seg, k, s, pos in zip(cut.segments, idx, score, lifted):
             label = self.classes[k]
-            if label == BACKGROUND:
+            if label == BACKGROUND or (seg.truncated and not self.keep_truncated):
                 continue
-            if label in self.offsets:
-                pos = from_view_offset(pose.t, pos, self.offsets[label])
-            dets.append(Detection(label, float(s), seg.box, tuple(float(v) for v in pos)))
+            groups.setdefault(label, []).append([seg, float(s), pos])
+        dets = []
+        for label, parts in groups.items():
+            for seg, s, pos in self._merge_parts(label, parts, cut):
+                if label in self.offsets:
+                    pos = from_view_offset(pose.t, pos, self.offsets[label])
+                dets.append(Detection(label, s, seg.box, tuple(float(v) for v in pos)))
         out = nms(dets)
         self.last_ms = (time.perf_counter() - t0) * 1000.0
         return out
@@ -193,7 +231,10 @@ def load_builtin(model_dir: Path | None = None, catalog=None) -> BuiltinDetector
         if unknown:
             raise BreakfastError(
                 f"perception model {meta_path} knows objects not in the catalog ({', '.join(unknown)}): {RETRAIN}")
-    return BuiltinDetector(forest, classes, offsets, meta)
+    det = BuiltinDetector(forest, classes, offsets, meta)
+    if catalog is not None:
+        det.sizes = {o.name: max(o.size[:2]) for o in catalog.objects}
+    return det
 
 
 def load_detector(spec: str | None = None, catalog=None, model_dir: Path | None = None):

@@ -23,6 +23,7 @@ MAX_HEIGHT = 0.5
 PLANE_TOL = 0.008
 MIN_AREA_M2 = 2.5e-4  # fronto-parallel area of a segment (about 1.6 cm square)
 MIN_TABLE_Z, MAX_TABLE_Z = 0.25, 1.6
+BORDER = 2  # px: a segment this close to the image edge is cut by it
 
 
 @dataclass
@@ -32,6 +33,7 @@ class Segment:
     pts: np.ndarray  # N x 3 world points
     heights: np.ndarray  # N, above the plane
     box: tuple[int, int, int, int]  # x, y, w, h
+    truncated: bool = False  # touches the image border: part of the object may be outside
 
 
 @dataclass
@@ -160,5 +162,7 @@ def cut_scene(depth: np.ndarray, intr, pose, seed: int = 0) -> SceneCut:
         if len(idx) * (zmed / intr.fx) ** 2 < MIN_AREA_M2:
             continue
         box = (int(stats[k, 0]), int(stats[k, 1]), int(stats[k, 2]), int(stats[k, 3]))
-        segments.append(Segment(cy_[idx], cx_[idx], cpts[idx], height[cy_[idx], cx_[idx]], box))
+        truncated = box[0] <= BORDER or box[1] <= BORDER or box[0] + box[2] >= w - BORDER or \
+            box[1] + box[3] >= h - BORDER
+        segments.append(Segment(cy_[idx], cx_[idx], cpts[idx], height[cy_[idx], cx_[idx]], box, truncated))
     return SceneCut((n, d), float(-d / n[2]), segments, filt)

@@ -5,8 +5,9 @@
 
 Scoring: a detection is a true positive when an unmatched ground-truth object of its label
 lies within MATCH_RADIUS (xy) of it, matched greedily by score.  Objects showing fewer than
-MIN_VISIBLE_PX pixels (hidden behind others or out of view) are not expected; a detection
-on one of those counts neither way.  Position error: 3D distance from a true positive's
+MIN_VISIBLE_PX pixels (hidden behind others or out of view) or cut by the image border
+(which the detector declines to report) are not expected; a detection on one of those
+counts neither way.  Their number is reported ("not_scored").  Position error: 3D distance from a true positive's
 position to the object's true bounding-box centre.
 """
 
@@ -17,7 +18,7 @@ import time
 
 import numpy as np
 
-from breakfast_cli.perception.dataset import MIN_VISIBLE_PX, eval_seed, make_capture, train_seed
+from breakfast_cli.perception.dataset import eval_seed, make_capture, train_seed
 from breakfast_cli.perception.detector import (
     BACKGROUND,
     MODEL_DIR,
@@ -62,7 +63,7 @@ def collect(world, seeds, clutter: bool, progress=None):
         cut, feats, lift = segment_features(f.rgb, f.depth, f.intrinsics, f.pose)
         labels, tpos = _label_segments(cut, cap, body_to_name)
         for i, lab in enumerate(labels):
-            if lab is None:
+            if lab is None or cut.segments[i].truncated:  # the detector never reports those
                 continue
             X.append(feats[i])
             y.append(lab)
@@ -111,14 +112,16 @@ def train(world, images: int, seed: int = 0, progress=None, model_dir=MODEL_DIR,
                            "per_class": counts}}
     if save:
         save_model(forest, classes, offsets, meta, model_dir)
+    det = BuiltinDetector(forest, classes, offsets, meta)
+    det.sizes = {o.name: max(o.size[:2]) for o in world.catalog.objects}
     return {"images": images, "segments": len(y), "classes": len(present), "seconds": time.perf_counter() - t0,
-            "model_dir": str(model_dir), "detector": BuiltinDetector(forest, classes, offsets, meta)}
+            "model_dir": str(model_dir), "detector": det}
 
 
 def match(dets, truth):
     """Greedy matching -> (tp list of (label, error), fp labels, fn labels)."""
-    expected = [t for t in truth if t.visible_px >= MIN_VISIBLE_PX]
-    hidden = [t for t in truth if t.visible_px < MIN_VISIBLE_PX]
+    expected = [t for t in truth if t.expected]
+    hidden = [t for t in truth if not t.expected]
     used = set()
     tps, fps = [], []
     for d in sorted(dets, key=lambda d: -d.score):
@@ -148,9 +151,10 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None) -> dict
     tp = {n: 0 for n in names}
     fp = {n: 0 for n in names}
     fn = {n: 0 for n in names}
-    errors, det_ms, render_ms, hidden = [], [], [], 0
+    errors, det_ms, render_ms, hidden, truncated = [], [], [], 0, 0
     for i in range(images):
         cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False)
+        truncated += sum(1 for t in cap.truth if t.truncated and t.visible_px > 0)
         f = cap.frame
         t0 = time.perf_counter()
         dets = detector.detect(f.rgb, f.depth, f.intrinsics, f.pose)
@@ -185,6 +189,6 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None) -> dict
         "position_error_m": {"median": round(float(np.median(err)), 5), "p95": round(float(np.percentile(err, 95)), 5)},
         "ms_per_frame": round(float(np.mean(det_ms)), 2) if det_ms else 0.0,
         "render_ms_per_frame": round(float(np.mean(render_ms)), 2) if render_ms else 0.0,
-        "hidden_objects_not_scored": hidden,
+        "not_scored": {"hidden_or_truncated": hidden, "truncated_by_frame": truncated},
         "match_radius_m": MATCH_RADIUS,
     }

@@ -38,6 +38,9 @@ PREGRASP_UP = 0.09  # pre-grasp / post-lift height above the grasp pose
 LIFT_UP = 0.12
 PLACE_DROP = 0.006  # release with the object's bottom this high over the table
 COLLISION_MARGIN = 0.004
+HELD_MARGIN = 0.015  # a held object keeps this much farther from everything (it may sit askew)
+LIFT_CLEAR = 0.04  # lift until the held object's bottom clears the tallest neighbour by this
+EXTEND_RESOLUTION = 0.03  # rad between collision checks along an arm path
 MIN_HELD_WIDTH = 0.006  # fingers nearer than this are shut on nothing
 
 
@@ -105,7 +108,8 @@ ARM_LINK_NAMES = ("shoulder_pan_link", "shoulder_lift_link", "upperarm_roll_link
 SELF_PAIRS_BODY = ("base_link", "torso_lift_link", "head_pan_link", "head_tilt_link")
 
 
-def arm_collision_fn(robot: Robot, ps: PlanningScene, held=None, ignore=(), margin: float = COLLISION_MARGIN):
+def arm_collision_fn(robot: Robot, ps: PlanningScene, held=None, ignore=(), margin: float = COLLISION_MARGIN,
+                     held_margin: float = HELD_MARGIN):
     """conf -> True when the arm (and the held object's proxy) would collide.
 
     Sets the arm joints: call it inside `robot.saved_state()`.  `held` = (shape, pos, quat)
@@ -146,7 +150,7 @@ def arm_collision_fn(robot: Robot, ps: PlanningScene, held=None, ignore=(), marg
             if wp[2] < 0.05:
                 return True
             for b in static:
-                if p.getClosestPoints(b, -1, margin, collisionShapeB=shape, collisionShapePositionB=wp,
+                if p.getClosestPoints(b, -1, held_margin, collisionShapeB=shape, collisionShapePositionB=wp,
                                       collisionShapeOrientationB=wq, physicsClientId=c):
                     return True
             for ln in body_links:
@@ -155,7 +159,7 @@ def arm_collision_fn(robot: Robot, ps: PlanningScene, held=None, ignore=(), marg
                                       physicsClientId=c):
                     return True
             for pr in proxies:
-                if p.getClosestPoints(-1, -1, margin, collisionShapeA=pr.shape, collisionShapePositionA=pr.pos,
+                if p.getClosestPoints(-1, -1, held_margin, collisionShapeA=pr.shape, collisionShapePositionA=pr.pos,
                                       collisionShapeOrientationA=pr.quat, collisionShapeB=shape,
                                       collisionShapePositionB=wp, collisionShapeOrientationB=wq,
                                       physicsClientId=c):
@@ -269,7 +273,7 @@ def _arm_sampler(robot: Robot, rng):
 def plan_arm(robot: Robot, goal, collision_fn, rng, max_time: float = 1.5):
     with robot.saved_state():
         path = plan_motion(robot.arm_conf(), goal, _arm_sampler(robot, rng), euclidean,
-                           interpolate_extend(0.06), collision_fn, rng=rng, max_iterations=1500,
+                           interpolate_extend(EXTEND_RESOLUTION), collision_fn, rng=rng, max_iterations=1500,
                            max_time=max_time)
     return path
 
@@ -337,9 +341,12 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     if on_closed is not None:
         on_closed()
     robot.step(0.15)
-    # lift straight up
+    # lift straight up, until the object's bottom clears its perceived neighbours
+    lift = lift_target(ps, obj, g, table_z, label)
     with robot.saved_state():
-        up = cartesian_path(robot, robot.tcp_pose()[0], g.lift, quat, rng=rng)
+        up = cartesian_path(robot, robot.tcp_pose()[0], lift, quat, rng=rng)
+        if up is None:
+            up = cartesian_path(robot, robot.tcp_pose()[0], g.lift, quat, rng=rng)
     if up is None:
         up = [q_pre]
     robot.move_arm(up, speed=0.3)
@@ -358,6 +365,18 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     robot.move_arm(path, speed=0.6)
     ps.remove(label)
     return PickResult(True, "", g, robot.gripper_width(), sim_seconds=robot.sim_time - t0)
+
+
+def lift_target(ps: PlanningScene, obj: CatalogObject, g: GraspPlan, table_z: float, label: str):
+    """TCP position straight above the grasp, high enough to carry the object over its neighbours."""
+    x, y, z = g.grasp
+    tallest = table_z
+    for pr in ps.proxies.values():
+        if pr.label != label and math.hypot(pr.pos[0] - x, pr.pos[1] - y) < 0.6:
+            tallest = max(tallest, pr.pos[2] + pr.size[2] / 2)
+    bottom = z + g.tcp_to_center - obj.size[2] / 2  # world z of the object's bottom at the grasp
+    need = tallest + LIFT_CLEAR - bottom
+    return (x, y, z + min(max(LIFT_UP, need), 0.35))
 
 
 def held_proxy(ps: PlanningScene, obj: CatalogObject, g: GraspPlan):
