@@ -43,7 +43,8 @@ def test_detector_sees_only_pixels(monkeypatch):
 
     det = load_detector(None, CATALOG)
     with open_world(seed=2) as world:
-        world.place_on_dining(["orange", "bowl"], np.random.default_rng(2))
+        for name, at in (("orange", (0.1, -0.12)), ("bowl", (0.05, 0.12))):
+            world.set_object_pose(name, *world.rest_pose(name, "dining", at))
         t = world.table("dining")
         pose = head_camera_pose(t.approach, *look_at(t.approach, (*t.center, t.size[2]), 0.35), 0.35)
         frame = render_rgbd(world.client, pose, seed=5)

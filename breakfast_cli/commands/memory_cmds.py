@@ -36,6 +36,18 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             None, "--from-file", help="Teach every breakfast of a preset (paper-7, large-20, unconventional-12) or YAML file."
         ),
         replace: bool = typer.Option(False, "--replace", help="Overwrite breakfasts that are already taught."),
+        sim_place: Optional[str] = typer.Option(
+            None, "--sim-place", help="Place these objects on the simulated dining table; teach what the robot sees."
+        ),
+        image: Optional[Path] = typer.Option(None, "--image", help="Teach what perception sees in an RGB image file."),
+        depth: Optional[Path] = typer.Option(None, "--depth", help="Depth for --image: 16-bit PNG (mm) or .npy (m)."),
+        camera: Optional[Path] = typer.Option(
+            None, "--camera", help="Camera of --image: a detections.json from `breakfast capture` (default: the teach pose)."
+        ),
+        detector: Optional[str] = typer.Option(
+            None, "--detector", help="builtin (default), darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES[,SIZE]."
+        ),
+        seed: int = typer.Option(0, "--seed", help="Seed of the simulated placement, lighting and sensor noise."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Teach a breakfast option (stored in episodic memory)."""
@@ -43,16 +55,52 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         from breakfast_cli.resources import preset_path
 
         state = get_state(ctx)
+        given = [o for o, v in (("--items", items), ("--from-file", from_file), ("--sim-place", sim_place),
+                                ("--image", image)) if v is not None]
+        if len(given) > 1:
+            raise BreakfastError(f"give one of --items, --from-file, --sim-place, --image, not both ({' and '.join(given)})")
+        if (depth is not None or camera is not None) and image is None:
+            raise BreakfastError("--depth and --camera go with --image")
+        seen_doc = None
         if from_file is not None:
-            if name is not None or items is not None:
+            if name is not None:
                 raise BreakfastError("give either NAME --items ... or --from-file, not both")
             new = episodic.load_preset(preset_path(from_file), state.catalog)
-        elif name is None or items is None:
-            raise BreakfastError("teach needs NAME and --items a,b,c (or --from-file PRESET)")
+        elif name is None or not given:
+            raise BreakfastError("teach needs NAME and --items a,b,c, --sim-place a,b,c or --image RGB (or --from-file PRESET)")
+        elif sim_place is not None or image is not None:
+            from breakfast_cli.perception import teaching
+
+            episodic.check_name(name)
+            if sim_place is not None:
+                placed = teaching.check_placement(split_items(sim_place), state.scene, state.catalog)
+                from breakfast_cli.perception.detector import load_detector
+
+                det = load_detector(detector, state.catalog)
+                result = teaching.see_sim_placement(state.scene, state.catalog, placed, seed, det)
+                seen = result.seen
+                seen_doc = {"name": name, "placed": result.placed, "seen": seen,
+                            "learning_error": result.learning_error}
+            else:
+                seen, _ = teaching.see_image(image, depth, state.scene, state.catalog, detector, camera)
+                seen_doc = {"name": name, "image": str(image), "seen": seen}
+            if not seen:
+                raise BreakfastError("perception saw no catalog object: nothing taught")
+            new = [episodic.make_breakfast(name, seen, state.catalog, source="sim" if sim_place else "image")]
         else:
             new = [episodic.make_breakfast(name, split_items(items), state.catalog)]
         episodic.teach(state.store, state.catalog, new, replace=replace)
-        if json_out:
+        if seen_doc is not None:
+            if json_out:
+                emit_json(seen_doc)
+            else:
+                typer.echo(f"taught '{name}': {', '.join(new[0].items)} (what the robot saw)")
+                if seen_doc.get("learning_error"):
+                    missed = [p for p in seen_doc["placed"] if p not in seen_doc["seen"]]
+                    extra = [p for p in seen_doc["seen"] if p not in seen_doc["placed"]]
+                    typer.echo(f"learning error: placed {', '.join(seen_doc['placed'])}; "
+                               f"missed {', '.join(missed) or 'nothing'}, saw extra {', '.join(extra) or 'nothing'}")
+        elif json_out:
             emit_json(new[0].to_json() if from_file is None else [b.to_json() for b in new])
         elif from_file is None:
             typer.echo(f"taught '{new[0].name}': {', '.join(new[0].items)}")
