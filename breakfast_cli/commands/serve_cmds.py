@@ -176,12 +176,12 @@ def _print_protocol(served, rows, days, stm_every, k, seed) -> None:
     out.print(table)
 
 
-def sim_jobs(state, days, stm_every, k, preset, seeds, captures=None) -> list[dict]:
-    """One protocol job per seed, over --home's memory when given, else the preset."""
+def sim_jobs(state, days, stm_every, k, preset, seeds, captures=None, use_memory=True) -> list[dict]:
+    """One protocol job per seed, over --home's memory when given (and no preset), else the preset."""
     from breakfast_cli.resources import preset_path
 
     memory = None
-    if state.home_option is not None and preset is None:
+    if use_memory and state.home_option is not None and preset is None:
         memory = [b.to_json() for b in state.memory()]
         if not memory:
             raise BreakfastError("no breakfasts are taught in --home: pass --preset or teach some first")

@@ -1,0 +1,267 @@
+"""reproduce table1 | table2 | table3 | all: the paper's robot tables, ours beside theirs."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range
+from breakfast_cli.errors import BreakfastError
+
+SEEDS_HELP = "Seeds, A..B: each seed is one 15-day household history."
+
+
+def _memory(state):
+    from breakfast_cli.memory.episodic import load_preset
+    from breakfast_cli.resources import preset_path
+
+    return load_preset(preset_path("paper-7"), state.catalog)
+
+
+def _protocol(state, seeds, days, workers, quiet, captures=None):
+    from breakfast_cli.commands.serve_cmds import run_sim_protocol, sim_jobs
+
+    # the paper's tables are for Table I's seven breakfasts, whatever --home holds
+    jobs = sim_jobs(state, days, 5, 5, "paper-7", seeds, captures, use_memory=False)
+    return run_sim_protocol(jobs, workers, quiet)
+
+
+def _bar(quiet: bool, total: int, what: str):
+    """A rich progress bar (a no-op under --json)."""
+    import contextlib
+
+    if quiet:
+        return contextlib.nullcontext(lambda: None)
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    @contextlib.contextmanager
+    def bar():
+        with Progress(TextColumn(what), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      console=console(), transient=True) as p:
+            task = p.add_task(what, total=total)
+            yield lambda: p.advance(task)
+
+    return bar()
+
+
+def table1_doc(state, runs, memory, seeds, quiet):
+    from breakfast_cli.experiments import paper_tables as pt
+    from breakfast_cli.experiments.robot_tables import learning_errors
+
+    with _bar(quiet, len(seeds) * len(memory), "teaching by --sim-place (learning error)") as tick:
+        le = learning_errors(state, memory, seeds, on_trial=tick)
+    return {"rows": pt.table1(runs, memory, le, len(seeds)), "accuracy": pt.setup_accuracy(runs), "timing": pt.timing(runs)}
+
+
+def table3_doc(state, memory, seeds, quiet, captures=None):
+    from breakfast_cli.experiments import paper_tables as pt
+    from breakfast_cli.experiments.robot_tables import surprise_setups
+
+    rows = []
+    with _bar(quiet, 5 * len(seeds), "setting up surprises") as tick:
+        for seed in seeds:
+            where = captures / f"seed-{seed}" if captures else None
+            for row in pt.table3(surprise_setups(state, memory, seed, 5, where, on_setup=tick)):
+                rows.append({"seed": seed, **row})
+    return {"rows": rows}
+
+
+def _rich(title, headers, rows):
+    from rich.table import Table
+
+    table = Table(title=title)
+    for h in headers:
+        table.add_column(h)
+    for r in rows:
+        table.add_row(*[str(c) for c in r])
+    return table
+
+
+def table1_rows(doc):
+    headers = ["breakfast option", "accuracy", "paper", "STM", "paper", "LE", "paper"]
+    rows = [[", ".join(r["items"]), r["accuracy"], r["paper"]["accuracy"], r["stm"], r["paper"]["stm"],
+             r["learning_error"] or "-", r["paper"]["learning_error"]] for r in doc["rows"]]
+    return headers, rows
+
+
+def table2_rows(rows):
+    headers = ["object", "PE", "paper", "ME", "paper", "GE", "paper"]
+    return headers, [[r["object"], r["pe"], r["paper"]["pe"], r["me"], r["paper"]["me"], r["ge"], r["paper"]["ge"]] for r in rows]
+
+
+def table3_rows(doc):
+    headers = ["seed", "breakfast option (ours)", "valid?", "repaired?", "LE", "PE", "ME", "correct"]
+    rows = [[r["seed"], ", ".join(r["items"]), "Yes" if r["valid"] else "No", "yes" if r["repaired"] else "no",
+             r["learning_error"], r["pe"], r["me"], "yes" if r["correct"] else "no"] for r in doc["rows"]]
+    return headers, rows
+
+
+def paper_table3_rows():
+    from breakfast_cli.experiments.paper_tables import PAPER_TABLE3
+
+    return ["paper's breakfast option", "valid?", "LE", "PE", "ME"], [list(r) for r in PAPER_TABLE3]
+
+
+def summary_lines(accuracy, timing) -> list[str]:
+    speed = f", {timing['speedup_vs_paper']:.0f}x faster" if timing["speedup_vs_paper"] else ""
+    return [
+        f"correct setups per seed: {', '.join(accuracy['per_seed'])} (mean {accuracy['mean_correct']:.1f}/{accuracy['days']}; paper {accuracy['paper']})",
+        f"median time per setup: {timing['median_wall_seconds']:.1f} wall s, {timing['median_sim_seconds']:.0f} simulated s "
+        f"(paper's robot: about {timing['paper_seconds']:.0f} s{speed})",
+    ]
+
+
+def _markdown(headers, rows) -> str:
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _seeds(text: str) -> list[int]:
+    seeds = parse_seed_range(text)
+    if not seeds:
+        raise BreakfastError(f"no seeds in '{text}'")
+    return seeds
+
+
+def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
+    @command(reproduce_app, "table1")
+    def table1(
+        ctx: typer.Context,
+        seeds: str = typer.Option("0..2", "--seeds", help=SEEDS_HELP),
+        days: int = typer.Option(15, "--days", help="Days per seed (the paper: 15)."),
+        workers: int = typer.Option(1, "--workers", help="Seeds run in this many parallel processes."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Table I: per breakfast, accuracy (correct/chosen), STM picks and learning error."""
+        state, seeds_ = get_state(ctx), _seeds(seeds)
+        memory = _memory(state)
+        runs = _protocol(state, seeds_, days, workers, json_out)
+        doc = table1_doc(state, runs, memory, seeds_, json_out)
+        if json_out:
+            emit_json(doc)
+            return
+        out = console()
+        out.print(_rich(f"Table I over {len(seeds_)} seeds x {days} days (ours beside the paper's 15 runs)", *table1_rows(doc)))
+        for line in summary_lines(doc["accuracy"], doc["timing"]):
+            out.print(line)
+
+    @command(reproduce_app, "table2")
+    def table2(
+        ctx: typer.Context,
+        seeds: str = typer.Option("0..2", "--seeds", help=SEEDS_HELP),
+        days: int = typer.Option(15, "--days", help="Days per seed (the paper: 15)."),
+        workers: int = typer.Option(1, "--workers", help="Seeds run in this many parallel processes."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Table II: per graspable object, perceptual, manipulation and grasp error ratios."""
+        from breakfast_cli.experiments import paper_tables as pt
+
+        state, seeds_ = get_state(ctx), _seeds(seeds)
+        runs = _protocol(state, seeds_, days, workers, json_out)
+        rows = pt.table2(runs, state.catalog)
+        if json_out:
+            emit_json({"rows": rows, "accuracy": pt.setup_accuracy(runs), "timing": pt.timing(runs)})
+            return
+        out = console()
+        out.print(_rich(f"Table II over {len(seeds_)} seeds x {days} days", *table2_rows(rows)))
+        for line in summary_lines(pt.setup_accuracy(runs), pt.timing(runs)):
+            out.print(line)
+
+    @command(reproduce_app, "table3")
+    def table3(
+        ctx: typer.Context,
+        seeds: str = typer.Option("0..0", "--seeds", help="Seeds: each seed creates and sets up 5 surprises."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Table III: five surprises created from Table I's breakfasts, set up by the robot."""
+        state, seeds_ = get_state(ctx), _seeds(seeds)
+        doc = table3_doc(state, _memory(state), seeds_, json_out)
+        if json_out:
+            emit_json(doc)
+            return
+        con = console()
+        con.print(_rich("Table III (ours): surprises the robot created and set up", *table3_rows(doc)))
+        con.print(_rich("Table III (the paper's)", *paper_table3_rows()))
+
+    @command(reproduce_app, "all")
+    def reproduce_all(
+        ctx: typer.Context,
+        seeds: str = typer.Option("0..2", "--seeds", help=SEEDS_HELP),
+        days: int = typer.Option(15, "--days", help="Days per seed (the paper: 15)."),
+        workers: int = typer.Option(1, "--workers", help="Seeds run in this many parallel processes."),
+        creativity_seeds: str = typer.Option("0..99", "--creativity-seeds", help="Seeds for the simulated creativity experiments."),
+        out: Path = typer.Option(Path("report"), "--out", help="Directory for report.md and its pictures."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON (the report is still written)."),
+    ) -> None:
+        """Every table of the paper, ours beside theirs, into OUT/report.md with pictures."""
+        from breakfast_cli.experiments import creativity as cx
+        from breakfast_cli.experiments import paper_tables as pt
+        from breakfast_cli.memory.episodic import load_preset
+        from breakfast_cli.resources import preset_path
+
+        state, seeds_, cseeds = get_state(ctx), _seeds(seeds), _seeds(creativity_seeds)
+        if out.exists() and not out.is_dir():
+            raise BreakfastError(f"--out {out} exists and is not a directory")
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise BreakfastError(f"cannot create {out}: {exc.strerror or exc}") from None
+        memory = _memory(state)
+        caps = out / "captures"
+        shutil.rmtree(caps, ignore_errors=True)
+        runs = _protocol(state, seeds_, days, workers, json_out, captures=caps / "experiment1")
+        t1 = table1_doc(state, runs, memory, seeds_, json_out)
+        t2 = pt.table2(runs, state.catalog)
+        t3 = table3_doc(state, memory, seeds_[:1], json_out, captures=caps / "surprises")
+        creativity = []
+        for preset, n in (("paper-7", 50), ("large-20", 200), ("unconventional-12", 50)):
+            mem = load_preset(preset_path(preset), state.catalog)
+            creativity.append({"preset": preset, **cx.reproduce(mem, state.catalog, n, cseeds)})
+        report = _report(t1, t2, t3, creativity, seeds_, days, cseeds, out, caps, cx)
+        (out / "report.md").write_text(report, encoding="utf-8")
+        doc = {"table1": t1, "table2": {"rows": t2}, "table3": t3, "creativity": creativity, "report": str(out / "report.md")}
+        if json_out:
+            emit_json(doc)
+            return
+        con = console()
+        con.print(_rich("Table I (ours beside the paper's)", *table1_rows(t1)))
+        con.print(_rich("Table II", *table2_rows(t2)))
+        con.print(_rich("Table III (ours)", *table3_rows(t3)))
+        con.print(_rich("Table III (the paper's)", *paper_table3_rows()))
+        for line in summary_lines(t1["accuracy"], t1["timing"]):
+            con.print(line)
+        con.print(f"report written to {out / 'report.md'}")
+
+
+def _report(t1, t2, t3, creativity, seeds, days, cseeds, out: Path, caps: Path, cx) -> str:
+    first = sorted(caps.glob("experiment1/seed-*/day-*/dining-final.png"))[:3]
+    surprises = sorted(caps.glob("surprises/seed-*/surprise-*/dining-final.png"))
+    pics = lambda paths: "\n".join(f"![{p.parent.name}]({p.relative_to(out).as_posix()})" for p in paths)  # noqa: E731
+    seeds_text = f"{seeds[0]}..{seeds[-1]}"
+    return "\n\n".join(
+        [
+            "# breakfast-cli: the paper's tables, ours beside theirs",
+            f"Robot experiments in the simulated household: {len(seeds)} seeds ({seeds_text}) x {days} days of "
+            "Experiment 1 on Table I's seven breakfasts; the paper ran 15 setups on a real Fetch. "
+            "Every error below emerged from physics, sensing and planning; ground truth only scored them.",
+            "## Table I: setting up the taught breakfasts",
+            _markdown(*table1_rows(t1)),
+            "\n".join(f"- {line}" for line in summary_lines(t1["accuracy"], t1["timing"])),
+            "LE is measured by teaching each breakfast with `teach --sim-place` once per seed.",
+            "## Table II: errors per graspable object",
+            _markdown(*table2_rows(t2)),
+            "## Table III: surprises created and set up",
+            _markdown(*table3_rows(t3)),
+            "The paper's:",
+            _markdown(*paper_table3_rows()),
+            f"## Simulated creativity experiments ({len(cseeds)} seeds)",
+            cx.markdown_table(creativity),
+            "## Pictures: the dining table after setup",
+            pics(first) or "(no captures)",
+            pics(surprises),
+        ]
+    ) + "\n"
