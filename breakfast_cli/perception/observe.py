@@ -6,7 +6,7 @@
     result.views     # [(Frame, [Detection])] per head pose
 
 The paper's robot moved its head until it found what it looked for; here the head sweeps a
-table in TABLE_PANS head poses from the table's approach pose, torso up, and detections from
+table in a few head poses (table_views) from the table's approach pose, torso up, and detections from
 all views within FUSE_RADIUS of each other are one object whose label is the one with the
 highest summed score.
 """
@@ -23,7 +23,7 @@ from breakfast_cli.sim.camera import Frame, head_camera_pose, look_at, render_rg
 
 FUSE_RADIUS = 0.05
 TORSO = 0.35
-SWEEP = (-0.42, 0.0, 0.42)  # table-local y of the points the head looks at, times the half length
+SWEEP_REACH = 0.62  # the sweep's outer look points, as a fraction of the table's half length
 
 
 @dataclass
@@ -34,14 +34,16 @@ class Observation:
 
 
 def table_views(table, n_views: int = 3, torso: float = TORSO):
-    """Head poses sweeping a table from its approach pose."""
+    """Head poses (base_pose, pan, tilt, torso) sweeping a table from its approach pose.
+
+    The head looks at n_views points spread along the table's long (local y) axis.
+    """
     base = table.approach
-    half = table.size[1] / 2
-    fracs = SWEEP if n_views == 3 else (0.0,) if n_views == 1 else tuple(np.linspace(-0.42, 0.42, n_views) / 0.42 * 0.42)
+    reach = table.size[1] / 2 * SWEEP_REACH
+    ys = np.linspace(-reach, reach, n_views) if n_views > 1 else np.zeros(1)
     out = []
-    for f in fracs:
-        local = (0.0, f / 0.42 * half * 0.62 if n_views > 1 else 0.0)
-        x, y = table.to_world(local)
+    for ly in ys:
+        x, y = table.to_world((0.0, float(ly)))
         pan, tilt = look_at(base, (x, y, table.size[2]), torso)
         out.append((base, pan, tilt, torso))
     return out

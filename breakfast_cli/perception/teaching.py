@@ -116,7 +116,7 @@ def default_teach_pose(scene):
 def see_image(rgb_path: Path, depth_path: Path | None, scene, catalog, detector_spec=None, camera_json=None):
     """Labels seen in an image file (with depth for the built-in detector)."""
     from breakfast_cli.perception.detector import load_detector
-    from breakfast_cli.sim.camera import FETCH_HEAD, CameraPose, Intrinsics
+    from breakfast_cli.sim.camera import FETCH_HEAD, Intrinsics
 
     det = load_detector(detector_spec, catalog)  # a missing model fails before the image is read
     rgb = read_rgb(rgb_path)
@@ -129,7 +129,6 @@ def see_image(rgb_path: Path, depth_path: Path | None, scene, catalog, detector_
     elif rgb.shape[:2] != (FETCH_HEAD.height, FETCH_HEAD.width):
         intr = Intrinsics(rgb.shape[1], rgb.shape[0], FETCH_HEAD.fx * rgb.shape[1] / FETCH_HEAD.width,
                           FETCH_HEAD.fy * rgb.shape[0] / FETCH_HEAD.height)
-    _ = CameraPose
     dets = det.detect(rgb, depth, intr, pose)
     return _unique_in_catalog_order([d.label for d in dets], catalog), dets
 
