@@ -1,0 +1,79 @@
+"""The simulated robot through the CLI: contracts, STM logging, bad input (short runs for CI)."""
+
+import json
+
+import pytest
+
+from conftest import snapshot
+
+OBJECT_KEYS = {"item", "delivered", "pe", "me", "ge", "user_fetch", "pose_error_m"}
+
+
+def test_serve_sim_contract_and_stm_log(run, taught):
+    doc = run.json("serve", "milk-in-a-cup", "--sim", "--seed", "3")
+    assert doc["breakfast"] == "milk-in-a-cup" and doc["reason"] == "requested" and doc["day"] == 1
+    assert isinstance(doc["correct"], bool) and doc["sim_seconds"] > 0 and doc["wall_seconds"] > 0
+    assert {o["item"] for o in doc["objects"]} == {"milk", "cup"}
+    for o in doc["objects"]:
+        assert set(o) >= OBJECT_KEYS
+        assert not o["user_fetch"]  # milk and cup are graspable
+        assert o["delivered"] == (not o["me"])
+    assert doc["correct"] == all(o["delivered"] for o in doc["objects"])
+    day = run.json("stm", "show")["window"][0]
+    assert day["breakfast"] == "milk-in-a-cup" and day["correct"] == doc["correct"]
+
+
+def test_serve_sim_reports_user_fetched_objects(run, taught, tmp_path):
+    caps = tmp_path / "caps"
+    doc = run.json("serve", "fruit-plate", "--sim", "--seed", "1", "--captures", caps)
+    banana = next(o for o in doc["objects"] if o["item"] == "banana")
+    assert banana["user_fetch"] and not banana["pe"] and not banana["ge"]
+    assert (caps / "dining-final.png").exists()
+
+
+def test_simulate_days_sim_short_protocol(run):
+    doc = run.json("simulate-days", "--sim", "--days", "2", "--stm-every", "2", "--seeds", "0..0")
+    assert [d["reason"] for d in doc["days"]] == ["requested", "least-eaten"]
+    assert doc["runs"][0]["seed"] == 0 and len(doc["accuracy"]["per_seed"]) == 1
+    assert all("objects" in d and "correct" in d for d in doc["days"])
+    assert sum(r["chosen"] for r in doc["summary"].values()) == 2
+    assert doc["timing"]["median_wall_seconds"] > 0
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["serve", "--captures", "x"], "needs --sim"),
+        (["simulate-days", "--workers", "2"], "need --sim"),
+        (["simulate-days", "--sim", "--seeds", "3..1"], "seeds must look like"),
+        (["simulate-days", "--sim", "--workers", "0"], "--workers"),
+        (["simulate-days", "--sim", "--preset", "nope"], "unknown preset"),
+    ],
+)
+def test_sim_bad_input(run, taught, args, message):
+    before = snapshot(taught)
+    assert message in run(*args, code=2).stderr
+    assert snapshot(taught) == before
+
+
+def test_serve_sim_with_object_scene_lacks_logs_nothing(run, taught, tmp_path):
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(
+        "room: {size: [8, 6]}\ntables:\n"
+        "  - {name: k, role: kitchen, center: [2, 0], size: [0.6, 1.2, 0.75], approach: [1.05, 0, 0]}\n"
+        "  - {name: d, role: dining, center: [-2, 0], size: [0.8, 1.4, 0.75], approach: [-1.05, 0, 3.14159], slots: [[0.18, 0], [0.18, 0.25]]}\n"
+        "objects: {milk: {table: k, at: [-0.1, 0]}}\n"
+    )
+    assert "cup" in run("--scene", scene, "serve", "milk-in-a-cup", "--sim", code=2).stderr
+    assert run.json("stm", "show")["window"] == []
+
+
+def test_reproduce_all_writes_a_report(run, tmp_path):
+    out = tmp_path / "report"
+    doc = run.json("reproduce", "all", "--seeds", "0..0", "--days", "1", "--creativity-seeds", "0..1", "--out", out)
+    text = (out / "report.md").read_text()
+    for heading in ("Table I", "Table II", "Table III", "creativity"):
+        assert heading in text
+    assert len(doc["table3"]["rows"]) == 5 and all(r["valid"] for r in doc["table3"]["rows"])
+    assert len(doc["table1"]["rows"]) == 7
+    assert list(out.glob("captures/**/dining-final.png"))
