@@ -380,12 +380,16 @@ def lift_target(ps: PlanningScene, obj: CatalogObject, g: GraspPlan, table_z: fl
 
 
 def held_proxy(ps: PlanningScene, obj: CatalogObject, g: GraspPlan):
-    """(shape, pos, quat) of the held object's proxy in the TCP frame.
+    """(shape, pos, quat) of the held object's proxy in the TCP frame, as the grasp believes it:
+    upright, its centre `tcp_to_center` below the TCP, its narrow side across the fingers."""
+    import pybullet as p
 
-    TCP frame pointing down: its x axis is world -z, so the object centre (below the TCP by
-    -g.tcp_to_center in world z) sits at +x in the TCP frame.
-    """
-    return (ps.shape(obj), (-g.tcp_to_center, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+    phi = g.psi + math.pi / 2  # closing direction
+    obj_yaw = phi if obj.size[0] <= obj.size[1] else phi - math.pi / 2
+    centre = (g.grasp[0], g.grasp[1], g.grasp[2] + g.tcp_to_center)
+    inv_p, inv_q = p.invertTransform(g.grasp, topdown_quat(g.psi))
+    pos, quat = p.multiplyTransforms(inv_p, inv_q, centre, p.getQuaternionFromEuler((0, 0, obj_yaw)))
+    return (ps.shape(obj), tuple(pos), tuple(quat))
 
 
 def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, target_xy, table_z: float, rng,

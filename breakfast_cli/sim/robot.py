@@ -46,6 +46,9 @@ FINGERS = ("l_finger", "r_finger")
 GRIPPER_MAX = 0.055  # half opening (m): fingers 11 cm apart when open
 GRIP_FORCE = 40.0  # N per finger (Fetch's gripper: about 60 N)
 FINGER_FRICTION = 1.2
+# rubber finger pads: a compliant contact spreads the squeeze over the pad instead of one
+# corner, so a held box resists twisting about the closing axis as a real pad does
+PAD_CONTACT = {"contactStiffness": 3.0e4, "contactDamping": 300.0}
 # Driving and carrying posture: the hand beside the robot's left shoulder, pointing down, the
 # TCP ~0.5 m left of the base centre and ~1.05 m up (torso at WORK_TORSO), so a held object
 # hangs above table height and outside the camera's view.
@@ -105,7 +108,7 @@ class Robot:
         self.dt = p.getPhysicsEngineParameters(physicsClientId=client_id)["fixedTimeStep"]
         for f in self.fingers:
             p.changeDynamics(self.body, f, lateralFriction=FINGER_FRICTION, spinningFriction=0.003,
-                             frictionAnchor=1, physicsClientId=client_id)
+                             frictionAnchor=1, physicsClientId=client_id, **PAD_CONTACT)
         self.targets: dict[int, float] = {}
         self.reset(start)
 
