@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import sys
@@ -100,6 +101,21 @@ def console():
     from rich.console import Console
 
     return Console()
+
+
+@contextlib.contextmanager
+def progress_bar(total: int, label: str, quiet: bool):
+    """A rich progress bar on a terminal; nothing when quiet (--json) or not a terminal."""
+    con = console()
+    if quiet or not con.is_terminal:
+        yield lambda: None
+        return
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn, TimeRemainingColumn
+
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), TimeRemainingColumn(), console=con, transient=True) as bar:
+        task = bar.add_task(label, total=total)
+        yield lambda: bar.advance(task)
 
 
 def split_items(text: str) -> list[str]:

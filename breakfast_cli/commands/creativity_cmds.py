@@ -8,7 +8,7 @@ from typing import List, Optional
 
 import typer
 
-from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range
+from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range, progress_bar
 from breakfast_cli.errors import BreakfastError
 
 FORMATS = ("text", "json", "dot", "png")
@@ -19,13 +19,6 @@ def _default_jitter():
     from breakfast_cli.creativity.sampler import DEFAULT_JITTER
 
     return DEFAULT_JITTER
-
-
-def _seeds(text: str) -> list[int]:
-    seeds = parse_seed_range(text)
-    if not seeds:
-        raise BreakfastError(f"no seeds in '{text}'")
-    return seeds
 
 
 def _write(path: Path, text: str) -> None:
@@ -188,22 +181,19 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         jitter: Optional[float] = typer.Option(None, "--jitter", help=JITTER_HELP),
     ) -> None:
         """The paper's simulated creativity experiments: same as memory, invalid repaired, duplicates, distinct new."""
-        from rich.progress import Progress
-
         from breakfast_cli.creativity.sampler import check_jitter
         from breakfast_cli.experiments.creativity import check_samples, default_samples, load_presets, reproduce
 
         state = get_state(ctx)
-        seed_list = _seeds(seeds)
+        seed_list = parse_seed_range(seeds)
         check_samples(samples)
         j = check_jitter(_default_jitter() if jitter is None else jitter)
         memories = load_presets(preset, state.catalog)
         results = []
-        with Progress(console=console(), transient=True, disable=json_out or not sys.stderr.isatty()) as prog:
-            task = prog.add_task("creativity runs", total=len(memories) * len(seed_list))
+        with progress_bar(len(memories) * len(seed_list), "creativity runs", json_out) as tick:
             for name, mem in memories.items():
                 n = samples if samples is not None else default_samples(name)
-                res = reproduce(mem, state.catalog, n, seed_list, j, progress=lambda: prog.advance(task))
+                res = reproduce(mem, state.catalog, n, seed_list, j, progress=tick)
                 results.append({"preset": name, "samples": n, "jitter": j, "runs": res["runs"]})
         if json_out:
             emit_json(results)
@@ -222,7 +212,6 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Beyond the paper: same-as-memory rate, distinct new and leave-one-out recall against the jitter."""
-        from rich.progress import Progress
         from rich.table import Table
 
         from breakfast_cli.experiments.creativity import (
@@ -236,7 +225,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         )
 
         state = get_state(ctx)
-        seed_list = _seeds(seeds)
+        seed_list = parse_seed_range(seeds)
         check_samples(samples)
         check_samples(loo_samples)
         js = parse_jitters(jitters)
@@ -244,11 +233,10 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             _check_out_dir(plot)
         memories = load_presets(preset, state.catalog)
         sweeps = {}
-        with Progress(console=console(), transient=True, disable=json_out or not sys.stderr.isatty()) as prog:
-            task = prog.add_task("jitter sweep", total=len(memories) * len(js))
+        with progress_bar(len(memories) * len(js), "jitter sweep", json_out) as tick:
             for name, mem in memories.items():
                 n = samples if samples is not None else default_samples(name)
-                sweeps[name] = jitter_sweep(mem, state.catalog, js, n, seed_list, loo_samples, progress=lambda: prog.advance(task))
+                sweeps[name] = jitter_sweep(mem, state.catalog, js, n, seed_list, loo_samples, progress=tick)
         if plot is not None:
             try:
                 plot_sweep(sweeps, plot)
@@ -302,7 +290,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         from breakfast_cli.experiments.creativity import check_samples, load_presets, loo_recall
 
         state = get_state(ctx)
-        seed_list = _seeds(seeds)
+        seed_list = parse_seed_range(seeds)
         check_samples(samples)
         j = check_jitter(_default_jitter() if jitter is None else jitter)
         memories = load_presets(preset, state.catalog)

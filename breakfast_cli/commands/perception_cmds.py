@@ -2,34 +2,18 @@
 
 from __future__ import annotations
 
-import contextlib
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from breakfast_cli.cli_support import command, console, emit_json, get_state
+from breakfast_cli.cli_support import progress_bar, command, console, emit_json, get_state
 from breakfast_cli.errors import BreakfastError
 
 perception_app = typer.Typer(help="Train and evaluate the object detector on synthetic RGB-D captures.",
                              rich_markup_mode=None, no_args_is_help=True)
 
 DETECTOR_HELP = "builtin (default), darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES[,SIZE]."
-
-
-@contextlib.contextmanager
-def progress_bar(total: int, label: str, quiet: bool):
-    """A rich progress bar on a terminal; nothing when quiet (--json) or not a terminal."""
-    con = console()
-    if quiet or not con.is_terminal:
-        yield lambda: None
-        return
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn, TimeRemainingColumn
-
-    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
-                  TimeElapsedColumn(), TimeRemainingColumn(), console=con, transient=True) as bar:
-        task = bar.add_task(label, total=total)
-        yield lambda: bar.advance(task)
 
 
 def _check_count(value: int, what: str) -> None:

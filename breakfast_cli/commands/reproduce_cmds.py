@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range
+from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range, progress_bar
 from breakfast_cli.errors import BreakfastError
 
 SEEDS_HELP = "Seeds, A..B: each seed is one 15-day household history."
@@ -29,29 +29,11 @@ def _protocol(state, seeds, days, workers, quiet, captures=None):
     return run_sim_protocol(jobs, workers, quiet)
 
 
-def _bar(quiet: bool, total: int, what: str):
-    """A rich progress bar (a no-op under --json)."""
-    import contextlib
-
-    if quiet:
-        return contextlib.nullcontext(lambda: None)
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    @contextlib.contextmanager
-    def bar():
-        with Progress(TextColumn(what), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                      console=console(), transient=True) as p:
-            task = p.add_task(what, total=total)
-            yield lambda: p.advance(task)
-
-    return bar()
-
-
 def table1_doc(state, runs, memory, seeds, quiet):
     from breakfast_cli.experiments import paper_tables as pt
     from breakfast_cli.experiments.robot_tables import learning_errors
 
-    with _bar(quiet, len(seeds) * len(memory), "teaching by --sim-place (learning error)") as tick:
+    with progress_bar(len(seeds) * len(memory), "teaching by --sim-place (learning error)", quiet) as tick:
         le = learning_errors(state, memory, seeds, on_trial=tick)
     return {"rows": pt.table1(runs, memory, le, len(seeds)), "accuracy": pt.setup_accuracy(runs), "timing": pt.timing(runs)}
 
@@ -61,7 +43,7 @@ def table3_doc(state, memory, seeds, quiet, captures=None):
     from breakfast_cli.experiments.robot_tables import surprise_setups
 
     rows = []
-    with _bar(quiet, 5 * len(seeds), "setting up surprises") as tick:
+    with progress_bar(5 * len(seeds), "setting up surprises", quiet) as tick:
         for seed in seeds:
             where = captures / f"seed-{seed}" if captures else None
             for row in pt.table3(surprise_setups(state, memory, seed, 5, where, on_setup=tick)):
@@ -120,13 +102,6 @@ def _markdown(headers, rows) -> str:
     return "\n".join(lines)
 
 
-def _seeds(text: str) -> list[int]:
-    seeds = parse_seed_range(text)
-    if not seeds:
-        raise BreakfastError(f"no seeds in '{text}'")
-    return seeds
-
-
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(reproduce_app, "table1")
     def table1(
@@ -137,7 +112,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Table I: per breakfast, accuracy (correct/chosen), STM picks and learning error."""
-        state, seeds_ = get_state(ctx), _seeds(seeds)
+        state, seeds_ = get_state(ctx), parse_seed_range(seeds)
         memory = _memory(state)
         runs = _protocol(state, seeds_, days, workers, json_out)
         doc = table1_doc(state, runs, memory, seeds_, json_out)
@@ -160,7 +135,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         """Table II: per graspable object, perceptual, manipulation and grasp error ratios."""
         from breakfast_cli.experiments import paper_tables as pt
 
-        state, seeds_ = get_state(ctx), _seeds(seeds)
+        state, seeds_ = get_state(ctx), parse_seed_range(seeds)
         runs = _protocol(state, seeds_, days, workers, json_out)
         rows = pt.table2(runs, state.catalog)
         if json_out:
@@ -178,7 +153,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Table III: five surprises created from Table I's breakfasts, set up by the robot."""
-        state, seeds_ = get_state(ctx), _seeds(seeds)
+        state, seeds_ = get_state(ctx), parse_seed_range(seeds)
         doc = table3_doc(state, _memory(state), seeds_, json_out)
         if json_out:
             emit_json(doc)
@@ -203,7 +178,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         from breakfast_cli.memory.episodic import load_preset
         from breakfast_cli.resources import preset_path
 
-        state, seeds_, cseeds = get_state(ctx), _seeds(seeds), _seeds(creativity_seeds)
+        state, seeds_, cseeds = get_state(ctx), parse_seed_range(seeds), parse_seed_range(creativity_seeds)
         if out.exists() and not out.is_dir():
             raise BreakfastError(f"--out {out} exists and is not a directory")
         try:

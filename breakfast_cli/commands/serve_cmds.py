@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range
+from breakfast_cli.cli_support import command, console, emit_json, get_state, parse_seed_range, progress_bar
 from breakfast_cli.errors import BreakfastError
 
 REASON_TEXT = {
@@ -201,18 +201,13 @@ def run_sim_protocol(jobs, workers: int, quiet: bool) -> list[list[dict]]:
 
     if workers < 1:
         raise BreakfastError(f"--workers must be at least 1 (got {workers})")
-    if quiet:
-        return run_protocol(jobs, workers)
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    total_days = sum(j["days"] for j in jobs)
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=console(), transient=True) as bar:
-        if workers > 1 and len(jobs) > 1:
-            task = bar.add_task(f"{len(jobs)} seeds on {workers} workers", total=len(jobs))
-            return run_protocol(jobs, workers, on_seed=lambda: bar.advance(task))
-        task = bar.add_task(f"{len(jobs)} seed(s) x {jobs[0]['days']} days", total=total_days)
-        return run_protocol(jobs, 1, on_day=lambda: bar.advance(task))
+    parallel = workers > 1 and len(jobs) > 1
+    total = len(jobs) if parallel else sum(j["days"] for j in jobs)
+    label = f"{len(jobs)} seeds on {workers} workers" if parallel else f"{len(jobs)} seed(s) x {jobs[0]['days']} days"
+    with progress_bar(total, label, quiet) as tick:
+        if parallel:
+            return run_protocol(jobs, workers, on_seed=tick)
+        return run_protocol(jobs, 1, on_day=tick)
 
 
 def _simulate_days_sim(state, days, stm_every, k, preset, seeds, workers, captures, json_out) -> None:
