@@ -77,3 +77,14 @@ def test_reproduce_all_writes_a_report(run, tmp_path):
     assert len(doc["table3"]["rows"]) == 5 and all(r["valid"] for r in doc["table3"]["rows"])
     assert len(doc["table1"]["rows"]) == 7
     assert list(out.glob("captures/**/dining-final.png"))
+
+
+def test_surprise_sim_sets_up_a_new_breakfast(run, taught):
+    taught_sets = {tuple(b["items"]) for b in run.json("memory", "list")}
+    doc = run.json("surprise", "--sim", "--seed", "4")
+    assert tuple(doc["items"]) not in taught_sets
+    assert doc["reason"] == "surprise" and isinstance(doc["correct"], bool)
+    assert {o["item"] for o in doc["objects"]} == set(doc["items"])
+    day = run.json("stm", "show")["window"][-1]
+    assert day["reason"] == "surprise" and day["items"] == doc["items"]
+    assert "needs --sim" in run("surprise", "--captures", "x", code=2).stderr

@@ -100,6 +100,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
         explain: bool = typer.Option(False, "--explain", help="Show the raw sample and every repair with its reason."),
         jitter: Optional[float] = typer.Option(None, "--jitter", help=JITTER_HELP),
+        sim: bool = typer.Option(False, "--sim", help="Have the simulated robot set each surprise up (logged in STM)."),
+        captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save the camera views and the final table here."),
     ) -> None:
         """Create a breakfast never taught: sample the Gaussian of memory, repair it by the learned rules."""
         from breakfast_cli.creativity import surprise
@@ -107,13 +109,32 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         state = get_state(ctx)
         if count < 1:
             raise BreakfastError(f"--count must be at least 1 (got {count})")
+        if captures is not None and not sim:
+            raise BreakfastError("--captures needs --sim")
         found = surprise(state.memory(), state.catalog, seed=seed, count=count, jitter=_default_jitter() if jitter is None else jitter)
+        docs = [s.to_json() for s in found]
+        served = []
+        if sim:
+            from breakfast_cli.experiments.sim_days import sim_executor
+            from breakfast_cli.serving import serve_items
+
+            for i, s in enumerate(found, 1):
+                where = captures / f"surprise-{i}" if captures is not None and count > 1 else captures
+                served.append(serve_items(state, "surprise", s.items, execute=sim_executor(state, (seed or 0) + i - 1, where)))
+                doc = served[-1].to_json()
+                doc.pop("plan")
+                docs[i - 1] = {**doc, **docs[i - 1]}
         if json_out:
-            emit_json(found[0].to_json() if count == 1 else [s.to_json() for s in found])
+            emit_json(docs[0] if count == 1 else docs)
             return
         out = console()
         for i, s in enumerate(found, 1):
             _print_surprise(out, i if count > 1 else 0, s, explain, seed)
+            if served:
+                from breakfast_cli.commands.serve_cmds import print_outcome
+
+                out.print(f"day {served[i - 1].day}: the robot sets it up")
+                print_outcome(served[i - 1].outcome)
 
     @command(app, "graph")
     def graph_cmd(
