@@ -33,6 +33,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--random", action="store_true",
+                    help="a seeded random 4 of the catalog's graspable objects per run instead of the fixed list")
     args = ap.parse_args(argv)
 
     from breakfast_cli.catalog import load_catalog
@@ -47,7 +49,13 @@ def main(argv=None) -> int:
     rows, per_object = [], {}
     for k in range(args.runs):
         seed = args.seed + k
-        items = BREAKFASTS[k % len(BREAKFASTS)]
+        if args.random:
+            import numpy as np
+
+            graspable = [o.name for o in catalog.objects if o.graspable and o.name in scene.objects]
+            items = sorted(np.random.default_rng(10_000 + seed).choice(graspable, 4, replace=False).tolist())
+        else:
+            items = BREAKFASTS[k % len(BREAKFASTS)]
         r = run_setup(items, seed=seed, catalog=catalog, scene=scene, detect=detect)
         rows.append({"seed": seed, "items": items, **r.to_json()})
         for o in r.objects:

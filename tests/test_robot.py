@@ -94,8 +94,10 @@ def test_gripper_lifts_a_box_by_friction(bare):
     pos, _ = p.getBasePositionAndOrientation(box, physicsClientId=c)
     assert pos[2] > start[2] + 0.05  # carried up by the fingers
     assert robot.holding()
-    # nothing welds it: no user constraint exists in the world
-    assert p.getNumConstraints(physicsClientId=c) == 0
+    # nothing welds it: the only constraint is the robot's own finger gear
+    for k in range(p.getNumConstraints(physicsClientId=c)):
+        info = p.getConstraintInfo(p.getConstraintUniqueId(k, physicsClientId=c), physicsClientId=c)
+        assert info[0] == robot.body and info[2] == robot.body
     robot.open_gripper()
     robot.step(1.0)
     pos, _ = p.getBasePositionAndOrientation(box, physicsClientId=c)

@@ -8,10 +8,18 @@ perceived objects become collision proxies in a `PlanningScene`.
     ps = PlanningScene(client_id, static_bodies=[table ids..., wall ids...])
     ps.add("cup", obj, xyz, yaw)             # a perceived object as a collision proxy
     grasp = plan_grasp(obj, xyz, yaw, table_z, base_yaw) -> GraspPlan (TCP poses)
-    result = pick(robot, ps, obj, xyz, yaw, table_z, rng) -> PickResult(ok, reason, grasp)
-    result = place(robot, ps, obj, grasp, target_xyz, table_z, rng) -> PlaceResult(ok, reason)
-    estimate_yaw(points_xyz) -> float | None # object yaw from its top-face points (PCA)
+    result = pick(robot, ps, obj, xyz, yaw, table_z, rng, label=None, on_closed=None)
+             -> PickResult(ok, reason, grasp, width)
+    result = place(robot, ps, obj, grasp, target_xy, table_z, rng) -> PlaceResult(ok, reason)
+    estimate_yaw(points_xyz) -> float | None # a box's long-axis yaw from its top-face points (PCA)
     arm_collision_fn(robot, ps, held=None, ignore=()) -> conf -> bool
+    held_proxy(ps, obj, grasp) -> (shape, pos, quat)   # the held object as the grasp believes it
+    retreat(robot, ps, rng)                  # arm back to the driving posture, collision-checked
+
+Arm motions are planned by planning/motion.py (straight line if free, else RRT-Connect, then
+shortcuts) on collision callables built here: arm links against the map's static bodies and
+the perceived-object proxies, elbow-to-wrist against the robot's own body and head, and the
+held object's proxy (with HELD_MARGIN) against all of them.
 
 Top-down grasps: the gripper points down, the fingers close across the object's narrow
 horizontal axis, the pads meet the object's upper part (or its equator for a sphere) and
@@ -336,7 +344,9 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
         down = cartesian_path(robot, g.pregrasp, g.grasp, quat, rng=rng)
     if down is None:
         return PickResult(False, "no straight descent to the grasp", g, sim_seconds=robot.sim_time - t0)
-    robot.move_arm(down, speed=0.35)
+    # touch sensing on the way down: a pad that meets something (the object's top when the
+    # estimate is off, a neighbour) stops the descent there, as a wrist force limit would
+    touched = not robot.move_arm(down, speed=0.35, stop_if=lambda: any(robot.finger_contacts()))
     width = robot.close_gripper()
     if on_closed is not None:
         on_closed()
@@ -354,8 +364,10 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     width = robot.gripper_width()
     if not robot.holding() or width < MIN_HELD_WIDTH:
         robot.open_gripper()
-        return PickResult(False, "grasp not verified: fingers feel no object", g, width,
-                          sim_seconds=robot.sim_time - t0)
+        why = "grasp not verified: fingers feel no object"
+        if touched:
+            why += " (a finger touched something on the way down)"
+        return PickResult(False, why, g, width, sim_seconds=robot.sim_time - t0)
     # to the carrying posture, with the object's proxy hanging from the hand
     held = held_proxy(ps, obj, g)
     carry_free = arm_collision_fn(robot, ps, held=held, ignore=(label,))

@@ -20,12 +20,22 @@ Public API (every call takes the robot's own physicsClientId, no global client):
     robot.open_gripper(), robot.close_gripper() -> width (m)
     robot.gripper_width(), robot.finger_contacts() -> (left, right) contact counts
     robot.tcp_pose() -> (pos, quat)     # grasp centre between the finger pads
-    robot.ik(pos, quat, ...) -> q | None  # arm IK to a TCP pose (checked by forward kinematics)
+    robot.ik(pos, quat, seeds=3, from_rest=False, free_axis=None) -> q | None
+                                        # damped-least-squares arm IK to a TCP pose, checked by
+                                        # forward kinematics and joint limits
+    robot.set_time_step(dt)             # physics step of this client (the executor uses 1/120 s)
     robot.camera_pose() -> (eye, forward, up)  # head camera, for the camera module
     with robot.saved_state(): ...       # restore every joint afterwards (planning sandbox)
 
-Constants: ARM_JOINTS, TUCK (arm conf for driving), CARRY (arm conf holding an object),
-GRIPPER_MAX (half opening of the fingers, m).
+Constants: ARM_JOINTS, SIDE (= TUCK = CARRY: the arm conf for driving and carrying, hand
+beside the left shoulder above table height), WORK_TORSO, GRIPPER_MAX (half opening of the
+fingers, m), GRIP_FORCE (N per finger).
+
+Geometry (sim_scenes/robot/fetch_like.urdf): base radius 0.26 m; torso, head pan/tilt and
+camera offsets as Fetch's URDF (so camera.head_camera_pose(base, pan, tilt, torso) equals
+`CameraPose.from_eye_forward_up(*robot.camera_pose())`); shoulder 0.12 m ahead of the base
+centre at 0.726 m + torso; upper arm 0.36 m, forearm 0.34 m, wrist to TCP 0.245 m; top-down
+reach 0.55-0.85 m ahead of the base centre at table height with the torso at 0.30 m.
 """
 
 from __future__ import annotations
@@ -46,9 +56,9 @@ FINGERS = ("l_finger", "r_finger")
 GRIPPER_MAX = 0.055  # half opening (m): fingers 11 cm apart when open
 GRIP_FORCE = 40.0  # N per finger (Fetch's gripper: about 60 N)
 FINGER_FRICTION = 1.2
-# rubber finger pads: a compliant contact spreads the squeeze over the pad instead of one
-# corner, so a held box resists twisting about the closing axis as a real pad does
-PAD_CONTACT = {"contactStiffness": 3.0e4, "contactDamping": 300.0}
+# finger pads 6 x 4 cm: wide enough that a held box's contact points spread and resist it
+# twisting about the closing axis
+PAD_CONTACT: dict = {}  # rigid pads (a compliant pad let a small box wedge between them)
 # Driving and carrying posture: the hand beside the robot's left shoulder, pointing down, the
 # TCP ~0.5 m left of the base centre and ~1.05 m up (torso at WORK_TORSO), so a held object
 # hangs above table height and outside the camera's view.
@@ -108,7 +118,13 @@ class Robot:
         self.dt = p.getPhysicsEngineParameters(physicsClientId=client_id)["fixedTimeStep"]
         for f in self.fingers:
             p.changeDynamics(self.body, f, lateralFriction=FINGER_FRICTION, spinningFriction=0.003,
-                             frictionAnchor=1, physicsClientId=client_id, **PAD_CONTACT)
+                             frictionAnchor=1, physicsClientId=client_id)
+        # the two fingers are geared to each other (one motor's worth of mechanism, as in a
+        # parallel gripper): a held object stays centred between them.  Robot-internal only.
+        l_f, r_f = self.fingers
+        self.finger_gear = p.createConstraint(self.body, l_f, self.body, r_f, p.JOINT_GEAR, [0, 1, 0], [0, 0, 0],
+                                              [0, 0, 0], physicsClientId=client_id)
+        p.changeConstraint(self.finger_gear, gearRatio=-1, erp=0.2, maxForce=200, physicsClientId=client_id)
         self.targets: dict[int, float] = {}
         self.reset(start)
 
@@ -283,8 +299,13 @@ class Robot:
                 return True
         return False
 
-    def move_arm(self, path, speed: float = 1.0, timeout: float = 20.0, settle_tol: float = 0.02) -> bool:
-        """Follow a joint-space path (list of 7-vectors) with velocity-limited servo targets."""
+    def move_arm(self, path, speed: float = 1.0, timeout: float = 20.0, settle_tol: float = 0.02,
+                 stop_if=None) -> bool:
+        """Follow a joint-space path (list of 7-vectors) with velocity-limited servo targets.
+
+        `stop_if()` (e.g. touch on the finger pads) is polled every tick: when it turns true the
+        arm holds where it is and move_arm returns False.
+        """
         path = [tuple(q) for q in path]
         if not path:
             return True
@@ -293,13 +314,21 @@ class Robot:
         t_used = 0.0
         for goal in path:
             goal = np.array(goal)
-            dur = float(np.max(np.abs(goal - cur) / vmax))
+            # smoothstep timing per segment: zero velocity at each waypoint, peak 1.5x mean,
+            # so a held object feels no jerk where the path bends
+            dur = 1.5 * float(np.max(np.abs(goal - cur) / vmax))
             n = max(1, int(math.ceil(dur / self.dt / 2)))
             for i in range(1, n + 1):
-                q = cur + (goal - cur) * (i / n)
+                s = i / n
+                s = s * s * (3 - 2 * s)
+                q = cur + (goal - cur) * s
                 self.set_targets(dict(zip(ARM_JOINTS, q)))
                 self.step(steps=2)
                 t_used += 2 * self.dt
+                if stop_if is not None and stop_if():
+                    self.set_targets(dict(zip(ARM_JOINTS, self.arm_conf())))
+                    self.step(steps=2)
+                    return False
                 if t_used > timeout:
                     return False
             cur = goal

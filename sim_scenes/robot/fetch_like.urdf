@@ -191,8 +191,8 @@
   </joint>
   <link name="l_finger_link">
     <inertial><origin xyz="0 0 0"/><mass value="0.05"/><inertia ixx="3e-06" ixy="0" ixz="0" iyy="1.7e-05" iyz="0" izz="1.6e-05"/></inertial>
-    <visual><origin xyz="0.03 0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.024"/></geometry><material name="rubber"/></visual>
-    <collision><origin xyz="0.03 0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.024"/></geometry></collision>
+    <visual><origin xyz="0.03 0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.04"/></geometry><material name="rubber"/></visual>
+    <collision><origin xyz="0.03 0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.04"/></geometry></collision>
   </link>
   <joint name="l_finger" type="prismatic">
     <parent link="gripper_link"/><child link="l_finger_link"/>
@@ -203,8 +203,8 @@
   </joint>
   <link name="r_finger_link">
     <inertial><origin xyz="0 0 0"/><mass value="0.05"/><inertia ixx="3e-06" ixy="0" ixz="0" iyy="1.7e-05" iyz="0" izz="1.6e-05"/></inertial>
-    <visual><origin xyz="0.03 -0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.024"/></geometry><material name="rubber"/></visual>
-    <collision><origin xyz="0.03 -0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.024"/></geometry></collision>
+    <visual><origin xyz="0.03 -0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.04"/></geometry><material name="rubber"/></visual>
+    <collision><origin xyz="0.03 -0.006 0" rpy="0 0 0"/><geometry><box size="0.06 0.012 0.04"/></geometry></collision>
   </link>
   <joint name="r_finger" type="prismatic">
     <parent link="gripper_link"/><child link="r_finger_link"/>
