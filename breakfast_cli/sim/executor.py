@@ -373,6 +373,7 @@ class Executor:
         if not res.ok:
             return False, res.reason
         self.placed[a.item] = ((slot_xy[0], slot_xy[1], table.size[2] + obj.size[2] / 2), obj)
+        self.ps.add(a.item, obj, self.placed[a.item][0])  # the arm must not sweep it over on the way out
         retreat(self.robot, self.ps, self.rng)
         self._undock()
         return True, ""

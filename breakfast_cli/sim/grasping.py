@@ -6,7 +6,8 @@ the catalog's size and shape, and the robot's map (static table and wall bodies)
 perceived objects become collision proxies in a `PlanningScene`.
 
     ps = PlanningScene(client_id, static_bodies=[table ids..., wall ids...])
-    ps.add("cup", obj, xyz, yaw)             # a perceived object as a collision proxy
+    ps.add("cup", obj, xyz)                  # a perceived object as a collision proxy (its
+                                             # bounding cylinder: its yaw is not known)
     grasp = plan_grasp(obj, xyz, yaw, table_z, base_yaw) -> GraspPlan (TCP poses)
     result = pick(robot, ps, obj, xyz, yaw, table_z, rng, label=None, on_closed=None)
              -> PickResult(ok, reason, grasp, width)
@@ -46,6 +47,7 @@ PREGRASP_UP = 0.09  # pre-grasp / post-lift height above the grasp pose
 LIFT_UP = 0.12
 PLACE_DROP = 0.006  # release with the object's bottom this high over the table
 COLLISION_MARGIN = 0.004
+PROXY_PAD = 0.008  # perceived objects' proxies are this much wider than their bounding cylinder
 HELD_MARGIN = 0.015  # a held object keeps this much farther from everything (it may sit askew)
 LIFT_CLEAR = 0.04  # lift until the held object's bottom clears the tallest neighbour by this
 EXTEND_RESOLUTION = 0.03  # rad between collision checks along an arm path
@@ -100,11 +102,22 @@ class PlanningScene:
             self._shapes[key] = _shape_for(obj, self.client)
         return self._shapes[key]
 
-    def add(self, label: str, obj: CatalogObject, xyz, yaw: float = 0.0) -> None:
+    def bound(self, obj: CatalogObject) -> int:
+        """An upright cylinder around the object whatever its yaw (for objects seen or set
+        down, whose yaw the robot does not know), PROXY_PAD wider."""
         import pybullet as p
 
-        quat = p.getQuaternionFromEuler((0, 0, yaw or 0.0))
-        self.proxies[label] = Proxy(label, self.shape(obj), tuple(xyz), tuple(quat), obj.size)
+        key = ("bound", obj.shape, obj.size)
+        if key not in self._shapes:
+            sx, sy, sz = obj.size
+            r = (min(sx, sy) / 2 if obj.shape != "box" else math.hypot(sx, sy) / 2) + PROXY_PAD
+            self._shapes[key] = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=sz + PROXY_PAD,
+                                                       physicsClientId=self.client)
+        return self._shapes[key]
+
+    def add(self, label: str, obj: CatalogObject, xyz) -> None:
+        """A perceived (or set-down) object as a collision proxy: its bounding cylinder."""
+        self.proxies[label] = Proxy(label, self.bound(obj), tuple(xyz), (0.0, 0.0, 0.0, 1.0), obj.size)
 
     def remove(self, label: str) -> None:
         self.proxies.pop(label, None)
