@@ -26,6 +26,29 @@ def _items_table(title: str, breakfasts):
     return table
 
 
+def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed):
+    """The breakfast as the robot's perception saw it (--sim-place or --image), and the JSON to print."""
+    from breakfast_cli.memory import episodic
+    from breakfast_cli.perception import teaching
+
+    episodic.check_name(name)
+    if sim_place is not None:
+        from breakfast_cli.perception.detector import load_detector
+
+        placed = teaching.check_placement(split_items(sim_place), state.scene, state.catalog)
+        result = teaching.see_sim_placement(state.scene, state.catalog, placed, seed, load_detector(detector, state.catalog))
+        seen = result.seen
+        doc = {"name": name, "placed": result.placed, "seen": seen, "learning_error": result.learning_error}
+        note = (f"learning error: placed {', '.join(result.placed)}; missed {', '.join(result.missed) or 'nothing'}, "
+                f"saw extra {', '.join(result.extra) or 'nothing'}") if result.learning_error else None
+    else:
+        seen, _ = teaching.see_image(image, depth, state.scene, state.catalog, detector, camera)
+        doc, note = {"name": name, "image": str(image), "seen": seen}, None
+    if not seen:
+        raise BreakfastError("perception saw no catalog object: nothing taught")
+    return episodic.make_breakfast(name, seen, state.catalog, source="sim" if sim_place else "image"), doc, note
+
+
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(app, "teach")
     def teach(
@@ -61,7 +84,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             raise BreakfastError(f"give one of --items, --from-file, --sim-place, --image, not both ({' and '.join(given)})")
         if (depth is not None or camera is not None) and image is None:
             raise BreakfastError("--depth and --camera go with --image")
-        seen_doc = None
+        seen_doc = le_note = None
         if from_file is not None:
             if name is not None:
                 raise BreakfastError("give either NAME --items ... or --from-file, not both")
@@ -69,24 +92,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         elif name is None or not given:
             raise BreakfastError("teach needs NAME and --items a,b,c, --sim-place a,b,c or --image RGB (or --from-file PRESET)")
         elif sim_place is not None or image is not None:
-            from breakfast_cli.perception import teaching
-
-            episodic.check_name(name)
-            if sim_place is not None:
-                placed = teaching.check_placement(split_items(sim_place), state.scene, state.catalog)
-                from breakfast_cli.perception.detector import load_detector
-
-                det = load_detector(detector, state.catalog)
-                result = teaching.see_sim_placement(state.scene, state.catalog, placed, seed, det)
-                seen = result.seen
-                seen_doc = {"name": name, "placed": result.placed, "seen": seen,
-                            "learning_error": result.learning_error}
-            else:
-                seen, _ = teaching.see_image(image, depth, state.scene, state.catalog, detector, camera)
-                seen_doc = {"name": name, "image": str(image), "seen": seen}
-            if not seen:
-                raise BreakfastError("perception saw no catalog object: nothing taught")
-            new = [episodic.make_breakfast(name, seen, state.catalog, source="sim" if sim_place else "image")]
+            seen_breakfast, seen_doc, le_note = _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed)
+            new = [seen_breakfast]
         else:
             new = [episodic.make_breakfast(name, split_items(items), state.catalog)]
         episodic.teach(state.store, state.catalog, new, replace=replace)
@@ -95,11 +102,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                 emit_json(seen_doc)
             else:
                 typer.echo(f"taught '{name}': {', '.join(new[0].items)} (what the robot saw)")
-                if seen_doc.get("learning_error"):
-                    missed = [p for p in seen_doc["placed"] if p not in seen_doc["seen"]]
-                    extra = [p for p in seen_doc["seen"] if p not in seen_doc["placed"]]
-                    typer.echo(f"learning error: placed {', '.join(seen_doc['placed'])}; "
-                               f"missed {', '.join(missed) or 'nothing'}, saw extra {', '.join(extra) or 'nothing'}")
+                if le_note:
+                    typer.echo(le_note)
         elif json_out:
             emit_json(new[0].to_json() if from_file is None else [b.to_json() for b in new])
         elif from_file is None:
