@@ -45,7 +45,8 @@ FINGER_CLEARANCE = 0.008  # fingertips stay this high above the table top
 GRASP_DEPTH = 0.026  # TCP below the object's top (top < palm by ~1 cm)
 PREGRASP_UP = 0.09  # pre-grasp / post-lift height above the grasp pose
 LIFT_UP = 0.12
-PLACE_DROP = 0.006  # release with the object's bottom this high over the table
+PLACE_DROP = 0.0  # set the object down on the table top before letting go (a hanging object
+#                   let go can be dragged by the finger that breaks contact last)
 COLLISION_MARGIN = 0.004
 PROXY_PAD = 0.008  # perceived objects' proxies are this much wider than their bounding cylinder
 HELD_MARGIN = 0.015  # a held object keeps this much farther from everything (it may sit askew)
