@@ -35,7 +35,7 @@ def main() -> None:
     ap.add_argument("--days", type=int, default=15)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--speedup-seeds", default="0..1")
-    ap.add_argument("--speedup-days", type=int, default=3)
+    ap.add_argument("--speedup-days", type=int, default=5)
     args = ap.parse_args()
     catalog = load_catalog()
 
@@ -49,10 +49,10 @@ def main() -> None:
     print(f"  correct setups per seed: {' '.join(acc['per_seed'])}")
     print(f"  mean {acc['mean_correct']:.2f}/{acc['days']} (paper {acc['paper']})")
     print(f"  median per setup: {timing['median_wall_seconds']:.1f} wall s, {timing['median_sim_seconds']:.0f} simulated s")
-    print(f"  {'object':8s} {'n':>4s} {'PE':>7s} {'ME':>7s} {'GE':>7s}   paper PE/ME/GE")
+    print(f"  {'object':8s} {'n':>4s} {'PE':>7s} {'ME':>7s} {'GE':>7s}   paper PE, ME, GE")
     for r in pt.table2(runs, catalog):
         p = r["paper"]
-        print(f"  {r['object']:8s} {r['occurrences']:4d} {r['pe']:>7s} {r['me']:>7s} {r['ge']:>7s}   {p['pe']}/{p['me']}/{p['ge']}")
+        print(f"  {r['object']:8s} {r['occurrences']:4d} {r['pe']:>7s} {r['me']:>7s} {r['ge']:>7s}   {p['pe']}, {p['me']}, {p['ge']}")
     reasons = collections.Counter(
         (o["item"], o.get("reason") or "?") for run in runs for d in run for o in d["objects"] if o["me"] and not o["user_fetch"]
     )
