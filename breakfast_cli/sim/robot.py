@@ -372,6 +372,12 @@ class Robot:
                                          maxVelocity=0.1, physicsClientId=self.client)
 
     def open_gripper(self, timeout: float = 1.0) -> float:
+        """Relax the squeeze for a moment (the pads' stuck contacts let go), then open."""
+        if self.gripper_width() < 2 * GRIPPER_MAX - 0.01:
+            for f in self.fingers:
+                self.p.setJointMotorControl2(self.body, f, self.p.VELOCITY_CONTROL, targetVelocity=0.0, force=0.5,
+                                             physicsClientId=self.client)
+            self.step(steps=max(1, int(round(0.1 / self.dt))))
         self._finger_cmd(GRIPPER_MAX, GRIP_FORCE)
         t = 0.0
         while t < timeout and self.gripper_width() < 2 * GRIPPER_MAX - 0.002:
