@@ -49,7 +49,7 @@ PLACE_DROP = 0.0  # set the object down on the table top before letting go (a ha
 #                   let go can be dragged by the finger that breaks contact last)
 COLLISION_MARGIN = 0.004
 PROXY_PAD = 0.008  # perceived objects' proxies are this much wider than their bounding cylinder
-HELD_MARGIN = 0.015  # a held object keeps this much farther from everything (it may sit askew)
+HELD_MARGIN = 0.025  # a held object keeps this much farther from everything (it may sit askew)
 LIFT_CLEAR = 0.04  # lift until the held object's bottom clears the tallest neighbour by this
 EXTEND_RESOLUTION = 0.03  # rad between collision checks along an arm path
 MIN_HELD_WIDTH = 0.006  # fingers nearer than this are shut on nothing
@@ -243,8 +243,9 @@ def plan_grasp(obj: CatalogObject, xyz, yaw, table_z: float, base_yaw: float) ->
     if obj.shape in ("cylinder", "hollow_cylinder", "sphere") or yaw is None:
         # round (or yaw unknown): close across the robot's lateral axis, wrist untwisted
         if yaw is None and obj.shape == "box" and abs(sx - sy) > 0.01:
-            # assume square to the table (how things are set down); the long axis is y
-            phi = base_yaw + (math.pi / 2 if sx > sy else 0.0) + math.pi / 2
+            # assume it stands square to the table edge the robot faces (how things are set
+            # down): its x axis along the robot's heading; close along the shorter side
+            phi = base_yaw + (math.pi / 2 if sx > sy else 0.0)
         else:
             phi = base_yaw + math.pi / 2
     else:
@@ -432,7 +433,14 @@ def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, tar
     zc = table_z + obj.size[2] / 2 + PLACE_DROP
     tcp_z = zc - g.tcp_to_center
     put = (target_xy[0], target_xy[1], tcp_z)
-    above = (target_xy[0], target_xy[1], tcp_z + 0.10)
+    # come in high enough that the held object's bottom clears everything set down nearby,
+    # then straight down onto the free slot
+    tallest = table_z
+    for pr in ps.proxies.values():
+        if math.hypot(pr.pos[0] - target_xy[0], pr.pos[1] - target_xy[1]) < 0.6:
+            tallest = max(tallest, pr.pos[2] + pr.size[2] / 2)
+    rise = max(0.10, tallest + LIFT_CLEAR - table_z)
+    above = (target_xy[0], target_xy[1], tcp_z + min(rise, 0.35))
     held = held_proxy(ps, obj, g)
     free = arm_collision_fn(robot, ps, held=held)
     with robot.saved_state():
