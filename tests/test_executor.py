@@ -193,3 +193,17 @@ def test_steps_of_an_unknown_action_fail_cleanly(scene, catalog):
         ex = Executor(world, lambda *a: [], seed=0)
         result = ex.execute([Step("dance", object="milk", table="kitchen-1")])
     assert not result.correct and result.objects[0].me
+
+
+def test_an_unreachable_table_is_a_reported_failure(scene, catalog):
+    """A user's scene whose kitchen-3 can only be approached from inside a wall."""
+    import dataclasses
+
+    t = scene.tables["kitchen-3"]
+    blocked = dataclasses.replace(t, approach=(3.0, 2.95, 0.0))  # against the north wall
+    bad = dataclasses.replace(scene, tables={**scene.tables, "kitchen-3": blocked})
+    result, _, tables = _run(["milk", "jam"], bad, catalog, seed=3)
+    by = {o.item: o for o in result.objects}
+    assert by["milk"].delivered
+    assert not by["jam"].delivered and by["jam"].me and "no collision-free base path" in by["jam"].reason
+    assert tables["jam"] == "kitchen-3"  # nothing teleported it

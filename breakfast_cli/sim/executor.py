@@ -188,10 +188,15 @@ class Executor:
                     ok, why = self._run_step(st, a, nxt)
                 except _Budget as e:
                     ok, why = False, str(e)
+                except Exception as e:  # noqa: BLE001 - one object's fault must not end the run
+                    ok, why = False, f"internal error in {st.action}: {type(e).__name__}: {e}"
                 if not ok:
                     a.failed = why
                     self._say(f"{a.item}: {st.action} failed: {why}")
-                    self._recover()
+                    try:
+                        self._recover()
+                    except Exception as e:  # noqa: BLE001
+                        self._say(f"recovery after the {a.item} failed too: {type(e).__name__}: {e}")
         self.robot.step(0.5)  # let everything come to rest before scoring
         self.robot.set_time_step(self._dt0)
         if self.captures:
