@@ -207,3 +207,15 @@ def test_an_unreachable_table_is_a_reported_failure(scene, catalog):
     assert by["milk"].delivered
     assert not by["jam"].delivered and by["jam"].me and "no collision-free base path" in by["jam"].reason
     assert tables["jam"] == "kitchen-3"  # nothing teleported it
+
+
+def test_the_shipped_detector_is_the_default(scene, catalog):
+    """End to end with perception's trained detector (run_setup's default)."""
+    from breakfast_cli.sim.executor import run_setup
+
+    result = run_setup(["cup", "spoon"], seed=5, catalog=catalog, scene=scene)
+    by = {o.item: o for o in result.objects}
+    assert by["spoon"].user_fetch
+    assert by["cup"].delivered and not by["cup"].pe, result.log
+    assert any(line.startswith("[") and "look: cup seen" in line for line in result.log)
+    assert result.correct and result.wall_seconds > 0 and result.sim_seconds > 10
