@@ -3,7 +3,7 @@
     from breakfast_cli.sim.executor import run_setup, Executor, SetupResult, ObjectOutcome
 
     result = run_setup(items, seed=0)                 # plan + world + robot + execute + score
-    result = run_setup(items, seed=0, catalog=cat, scene=scene, detect=det.detect,
+    result = run_setup(items, seed=0, catalog=cat, scene=scene, detect=default_detector(cat),
                        captures=Path("caps"))         # annotated looks and the final table
     result.correct, result.objects, result.sim_seconds, result.wall_seconds
     result.to_json()  # {"correct", "objects": [{item, delivered, pe, me, ge, user_fetch,
@@ -15,15 +15,25 @@
 
 `detect(rgb, depth, intrinsics, pose) -> [Detection(label, position=(x, y, z) world, box=(x, y,
 w, h), ...)]` sees only the rendered RGB-D frame and the camera pose from the robot's own
-kinematics (perception's `load_detector().detect` by default).
+kinematics (perception's `load_detector().detect` by default; load it once with
+`default_detector(catalog)` and pass it to every run_setup of a multi-day protocol).
 
-Steps: navigate (A* on the floor map, driven by the base motors), look (head at the table;
-when the wanted object is not seen, tilt the head up and down, then pan, up to
-MAX_LOOKS views), pick (drive sideways and dock so the object is in reach, top-down grasp
-from the PERCEIVED position of a second, closer look, verify by touch), place (dock at the dining slot, put down,
-release, retreat), ask_user (the user carries a non-graspable object to its slot).  Every
-loop is bounded in steps and simulated time; a failure ends that object's attempt and
-the run goes on with the next object.
+The Executor works its world at TIME_STEP (1/120 s; grasps hold as at 240 Hz) and restores the
+world's own step at the end; it lets resting objects sleep until touched.  Bounds: MAX_LOOKS
+head poses per look, OBJECT_SIM_BUDGET / OBJECT_WALL_BUDGET per object, NAV_TIMEOUT per drive,
+bounded RRT iterations and time per arm motion; an unexpected error in a step fails that
+object only.  Typical figures (bench/bench_setup.py, 2 cores): a 4-object setup takes ~6-7 s
+wall and ~155 s simulated.
+
+Steps: navigate (A* on the floor map, driven by the base motors; a navigate to the dining
+table is folded into the place that follows it), look (head at the table's centre; when the
+wanted object is not seen, pan left and right, then tilt the head up and down, up to
+MAX_LOOKS views; everything seen becomes a collision proxy), pick (drive sideways and dock so
+the object is in reach, look again from close by, top-down grasp from that PERCEIVED pose,
+lift over the neighbours, verify by touch), place (dock at the dining slot, come in above
+what is set down there, lower onto the table, relax and open, retreat, undock), ask_user (the
+user carries a non-graspable object to its slot).  Every loop is bounded in steps and
+simulated time; a failure ends that object's attempt and the run goes on with the next.
 
 Scoring, against ground truth and only after the fact (never fed back to the robot):
   PE  perceived position off the true one by more than PE_TOL_XY horizontally or PE_TOL_Z
@@ -31,8 +41,9 @@ Scoring, against ground truth and only after the fact (never fed back to the rob
       and a 7 cm object is 2 cm a side), or the object never detected;
   GE  the fingers closed with the object between them, but it was not in the hand when the
       robot came to release it (slipped on lifting or dropped on the way);
-  ME  it did not end upright (tilt < UPRIGHT_TOL) within SLOT_TOL of its slot on the dining
-      table, for any reason (not found, IK, planning, a bad pose, a drop, a push).
+  ME  it did not end upright (tilt < UPRIGHT_TOL; a sphere has no up) within SLOT_TOL (5 cm)
+      of its slot on the dining table, for any reason (not found, IK, planning, a bad pose,
+      a drop, a push).
 A breakfast is correct when every graspable object is delivered (no ME).
 """
 

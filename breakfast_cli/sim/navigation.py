@@ -11,10 +11,12 @@ A goal that cannot be reached is a reported failure, never a teleport.
     path = grid.plan((x0, y0), (x1, y1)) -> list[(x, y)] | None        # A*, 8-connected
     nav = Navigator(scene)
     result = nav.go_to(robot, (x, y, yaw)) -> NavResult(ok, reason, distance, sim_seconds)
-    result = nav.dock(robot, distance)  # straight forward (+) or back (-), checked against the
-                                        # map with the bare base radius (tables' edges)
-    nav.work_pose(table, target_xy, reach) -> (x, y, yaw)  # stand facing a table so target_xy is
-                                        # `reach` ahead, as near as the table edge allows
+    result = nav.dock(robot, target_xy) # straight in to (or out from) a table edge, no turning,
+                                        # checked against the map with the bare base radius
+    work, stage = nav.work_pose(table, target_xy, reach=0.62)
+                                        # work: facing the table with target_xy `reach` ahead (or
+                                        # as near as the edge allows); stage: the same line at the
+                                        # table's approach distance, where go_to can take the robot
 """
 
 from __future__ import annotations
