@@ -246,6 +246,11 @@ def plan_grasp(obj: CatalogObject, xyz, yaw, table_z: float, base_yaw: float) ->
             # assume it stands square to the table edge the robot faces (how things are set
             # down): its x axis along the robot's heading; close along the shorter side
             phi = base_yaw + (math.pi / 2 if sx > sy else 0.0)
+        elif obj.shape == "sphere":
+            # the depth camera's error is mostly along its line of sight (the robot's heading):
+            # close along it, so the geared fingers centre the ball instead of squeezing it
+            # off-centre, where a single contact point per pad lets it roll out
+            phi = base_yaw
         else:
             phi = base_yaw + math.pi / 2
     else:
