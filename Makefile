@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install demo test bench clean
+.PHONY: install demo demo-symbolic test bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,7 +14,12 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# Experiment 1: the robot lays 15 breakfasts in the simulated household (about 1-2 minutes).
 demo: $(STAMP)
+	$(BIN)/breakfast simulate-days --sim --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seeds 0..0
+
+# The same protocol without physics (a second).
+demo-symbolic: $(STAMP)
 	$(BIN)/breakfast simulate-days --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seed 0
 
 test: $(STAMP)
