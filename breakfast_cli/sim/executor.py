@@ -19,11 +19,12 @@ kinematics (perception's `load_detector().detect` by default; load it once with
 `default_detector(catalog)` and pass it to every run_setup of a multi-day protocol).
 
 The Executor works its world at TIME_STEP (1/120 s; grasps hold as at 240 Hz) and restores the
-world's own step at the end; it lets resting objects sleep until touched.  Bounds: MAX_LOOKS
+world's own step at the end; it keeps every object awake (a sleeping body is static to
+the robot's fingers).  Bounds: MAX_LOOKS
 head poses per look, OBJECT_SIM_BUDGET / OBJECT_WALL_BUDGET per object, NAV_TIMEOUT per drive,
 bounded RRT iterations and time per arm motion; an unexpected error in a step fails that
-object only.  Typical figures (bench/bench_setup.py, 2 cores): a 4-object setup takes ~6-7 s
-wall and ~155 s simulated.
+object only.  Typical figures (bench/bench_setup.py, 2 cores): a 4-object setup takes ~8-9 s
+wall and ~157 s simulated.
 
 Steps: navigate (A* on the floor map, driven by the base motors; a navigate to the dining
 table is folded into the place that follows it), look (head at the table's centre; when the
@@ -151,8 +152,11 @@ class Executor:
         self.renders = 0
         self._dt0 = p.getPhysicsEngineParameters(physicsClientId=world.client)["fixedTimeStep"]
         self.robot.set_time_step(TIME_STEP)
-        for b in world.bodies.values():  # resting objects may sleep until touched (speed)
-            p.changeDynamics(b, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
+        for b in world.bodies.values():
+            # no sleeping bodies: a sleeping object acts as a static one against the robot's
+            # multibody (fingers froze on a set-down mug, an arm would not knock a sleeper
+            # over); honest contact costs ~30% more wall time
+            p.changeDynamics(b, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
                              physicsClientId=world.client)
 
     # -- bookkeeping ---------------------------------------------------------------------

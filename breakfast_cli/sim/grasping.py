@@ -52,7 +52,8 @@ PROXY_PAD = 0.008  # perceived objects' proxies are this much wider than their b
 HELD_MARGIN = 0.025  # a held object keeps this much farther from everything (it may sit askew)
 LIFT_CLEAR = 0.04  # lift until the held object's bottom clears the tallest neighbour by this
 EXTEND_RESOLUTION = 0.03  # rad between collision checks along an arm path
-MIN_HELD_WIDTH = 0.006  # fingers nearer than this are shut on nothing
+MIN_HELD_WIDTH = 0.006
+RELEASE_TRIES = 4  # fingers nearer than this are shut on nothing
 
 
 def topdown_quat(psi: float):
@@ -465,7 +466,11 @@ def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, tar
     robot.move_arm(down, speed=0.3)
     if on_release is not None:
         on_release()
-    robot.open_gripper()
+    # let go, and feel that the fingers are really apart before lifting the hand (a wide box
+    # can hold them; lifting then would carry it off): a bounded number of tries
+    for _ in range(RELEASE_TRIES):
+        if robot.open_gripper() >= 2 * GRIPPER_MAX - 0.006:
+            break
     robot.step(0.15)
     with robot.saved_state():
         up = cartesian_path(robot, robot.tcp_pose()[0], above, quat, rng=rng)
