@@ -161,7 +161,7 @@ def test_json_contract_and_user_fetch(scene, catalog):
     by = {o["item"]: o for o in doc["objects"]}
     assert set(by) == {"honey", "banana"}
     for o in doc["objects"]:
-        assert set(o) == {"item", "delivered", "pe", "me", "ge", "user_fetch", "pose_error_m"}
+        assert set(o) == {"item", "delivered", "pe", "me", "ge", "user_fetch", "pose_error_m", "note"}
     assert by["banana"]["user_fetch"] and by["banana"]["pose_error_m"] is None
     assert tables["banana"] == "dining"  # the user carried it over
     assert not by["honey"]["user_fetch"]

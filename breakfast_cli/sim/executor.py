@@ -87,7 +87,7 @@ class ObjectOutcome:
 
     def to_json(self) -> dict:
         d = asdict(self)
-        d.pop("reason")
+        d["note"] = d.pop("reason")  # the robot's own account of a failure: users want the why
         if d["pose_error_m"] is not None:
             d["pose_error_m"] = round(float(d["pose_error_m"]), 4)
         return d
@@ -454,19 +454,21 @@ class Executor:
         cv2.imwrite(str(self.captures / f"look-{len(self.log):03d}-{item}-{k + 1}.png"), annotate(frame.rgb, dets))
 
     def _capture_final(self) -> None:
+        """The dining table from the far side, above it: the robot, back at its approach pose,
+        would otherwise stand between a head-height view and the table."""
         import cv2
 
-        from breakfast_cli.sim.camera import CameraPose, look_at, render_rgbd
+        from breakfast_cli.sim.camera import CameraPose, render_rgbd
 
         dining = self.scene.dining
-        x, y, yaw = dining.approach
-        base = (x + 0.6 * math.cos(yaw + math.pi), y + 0.6 * math.sin(yaw + math.pi), yaw)
-        target = (dining.center[0], dining.center[1], dining.size[2])
-        from breakfast_cli.sim.camera import head_camera_pose
-
-        pan, tilt = look_at(base, target, 0.35)
-        frame = render_rgbd(self.world.client, head_camera_pose(base, pan, tilt, 0.35), seed=self.seed,
-                            noise=False)
+        ax, ay, _ = dining.approach
+        cx, cy, top = dining.center[0], dining.center[1], dining.size[2]
+        away = np.array([cx - ax, cy - ay])
+        away /= np.linalg.norm(away) or 1.0
+        eye = np.array([cx + 0.9 * away[0], cy + 0.9 * away[1], top + 0.85])
+        target = np.array([cx, cy, top])
+        pose = CameraPose.from_eye_forward_up(eye, target - eye, (0.0, 0.0, 1.0))
+        frame = render_rgbd(self.world.client, pose, seed=self.seed, noise=False)
         self.captures.mkdir(parents=True, exist_ok=True)
         cv2.imwrite(str(self.captures / "dining-final.png"), cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
 

@@ -299,10 +299,16 @@ def _arm_sampler(robot: Robot, rng):
     return box_sampler(lows, highs, rng)
 
 
-def plan_arm(robot: Robot, goal, collision_fn, rng, max_time: float = 1.5):
+# The iteration cap decides when planning gives up, so a seed gives the same outcome on a
+# busy machine as on an idle one; the wall-time cap is only a safety net far above it.
+ARM_PLAN_ITERATIONS = 1500
+ARM_PLAN_SAFETY_SECONDS = 20.0
+
+
+def plan_arm(robot: Robot, goal, collision_fn, rng, max_time: float = ARM_PLAN_SAFETY_SECONDS):
     with robot.saved_state():
         path = plan_motion(robot.arm_conf(), goal, _arm_sampler(robot, rng), euclidean,
-                           interpolate_extend(EXTEND_RESOLUTION), collision_fn, rng=rng, max_iterations=1500,
+                           interpolate_extend(EXTEND_RESOLUTION), collision_fn, rng=rng, max_iterations=ARM_PLAN_ITERATIONS,
                            max_time=max_time)
     return path
 
