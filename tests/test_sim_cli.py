@@ -88,3 +88,17 @@ def test_surprise_sim_sets_up_a_new_breakfast(run, taught):
     day = run.json("stm", "show")["window"][-1]
     assert day["reason"] == "surprise" and day["items"] == doc["items"]
     assert "needs --sim" in run("surprise", "--captures", "x", code=2).stderr
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["reproduce", "table1", "--days", "0"], "--days"),
+        (["reproduce", "table2", "--seeds", "x"], "seeds must look like"),
+        (["reproduce", "all", "--workers", "0", "--days", "1"], "--workers"),
+    ],
+)
+def test_reproduce_bad_input(run, args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert message in run(*args, code=2).stderr
+    assert not (tmp_path / "report").exists()

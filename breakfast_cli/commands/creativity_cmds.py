@@ -21,6 +21,18 @@ def _default_jitter():
     return DEFAULT_JITTER
 
 
+def _experiment_inputs(ctx, preset, seeds, samples, jitter):
+    """Validated inputs shared by the creativity experiments: state, seeds, jitter, preset memories."""
+    from breakfast_cli.creativity.sampler import check_jitter
+    from breakfast_cli.experiments.creativity import check_samples, load_presets
+
+    state = get_state(ctx)
+    seed_list = parse_seed_range(seeds)
+    check_samples(samples)
+    j = check_jitter(_default_jitter() if jitter is None else jitter)
+    return state, seed_list, j, load_presets(preset, state.catalog)
+
+
 def _write(path: Path, text: str) -> None:
     try:
         path.write_text(text)
@@ -202,14 +214,9 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         jitter: Optional[float] = typer.Option(None, "--jitter", help=JITTER_HELP),
     ) -> None:
         """The paper's simulated creativity experiments: same as memory, invalid repaired, duplicates, distinct new."""
-        from breakfast_cli.creativity.sampler import check_jitter
-        from breakfast_cli.experiments.creativity import check_samples, default_samples, load_presets, reproduce
+        from breakfast_cli.experiments.creativity import default_samples, reproduce
 
-        state = get_state(ctx)
-        seed_list = parse_seed_range(seeds)
-        check_samples(samples)
-        j = check_jitter(_default_jitter() if jitter is None else jitter)
-        memories = load_presets(preset, state.catalog)
+        state, seed_list, j, memories = _experiment_inputs(ctx, preset, seeds, samples, jitter)
         results = []
         with progress_bar(len(memories) * len(seed_list), "creativity runs", json_out) as tick:
             for name, mem in memories.items():
@@ -307,14 +314,9 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         """Beyond the paper: leave one taught breakfast out; how often do samples from the rest re-create it?"""
         from rich.table import Table
 
-        from breakfast_cli.creativity.sampler import check_jitter
-        from breakfast_cli.experiments.creativity import check_samples, load_presets, loo_recall
+        from breakfast_cli.experiments.creativity import loo_recall
 
-        state = get_state(ctx)
-        seed_list = parse_seed_range(seeds)
-        check_samples(samples)
-        j = check_jitter(_default_jitter() if jitter is None else jitter)
-        memories = load_presets(preset, state.catalog)
+        state, seed_list, j, memories = _experiment_inputs(ctx, preset, seeds, samples, jitter)
         results = []
         for name, mem in memories.items():
             r = loo_recall(mem, state.catalog, samples, seed_list, j)

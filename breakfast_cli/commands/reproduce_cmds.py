@@ -23,6 +23,9 @@ def _memory(state):
 
 def _protocol(state, seeds, days, workers, quiet, captures=None):
     from breakfast_cli.commands.serve_cmds import run_sim_protocol, sim_jobs
+    from breakfast_cli.experiments.days import check_protocol
+
+    check_protocol(days, 5)
 
     # the paper's tables are for Table I's seven breakfasts, whatever --home holds
     jobs = sim_jobs(state, days, 5, 5, "paper-7", seeds, captures, use_memory=False)
@@ -178,7 +181,12 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         from breakfast_cli.memory.episodic import load_preset
         from breakfast_cli.resources import preset_path
 
+        from breakfast_cli.experiments.days import check_protocol
+
         state, seeds_, cseeds = get_state(ctx), parse_seed_range(seeds), parse_seed_range(creativity_seeds)
+        check_protocol(days, 5)
+        if workers < 1:  # checked before --out is created
+            raise BreakfastError(f"--workers must be at least 1 (got {workers})")
         if out.exists() and not out.is_dir():
             raise BreakfastError(f"--out {out} exists and is not a directory")
         try:
