@@ -79,7 +79,7 @@ def _reproduce_table(results, jitter: float, seeds: list[int]):
     from rich import box
     from rich.table import Table
 
-    from breakfast_cli.experiments.creativity import COUNTS, EXTRA, PAPER, summarise
+    from breakfast_cli.experiments.creativity import COUNTS, EXTRA, cell
 
     span = f"seeds {seeds[0]}..{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else f"{len(seeds)} seeds"
     table = Table(
@@ -95,9 +95,7 @@ def _reproduce_table(results, jitter: float, seeds: list[int]):
     for key in COUNTS + EXTRA:
         cells = []
         for res in results:
-            paper = PAPER.get(res["preset"], {})
-            theirs = paper.get(key) if paper.get("samples") == res["samples"] else None
-            m, sd = summarise(res["runs"], key)
+            m, sd, theirs = cell(res, key)
             cells.append(f"{m:.1f}±{sd:.1f}" + (f" \\[{theirs}]" if theirs is not None else ""))
         table.add_row(HEADERS[key], *cells, end_section=key == COUNTS[-1])
     return table

@@ -229,6 +229,15 @@ def plot_sweep(sweeps: dict[str, list[dict]], path) -> None:
     plt.close(fig)
 
 
+def cell(result: dict, key: str):
+    """(mean, sd, the paper's figure or None) of one count for one preset's runs; the paper's
+    figure only where the run used the paper's N."""
+    paper = PAPER.get(result["preset"], {})
+    theirs = paper.get(key) if paper.get("samples") == result["samples"] else None
+    m, sd = summarise(result["runs"], key)
+    return m, sd, theirs
+
+
 def markdown_table(results: list[dict]) -> str:
     """The reproduce table as Markdown (for `reproduce all` reports): one column per preset,
     ours as mean ± sd over the runs, the paper's figure in brackets where N is the paper's.
@@ -238,9 +247,7 @@ def markdown_table(results: list[dict]) -> str:
     for key in COUNTS + EXTRA:
         cells = []
         for r in results:
-            paper = PAPER.get(r["preset"], {})
-            theirs = paper.get(key) if paper.get("samples") == r["samples"] else None
-            m, sd = summarise(r["runs"], key)
+            m, sd, theirs = cell(r, key)
             cells.append(f"{m:.1f} ± {sd:.1f}" + (f" **[{theirs}]**" if theirs is not None else ""))
         label = key.replace("_", " ") + (" (not in paper)" if key in EXTRA else "")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")

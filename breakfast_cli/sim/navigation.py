@@ -187,6 +187,16 @@ class NavResult:
     path: list | None = None
 
 
+def _trapezoid(total: float, accel: float, vmax: float, vmin: float, dt: float):
+    """Distances along a move of ``total`` under a trapezoidal speed profile, one per control tick:
+    accelerate to vmax, brake in time to stop at the end, never slower than vmin (so it ends)."""
+    done, v = 0.0, 0.0
+    while done < total:
+        v = max(min(v + accel * dt, vmax, math.sqrt(2 * accel * (total - done))), vmin)
+        done = min(total, done + v * dt)
+        yield done
+
+
 class Navigator:
     def __init__(self, scene: Scene, resolution: float = 0.05):
         self.scene = scene
@@ -265,19 +275,10 @@ class Navigator:
         delta = _wrap(heading - yaw0)
         if abs(delta) < 1e-3:
             return True
-        dt = CONTROL_STEPS * robot.dt
-        # trapezoidal profile on the angle
-        done, v = 0.0, 0.0
-        total = abs(delta)
         sign = 1.0 if delta > 0 else -1.0
-        while done < total:
+        for done in _trapezoid(abs(delta), TURN_ACCEL, MAX_TURN, 0.05, CONTROL_STEPS * robot.dt):
             if robot.sim_time > deadline:
                 return False
-            remaining = total - done
-            v_stop = math.sqrt(2 * TURN_ACCEL * remaining)
-            v = min(v + TURN_ACCEL * dt, MAX_TURN, v_stop)
-            v = max(v, 0.05)
-            done = min(total, done + v * dt)
             self._tick(robot, x, y, theta + sign * done)
         return self._settle(robot, deadline)
 
@@ -288,17 +289,10 @@ class Navigator:
         if total < 1e-4:
             return True
         ux, uy = (goal_xy[0] - x0) / total, (goal_xy[1] - y0) / total
-        dt = CONTROL_STEPS * robot.dt
-        done, v = 0.0, 0.0
         vmax = MAX_SPEED if grid is not None else DOCK_SPEED
-        while done < total:
+        for done in _trapezoid(total, MAX_ACCEL, vmax, 0.03, CONTROL_STEPS * robot.dt):
             if robot.sim_time > deadline:
                 return False
-            remaining = total - done
-            v_stop = math.sqrt(2 * MAX_ACCEL * remaining)
-            v = min(v + MAX_ACCEL * dt, vmax, v_stop)
-            v = max(v, 0.03)
-            done = min(total, done + v * dt)
             self._tick(robot, x0 + ux * done, y0 + uy * done, theta)
         return self._settle(robot, deadline)
 
