@@ -88,7 +88,7 @@ def main() -> None:
     graph = learn_rules(big, big_cat)
     t_compile = best_of(lambda: Repairer(graph), 3)
     n_alts = sum(len(c) for _, _, c in graph.requirements())
-    print(f"2. rule learning, 2,000 breakfasts over 200 objects (100 foods, 100 utensils), best of 3:")
+    print("2. rule learning, 2,000 breakfasts over 200 objects (100 foods, 100 utensils), best of 3:")
     print(f"   learn_rules                             {t_rules * 1000:>9.1f} ms   (aim < 1000 ms)")
     print(f"   compile Repairer                        {t_compile * 1000:>9.1f} ms")
     print(f"   ({len(graph.rules)} foods with rules, {n_alts} alternative combinations)")

@@ -30,7 +30,7 @@ def main() -> int:
     cv2.setNumThreads(1)  # one core
     from breakfast_cli.perception.dataset import eval_seed, make_capture
     from breakfast_cli.perception.detector import load_detector
-    from breakfast_cli.perception.train import evaluate, match
+    from breakfast_cli.perception.train import evaluate
     from breakfast_cli.sim.world import open_world
 
     from breakfast_cli.catalog import load_catalog

@@ -46,7 +46,7 @@ def serve_once(
     """
     if k is not None:
         stm.check_k(k)
-    store, catalog, scene = state.store, state.catalog, state.scene
+    store, catalog = state.store, state.catalog
     if not episodic.load(store, catalog):  # checked before locking, so a failed serve creates nothing
         raise BreakfastError("no breakfasts are taught yet: teach one with `breakfast teach NAME --items ...`")
     with store.locked():

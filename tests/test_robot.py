@@ -6,7 +6,6 @@ tests depend on nothing but the robot's own files.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

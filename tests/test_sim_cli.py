@@ -1,6 +1,5 @@
 """The simulated robot through the CLI: contracts, STM logging, bad input (short runs for CI)."""
 
-import json
 
 import pytest
 

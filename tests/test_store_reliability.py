@@ -5,7 +5,6 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
@@ -16,7 +15,7 @@ from breakfast_cli.memory import episodic
 from breakfast_cli.store import Store
 from conftest import cli_subprocess
 
-# 200 distinct item sets: one of 25 foods-or-pairs, enumerated deterministically
+# 200 distinct item sets: a food, with at most one utensil and one more food, enumerated deterministically
 CAT = load_catalog()
 
 
@@ -38,17 +37,15 @@ def distinct_sets(n):
 def test_eight_concurrent_teachers_lose_nothing(tmp_path):
     home = tmp_path / "shared"
     sets = distinct_sets(200)
-    script = tmp_path / "worker.sh"
-    lines = []
+    workers = []
     for w in range(8):
         cmds = [
             f"{sys.executable} -m breakfast_cli --home {home} teach w{w}-{i} --items {','.join(sorted(sets[w * 25 + i]))}"
             for i in range(25)
         ]
-        lines.append(f"( {' && '.join(cmds)} ) &")
-    script.write_text("set -e\n" + "\n".join(lines) + "\nwait\n")
+        workers.append(" && ".join(cmds))
     # 8 shell workers at once, each running 25 `breakfast teach` processes one after another
-    procs = [subprocess.Popen(["bash", "-c", line.rstrip("&") ]) for line in lines]
+    procs = [subprocess.Popen(["bash", "-c", worker]) for worker in workers]
     assert [p.wait(timeout=600) for p in procs] == [0] * 8
     doc = yaml.safe_load((home / "memory.yaml").read_text())
     names = {b["name"] for b in doc["breakfasts"]}

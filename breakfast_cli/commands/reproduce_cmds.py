@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import shutil
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -99,6 +98,14 @@ def summary_lines(accuracy, timing) -> list[str]:
     ]
 
 
+def _print_table(title, headers_rows, accuracy, timing) -> None:
+    """One of the paper's tables, ours beside theirs, then setup accuracy and time per setup."""
+    out = console()
+    out.print(_rich(title, *headers_rows))
+    for line in summary_lines(accuracy, timing):
+        out.print(line)
+
+
 def _markdown(headers, rows) -> str:
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in rows]
@@ -122,10 +129,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if json_out:
             emit_json(doc)
             return
-        out = console()
-        out.print(_rich(f"Table I over {len(seeds_)} seeds x {days} days (ours beside the paper's 15 runs)", *table1_rows(doc)))
-        for line in summary_lines(doc["accuracy"], doc["timing"]):
-            out.print(line)
+        _print_table(f"Table I over {len(seeds_)} seeds x {days} days (ours beside the paper's 15 runs)",
+                     table1_rows(doc), doc["accuracy"], doc["timing"])
 
     @command(reproduce_app, "table2")
     def table2(
@@ -140,14 +145,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
         state, seeds_ = get_state(ctx), parse_seed_range(seeds)
         runs = _protocol(state, seeds_, days, workers, json_out)
-        rows = pt.table2(runs, state.catalog)
+        doc = {"rows": pt.table2(runs, state.catalog), "accuracy": pt.setup_accuracy(runs), "timing": pt.timing(runs)}
         if json_out:
-            emit_json({"rows": rows, "accuracy": pt.setup_accuracy(runs), "timing": pt.timing(runs)})
+            emit_json(doc)
             return
-        out = console()
-        out.print(_rich(f"Table II over {len(seeds_)} seeds x {days} days", *table2_rows(rows)))
-        for line in summary_lines(pt.setup_accuracy(runs), pt.timing(runs)):
-            out.print(line)
+        _print_table(f"Table II over {len(seeds_)} seeds x {days} days", table2_rows(doc["rows"]), doc["accuracy"], doc["timing"])
 
     @command(reproduce_app, "table3")
     def table3(

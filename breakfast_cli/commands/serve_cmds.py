@@ -140,7 +140,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         with _protocol_state(state, preset) as run_state:
             served = run_days(run_state, days, stm_every, stm_days, seed)
             names = [b.name for b in run_state.memory()]
-        table_rows = summary(served, names)
+        table_rows = summary([x.to_json() for x in served], names)
         if json_out:
             emit_json(
                 {
@@ -223,7 +223,7 @@ def _simulate_days_sim(state, days, stm_every, k, preset, seeds, workers, captur
 
         names = [b.name for b in load_preset(preset_path(jobs[0]["preset"]), state.catalog)]
     doc = {
-        "runs": [{"seed": s, "days": run, "summary": _summary(run, names)} for s, run in zip(seeds, runs)],
+        "runs": [{"seed": s, "days": run, "summary": summary(run, names)} for s, run in zip(seeds, runs)],
         "accuracy": pt.setup_accuracy(runs),
         "objects": pt.table2(runs, state.catalog),
         "timing": pt.timing(runs),
@@ -234,16 +234,6 @@ def _simulate_days_sim(state, days, stm_every, k, preset, seeds, workers, captur
         emit_json(doc)
         return
     print_sim_protocol(doc, days, stm_every, k)
-
-
-def _summary(run, names):
-    out = {n: {"chosen": 0, "by_stm": 0, "correct": 0} for n in names}
-    for d in run:
-        row = out.setdefault(d["breakfast"], {"chosen": 0, "by_stm": 0, "correct": 0})
-        row["chosen"] += 1
-        row["by_stm"] += d["reason"] == "least-eaten"
-        row["correct"] += bool(d["correct"])
-    return out
 
 
 def print_sim_protocol(doc, days, stm_every, k) -> None:

@@ -33,10 +33,16 @@ def run_days(state, days: int, stm_every: int, k: int, seed: int) -> list[Served
     return served
 
 
-def summary(served: list[Served], names: list[str]) -> dict[str, dict[str, int]]:
-    out = {n: {"chosen": 0, "by_stm": 0} for n in names}
-    for s in served:
-        row = out.setdefault(s.breakfast, {"chosen": 0, "by_stm": 0})
+def summary(days: list[dict], names: list[str]) -> dict[str, dict[str, int]]:
+    """Per breakfast: times chosen and chosen by STM, and times set up correctly when the
+    days carry a robot's outcome (``correct``, from --sim)."""
+    with_outcome = any("correct" in d for d in days)
+    blank = lambda: {"chosen": 0, "by_stm": 0, **({"correct": 0} if with_outcome else {})}  # noqa: E731
+    out = {n: blank() for n in names}
+    for d in days:
+        row = out.setdefault(d["breakfast"], blank())
         row["chosen"] += 1
-        row["by_stm"] += s.reason == "least-eaten"
+        row["by_stm"] += d["reason"] == "least-eaten"
+        if with_outcome:
+            row["correct"] += bool(d.get("correct"))
     return out

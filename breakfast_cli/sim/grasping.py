@@ -31,7 +31,7 @@ proprioception only: both finger pads in contact and the fingers stopped apart.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -348,8 +348,6 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     `yaw`: perceived direction of a box's long horizontal axis (None: unknown or round).
     `on_closed()`: called right after the fingers close (the executor's scorer looks then).
     """
-    import pybullet as p
-
     t0 = robot.sim_time
     label = label or obj.name
     bx, by, byaw = robot.base_pose()
