@@ -1,0 +1,185 @@
+"""Benchmark: one setup's speed beside a previous version of the code, on the same seeds.
+
+    git worktree add /tmp/main-before <commit>          # the code to compare with (install nothing)
+    .venv/bin/python bench/bench_speed.py --before /tmp/main-before [--runs 20] [--seed 0]
+                                          [--robot realistic|ideal|both] [--json]
+
+Two worker processes run setups with this interpreter, one importing the package from
+`--before`, one from this checkout; setups are handed to them in turn (A then B on one seed,
+B then A on the next), so the machine's load falls on both alike.  Each setup is a seeded
+random four of the catalog's graspable objects (as bench_setup.py --random).  Printed for
+each version: the median wall and CPU seconds per setup (CPU = the worker's process time
+over the setup: trust it on a shared machine, where wall time also counts other people's
+work), the real-time factor (simulated / wall seconds, and simulated / CPU seconds: the
+factor on an idle core), the setups correct and per-object PE / ME / GE counts.
+`--before` without a path runs this checkout twice (a check that the two sides agree).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent.parent
+
+
+def _items(catalog, scene, seed: int) -> list[str]:
+    import numpy as np
+
+    graspable = [o.name for o in catalog.objects if o.graspable and o.name in scene.objects]
+    return sorted(np.random.default_rng(10_000 + seed).choice(graspable, 4, replace=False).tolist())
+
+
+def worker(tree: str) -> int:
+    """Read {"seed", "robot"} lines, run each setup, answer with one JSON line."""
+    sys.path.insert(0, tree)
+    import breakfast_cli
+    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.episode import default_detector, run_setup
+    from breakfast_cli.scene import load_scene
+
+    src = str(Path(breakfast_cli.__file__).resolve().parent.parent)
+    catalog = load_catalog()
+    scene = load_scene(catalog=catalog)
+    detect = default_detector(catalog)
+    print(json.dumps({"ready": src}), flush=True)
+    for line in sys.stdin:
+        job = json.loads(line)
+        items = _items(catalog, scene, job["seed"])
+        c0, w0 = time.process_time(), time.monotonic()
+        r = run_setup(items, seed=job["seed"], catalog=catalog, scene=scene, detect=detect, robot=job["robot"])
+        cpu, wall = time.process_time() - c0, time.monotonic() - w0
+        print(json.dumps({"seed": job["seed"], "robot": job["robot"], "items": items, "cpu": cpu, "wall": wall,
+                          "result": r.to_json()}), flush=True)
+    return 0
+
+
+class Worker:
+    def __init__(self, tree: Path):
+        env = dict(os.environ, PYTHONPATH=str(tree))
+        self.proc = subprocess.Popen([sys.executable, __file__, "--worker", str(tree)], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True, env=env, cwd=str(tree))
+        hello = json.loads(self.proc.stdout.readline())
+        self.src = hello["ready"]
+        if Path(self.src).resolve() != tree.resolve():
+            raise SystemExit(f"the worker for {tree} imported breakfast_cli from {self.src}")
+
+    def run(self, seed: int, robot: str) -> dict:
+        self.proc.stdin.write(json.dumps({"seed": seed, "robot": robot}) + "\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline()
+        if not line:
+            raise SystemExit(f"the worker for {self.src} died")
+        return json.loads(line)
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait(timeout=60)
+
+
+def summarise(rows: list[dict]) -> dict:
+    per_object: dict[str, dict] = {}
+    for r in rows:
+        for o in r["result"]["objects"]:
+            c = per_object.setdefault(o["item"], {"n": 0, "pe": 0, "me": 0, "ge": 0})
+            c["n"] += 1
+            for k in ("pe", "me", "ge"):
+                c[k] += int(o[k])
+    sims = [r["result"]["sim_seconds"] for r in rows]
+    return {
+        "runs": len(rows),
+        "correct": sum(r["result"]["correct"] for r in rows),
+        "wall_seconds_median": statistics.median(r["wall"] for r in rows),
+        "cpu_seconds_median": statistics.median(r["cpu"] for r in rows),
+        "sim_seconds_median": statistics.median(sims),
+        "rtf_wall_median": statistics.median(r["result"]["sim_seconds"] / r["wall"] for r in rows),
+        "rtf_cpu_median": statistics.median(r["result"]["sim_seconds"] / r["cpu"] for r in rows),
+        "errors": {k: sum(c[k] for c in per_object.values()) for k in ("pe", "me", "ge")},
+        "per_object": per_object,
+        "outcomes_equal": None,
+    }
+
+
+def _outcome(r: dict) -> list:
+    return [r["result"]["correct"]] + [(o["item"], o["pe"], o["me"], o["ge"]) for o in r["result"]["objects"]]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before", default=None, help="a checkout (git worktree) of the code to compare with")
+    ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--robot", choices=("realistic", "ideal", "both"), default="both")
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.worker:
+        return worker(args.worker)
+    before = Path(args.before).resolve() if args.before else HERE
+    if not (before / "breakfast_cli").is_dir():
+        print(f"error: {before} holds no breakfast_cli package", file=sys.stderr)
+        return 2
+    robots = ("realistic", "ideal") if args.robot == "both" else (args.robot,)
+    sides = {"before": Worker(before), "after": Worker(HERE)}
+    rows: dict[tuple, list] = {(s, k): [] for s in sides for k in robots}
+    try:
+        for i in range(args.runs):
+            seed = args.seed + i
+            for j, robot in enumerate(robots):
+                order = ("before", "after") if (i + j) % 2 == 0 else ("after", "before")
+                for side in order:
+                    rows[(side, robot)].append(sides[side].run(seed, robot))
+                if not args.json:
+                    b, a = rows[("before", robot)][-1], rows[("after", robot)][-1]
+                    same = "same" if _outcome(b) == _outcome(a) else "DIFFERENT"
+                    print(f"seed {seed:3d} {robot:9s} {','.join(a['items']):30s} before: cpu {b['cpu']:5.2f} s "
+                          f"wall {b['wall']:5.2f} s {'ok ' if b['result']['correct'] else 'BAD'}  after: cpu "
+                          f"{a['cpu']:5.2f} s wall {a['wall']:5.2f} s {'ok ' if a['result']['correct'] else 'BAD'}"
+                          f"  sim {b['result']['sim_seconds']:.1f}/{a['result']['sim_seconds']:.1f} s  "
+                          f"outcome {same}", flush=True)
+    finally:
+        for w in sides.values():
+            w.close()
+    out = {"before": str(before), "after": str(HERE), "robots": {}}
+    for robot in robots:
+        s = {side: summarise(rows[(side, robot)]) for side in sides}
+        same = sum(_outcome(b) == _outcome(a) for b, a in zip(rows[("before", robot)], rows[("after", robot)]))
+        for side in sides:
+            s[side]["outcomes_equal"] = same
+        out["robots"][robot] = s
+    if args.json:
+        out["runs"] = {f"{side}/{robot}": v for (side, robot), v in rows.items()}
+        print(json.dumps(out, indent=1))
+        return 0
+    for robot, s in out["robots"].items():
+        b, a = s["before"], s["after"]
+        print(f"\n{robot} robot, {b['runs']} setups (before: {before}; after: {HERE})")
+        print(f"  {'':28s} {'before':>10s} {'after':>10s} {'speed-up':>8s}")
+        for key, label, fmt in (("wall_seconds_median", "wall s per setup (median)", "{:10.2f}"),
+                                ("cpu_seconds_median", "CPU s per setup (median)", "{:10.2f}"),
+                                ("sim_seconds_median", "simulated s (median)", "{:10.1f}"),
+                                ("rtf_wall_median", "real-time factor, wall", "{:9.1f}x"),
+                                ("rtf_cpu_median", "real-time factor, CPU", "{:9.1f}x")):
+            num, den = (a[key], b[key]) if key.startswith("rtf") else (b[key], a[key])
+            ratio = num / den if den else float("nan")
+            print(f"  {label:28s} {fmt.format(b[key])} {fmt.format(a[key])} {ratio:7.2f}x")
+        print(f"  {'setups correct':28s} {b['correct']:>7d}/{b['runs']} {a['correct']:>7d}/{a['runs']}")
+        print(f"  {'PE / ME / GE (all objects)':28s} {'%d/%d/%d' % tuple(b['errors'].values()):>10s} "
+              f"{'%d/%d/%d' % tuple(a['errors'].values()):>10s}")
+        print(f"  setups with the same outcome on both sides: {b['outcomes_equal']}/{b['runs']}")
+        for name in sorted(set(b["per_object"]) | set(a["per_object"])):
+            cb = b["per_object"].get(name, {"n": 0, "pe": 0, "me": 0, "ge": 0})
+            ca = a["per_object"].get(name, {"n": 0, "pe": 0, "me": 0, "ge": 0})
+            print(f"    {name:14s} n={cb['n']:2d}  PE {cb['pe']}/{ca['pe']}  ME {cb['me']}/{ca['me']}  "
+                  f"GE {cb['ge']}/{ca['ge']}   (before/after)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
