@@ -64,6 +64,7 @@ def build_hardware(world, robot: str, seed: int, robot_seed: int):
     realistic = robot == "realistic"
     flaws = RobotFlaws.from_seed(robot_seed) if realistic else RobotFlaws.none()
     body = RobotBody(world.client, start=world.scene.robot_start, flaws=flaws)
+    body.sleeper = world.sleep_far_from(body.body)
     log = TruthLog(world, body)
     laser = odometry = None
     if realistic:
@@ -106,7 +107,6 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
     scene = world.scene
     info = {"kind": robot, "household": household_label(scene.source),
             "robot_seed": robot_seed if robot == "realistic" else None, "recovery": recovery}
-    world.keep_awake()
     _, hw, log, _ = build_hardware(world, robot, seed, robot_seed)
     localiser = make_localiser(robot, scene, scene.robot_start, seed)
     ex = Executor(hw, scene, world.catalog, detect, localiser, User(world), seed=seed, recovery=recovery,

@@ -35,6 +35,7 @@ import numpy as np
 from breakfast_cli.robot.spec import (ARM_FORCES, ARM_JOINTS, BASE_JOINTS, FINGER_FRICTION, FINGERS,
                                       GRIPPER_MAX, TUCK, URDF, WORK_TORSO)
 from breakfast_cli.world.flaws import RobotFlaws
+from breakfast_cli.world.sleep import MAX_CHUNK
 
 BASE_FORCE = 3000.0  # N: the base's drive never stalls on a table-top object
 
@@ -76,6 +77,7 @@ class RobotBody:
         self.targets: dict[int, float] = {}
         self._base_cmd = (0.0, 0.0)
         self._head_dir = {"head_pan": 0.0, "head_tilt": 0.0}  # sign of the last commanded move
+        self.sleeper = None  # world side: a breakfast_cli.world.sleep.Sleeper to call before each stretch
         self.reset(start)
 
     # -- set-up ---------------------------------------------------------------------------
@@ -98,11 +100,19 @@ class RobotBody:
     def step(self, steps: int = 1) -> None:
         p = self.p
         moving = self._base_cmd != (0.0, 0.0)
-        for _ in range(max(1, int(steps))):
-            if moving:
-                self._drive_base()
-            p.stepSimulation(physicsClientId=self.client)
-        self.sim_time += max(1, int(steps)) * self.dt
+        n = max(1, int(steps))
+        done = 0
+        while done < n:
+            # with a sleeper, wake what is near the robot before every stretch of MAX_CHUNK steps
+            k = n - done if self.sleeper is None else min(n - done, MAX_CHUNK)
+            if self.sleeper is not None:
+                self.sleeper.wake_near()
+            for _ in range(k):
+                if moving:
+                    self._drive_base()
+                p.stepSimulation(physicsClientId=self.client)
+            done += k
+        self.sim_time += n * self.dt
 
     # -- motors -------------------------------------------------------------------------------
     def _servo(self, names=None) -> None:

@@ -89,6 +89,7 @@ class World:
         q = p.getQuaternionFromEuler((0.0, 0.0, yaw))
         p.resetBasePositionAndOrientation(self.bodies[name], list(position), q, physicsClientId=self.client)
         p.resetBaseVelocity(self.bodies[name], [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+        p.changeDynamics(self.bodies[name], -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.client)
 
     def park(self, name: str) -> None:
         """Take an object out of the house (far below the floor, physics frozen)."""
@@ -128,6 +129,13 @@ class World:
 
         for b in self.bodies.values():
             p.changeDynamics(b, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=self.client)
+
+    def sleep_far_from(self, robot: int):
+        """Objects far from the robot may sleep, those near it are woken before it moves
+        (breakfast_cli.world.sleep); returns the Sleeper for the robot's body to call."""
+        from breakfast_cli.world.sleep import Sleeper
+
+        return Sleeper(self.client, self.bodies, robot)
 
     def capture_dining(self, path, seed: int = 0) -> None:
         """A picture of the dining table from the far side, above it (for --captures): the

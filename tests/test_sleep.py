@@ -1,0 +1,65 @@
+"""Objects far from the robot sleep; the robot never meets a sleeping one (world side)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+pytest.importorskip("pybullet")
+
+from breakfast_cli.world.body import RobotBody  # noqa: E402
+from breakfast_cli.world.world import open_world  # noqa: E402
+
+
+def test_a_sleeping_object_is_woken_and_pushed_when_the_robot_comes():
+    """An object on the floor ahead lies still long enough to sleep; the base drives into it
+    and pushes it along (a sleeping body would act as a static one against the robot)."""
+    import pybullet as p
+
+    with open_world(seed=0) as w:
+        p.setTimeStep(1 / 120, physicsClientId=w.client)
+        body = RobotBody(w.client, start=(0.0, 0.0, 0.0))
+        body.dt = 1 / 120
+        body.sleeper = w.sleep_far_from(body.body)
+        w.set_object_pose("milk", (1.2, 0.0, w.catalog.get("milk").size[2] / 2 + 0.002))
+        body.step(4 * 120)  # 4 s: far from the robot, it settles and falls asleep
+        milk = w.bodies["milk"]
+        assert milk not in body.sleeper.awake
+        before = w.object_pose("milk")[0]
+        body.command_base(0.4, 0.0)
+        body.step(int(3.0 * 120))  # 1.2 m: the base's front meets it at about 0.9 m
+        body.command_base(0.0, 0.0)
+        body.step(60)
+        after = w.object_pose("milk")[0]
+        assert body.sleeper.wakes >= 1
+        assert after[0] - before[0] > 0.1, (before, after)  # pushed ahead, not a wall
+        x, _, _ = body.true_base_pose()
+        assert x > 1.1  # and the base got there
+
+
+def test_objects_far_from_the_robot_are_not_kept_awake():
+    with open_world(seed=0) as w:
+        body = RobotBody(w.client, start=w.scene.robot_start)
+        sleeper = w.sleep_far_from(body.body)
+        near = sleeper.near()
+        bx, by, _ = body.true_base_pose()
+        for name, b in w.bodies.items():
+            (x, y, _), _ = w.object_pose(name)
+            if math.hypot(x - bx, y - by) > 2.0:
+                assert b not in near, name
+
+
+def test_the_robot_never_sleeps():
+    """Standing still for seconds among sleeping objects, it still answers its motors."""
+    import pybullet as p
+
+    with open_world(seed=0) as w:
+        p.setTimeStep(1 / 120, physicsClientId=w.client)
+        body = RobotBody(w.client, start=(0.0, 0.0, 0.0))
+        body.dt = 1 / 120
+        body.sleeper = w.sleep_far_from(body.body)
+        body.step(6 * 120)
+        body.finger_command(0.0, 40.0)
+        body.step(120)
+        assert body.gripper_width() < 0.01
