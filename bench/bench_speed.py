@@ -12,7 +12,8 @@ each version: the median wall and CPU seconds per setup (CPU = the worker's proc
 over the setup: trust it on a shared machine, where wall time also counts other people's
 work), the real-time factor (simulated / wall seconds, and simulated / CPU seconds: the
 factor on an idle core), the setups correct and per-object PE / ME / GE counts.
-`--before` without a path runs this checkout twice (a check that the two sides agree).
+`--after` (default: this checkout) is the code measured; without `--before` it runs twice
+(a check that the two sides agree).
 """
 
 from __future__ import annotations
@@ -103,7 +104,14 @@ def summarise(rows: list[dict]) -> dict:
         "errors": {k: sum(c[k] for c in per_object.values()) for k in ("pe", "me", "ge")},
         "per_object": per_object,
         "outcomes_equal": None,
+        "json_identical": None,
     }
+
+
+def _json_minus_wall(r: dict) -> str:
+    doc = dict(r["result"])
+    doc.pop("wall_seconds", None)
+    return json.dumps(doc, sort_keys=True)
 
 
 def _outcome(r: dict) -> list:
@@ -113,6 +121,7 @@ def _outcome(r: dict) -> list:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", default=None, help="a checkout (git worktree) of the code to compare with")
+    ap.add_argument("--after", default=None, help="the checkout to measure (default: this one)")
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--robot", choices=("realistic", "ideal", "both"), default="both")
@@ -121,12 +130,14 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.worker:
         return worker(args.worker)
-    before = Path(args.before).resolve() if args.before else HERE
-    if not (before / "breakfast_cli").is_dir():
-        print(f"error: {before} holds no breakfast_cli package", file=sys.stderr)
-        return 2
+    after = Path(args.after).resolve() if args.after else HERE
+    before = Path(args.before).resolve() if args.before else after
+    for tree in (before, after):
+        if not (tree / "breakfast_cli").is_dir():
+            print(f"error: {tree} holds no breakfast_cli package", file=sys.stderr)
+            return 2
     robots = ("realistic", "ideal") if args.robot == "both" else (args.robot,)
-    sides = {"before": Worker(before), "after": Worker(HERE)}
+    sides = {"before": Worker(before), "after": Worker(after)}
     rows: dict[tuple, list] = {(s, k): [] for s in sides for k in robots}
     try:
         for i in range(args.runs):
@@ -137,7 +148,8 @@ def main(argv=None) -> int:
                     rows[(side, robot)].append(sides[side].run(seed, robot))
                 if not args.json:
                     b, a = rows[("before", robot)][-1], rows[("after", robot)][-1]
-                    same = "same" if _outcome(b) == _outcome(a) else "DIFFERENT"
+                    same = ("identical" if _json_minus_wall(b) == _json_minus_wall(a) else
+                            "same" if _outcome(b) == _outcome(a) else "DIFFERENT")
                     print(f"seed {seed:3d} {robot:9s} {','.join(a['items']):30s} before: cpu {b['cpu']:5.2f} s "
                           f"wall {b['wall']:5.2f} s {'ok ' if b['result']['correct'] else 'BAD'}  after: cpu "
                           f"{a['cpu']:5.2f} s wall {a['wall']:5.2f} s {'ok ' if a['result']['correct'] else 'BAD'}"
@@ -146,12 +158,15 @@ def main(argv=None) -> int:
     finally:
         for w in sides.values():
             w.close()
-    out = {"before": str(before), "after": str(HERE), "robots": {}}
+    out = {"before": str(before), "after": str(after), "robots": {}}
     for robot in robots:
         s = {side: summarise(rows[(side, robot)]) for side in sides}
-        same = sum(_outcome(b) == _outcome(a) for b, a in zip(rows[("before", robot)], rows[("after", robot)]))
+        pairs = list(zip(rows[("before", robot)], rows[("after", robot)]))
+        same = sum(_outcome(b) == _outcome(a) for b, a in pairs)
+        identical = sum(_json_minus_wall(b) == _json_minus_wall(a) for b, a in pairs)
         for side in sides:
             s[side]["outcomes_equal"] = same
+            s[side]["json_identical"] = identical
         out["robots"][robot] = s
     if args.json:
         out["runs"] = {f"{side}/{robot}": v for (side, robot), v in rows.items()}
@@ -159,7 +174,7 @@ def main(argv=None) -> int:
         return 0
     for robot, s in out["robots"].items():
         b, a = s["before"], s["after"]
-        print(f"\n{robot} robot, {b['runs']} setups (before: {before}; after: {HERE})")
+        print(f"\n{robot} robot, {b['runs']} setups (before: {before}; after: {after})")
         print(f"  {'':28s} {'before':>10s} {'after':>10s} {'speed-up':>8s}")
         for key, label, fmt in (("wall_seconds_median", "wall s per setup (median)", "{:10.2f}"),
                                 ("cpu_seconds_median", "CPU s per setup (median)", "{:10.2f}"),
@@ -172,7 +187,8 @@ def main(argv=None) -> int:
         print(f"  {'setups correct':28s} {b['correct']:>7d}/{b['runs']} {a['correct']:>7d}/{a['runs']}")
         print(f"  {'PE / ME / GE (all objects)':28s} {'%d/%d/%d' % tuple(b['errors'].values()):>10s} "
               f"{'%d/%d/%d' % tuple(a['errors'].values()):>10s}")
-        print(f"  setups with the same outcome on both sides: {b['outcomes_equal']}/{b['runs']}")
+        print(f"  setups with the same outcome on both sides: {b['outcomes_equal']}/{b['runs']}; with byte-identical "
+              f"JSON (wall times aside): {b['json_identical']}/{b['runs']}")
         for name in sorted(set(b["per_object"]) | set(a["per_object"])):
             cb = b["per_object"].get(name, {"n": 0, "pe": 0, "me": 0, "ge": 0})
             ca = a["per_object"].get(name, {"n": 0, "pe": 0, "me": 0, "ge": 0})

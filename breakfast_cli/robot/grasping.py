@@ -151,20 +151,30 @@ def arm_collision_fn(robot: Robot, ps: PlanningScene, held=None, ignore=(), marg
     proxies = [pr for pr in ps.proxies.values() if pr.label not in ignore
                and math.hypot(pr.pos[0] - bx, pr.pos[1] - by) < 1.6]
 
+    arm_set, body_set = set(arm_links), set(body_links)
+
+    # Against the map and the proxies, one query per body (each point comes back tagged with
+    # the robot link it belongs to) instead of one per arm link: the same decisions
+    # (tests/test_collision_batch.py), fewer calls (bench/bench_collision.py).
     def collides(q) -> bool:
         robot.set_arm_conf(q)
         for b in static:
-            for ln in arm_links:
-                if p.getClosestPoints(body, b, margin, linkIndexA=ln, physicsClientId=c):
+            for pt in p.getClosestPoints(body, b, margin, physicsClientId=c):
+                if pt[3] in arm_set:
                     return True
         for pr in proxies:
-            for ln in arm_links:
-                if p.getClosestPoints(body, -1, margin, linkIndexA=ln, collisionShapeB=pr.shape,
-                                      collisionShapePositionB=pr.pos, collisionShapeOrientationB=pr.quat,
-                                      physicsClientId=c):
+            for pt in p.getClosestPoints(body, -1, margin, collisionShapeB=pr.shape, collisionShapePositionB=pr.pos,
+                                         collisionShapeOrientationB=pr.quat, physicsClientId=c):
+                if pt[3] in arm_set:
                     return True
-        for ln in far_links:
-            for bl in body_links:
+        # per link pair (a whole-body self query costs far more), and only for pairs whose
+        # boxes overlap: boxes apart means the links are apart, so no point would come back
+        far_boxes = [p.getAABB(body, ln, physicsClientId=c) for ln in far_links]
+        body_boxes = [p.getAABB(body, bl, physicsClientId=c) for bl in body_links]
+        for ln, (alo, ahi) in zip(far_links, far_boxes):
+            for bl, (blo, bhi) in zip(body_links, body_boxes):
+                if any(alo[k] > bhi[k] or blo[k] > ahi[k] for k in range(3)):
+                    continue
                 if p.getClosestPoints(body, body, 0.0, linkIndexA=ln, linkIndexB=bl, physicsClientId=c):
                     return True
         if held is not None:
@@ -177,10 +187,9 @@ def arm_collision_fn(robot: Robot, ps: PlanningScene, held=None, ignore=(), marg
                 if p.getClosestPoints(b, -1, held_margin, collisionShapeB=shape, collisionShapePositionB=wp,
                                       collisionShapeOrientationB=wq, physicsClientId=c):
                     return True
-            for ln in body_links:
-                if p.getClosestPoints(body, -1, margin, linkIndexA=ln, collisionShapeB=shape,
-                                      collisionShapePositionB=wp, collisionShapeOrientationB=wq,
-                                      physicsClientId=c):
+            for pt in p.getClosestPoints(body, -1, margin, collisionShapeB=shape, collisionShapePositionB=wp,
+                                         collisionShapeOrientationB=wq, physicsClientId=c):
+                if pt[3] in body_set:
                     return True
             for pr in proxies:
                 if p.getClosestPoints(-1, -1, held_margin, collisionShapeA=pr.shape, collisionShapePositionA=pr.pos,

@@ -116,8 +116,8 @@ class KinematicModel:
         return tuple(s[0] for s in self.p.getJointStates(self.body, self.arm, physicsClientId=self.client))
 
     def set_arm_conf(self, q) -> None:
-        for j, v in zip(self.arm, q):
-            self.p.resetJointState(self.body, j, v, 0.0, physicsClientId=self.client)
+        self.p.resetJointStatesMultiDof(self.body, self.arm, [[float(v)] for v in q], [[0.0]] * len(self.arm),
+                                        physicsClientId=self.client)
 
     @contextlib.contextmanager
     def saved_state(self):
