@@ -134,8 +134,9 @@ class LikelihoodField:
         nx, ny = self.log_p.shape
         i = ((poses[:, 0:1] - self.origin[0] + c * lx - s * ly) * inv).astype(np.int64)
         j = ((poses[:, 1:2] - self.origin[1] + s * lx + c * ly) * inv).astype(np.int64)
-        np.clip(i, 0, nx - 1, out=i)
-        np.clip(j, 0, ny - 1, out=j)
+        # clip in place with the bare ufuncs (np.clip's Python wrapper costs more than the work)
+        np.minimum(np.maximum(i, 0, out=i), nx - 1, out=i)
+        np.minimum(np.maximum(j, 0, out=j), ny - 1, out=j)
         return np.take(self.log_p, i * ny + j).sum(axis=1, dtype=np.float64)
 
 

@@ -78,6 +78,7 @@ class RobotBody:
         self._base_cmd = (0.0, 0.0)
         self._head_dir = {"head_pan": 0.0, "head_tilt": 0.0}  # sign of the last commanded move
         self.sleeper = None  # world side: a breakfast_cli.world.sleep.Sleeper to call before each stretch
+        self._since_wake_check = 0
         self.reset(start)
 
     # -- set-up ---------------------------------------------------------------------------
@@ -101,17 +102,17 @@ class RobotBody:
         p = self.p
         moving = self._base_cmd != (0.0, 0.0)
         n = max(1, int(steps))
-        done = 0
-        while done < n:
-            # with a sleeper, wake what is near the robot before every stretch of MAX_CHUNK steps
-            k = n - done if self.sleeper is None else min(n - done, MAX_CHUNK)
+        for _ in range(n):
             if self.sleeper is not None:
-                self.sleeper.wake_near()
-            for _ in range(k):
-                if moving:
-                    self._drive_base()
-                p.stepSimulation(physicsClientId=self.client)
-            done += k
+                # wake what is near the robot at least every MAX_CHUNK steps
+                if self._since_wake_check >= MAX_CHUNK:
+                    self._since_wake_check = 0
+                if self._since_wake_check == 0:
+                    self.sleeper.wake_near()
+                self._since_wake_check += 1
+            if moving:
+                self._drive_base()
+            p.stepSimulation(physicsClientId=self.client)
         self.sim_time += n * self.dt
 
     # -- motors -------------------------------------------------------------------------------

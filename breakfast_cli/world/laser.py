@@ -50,21 +50,20 @@ def scan(client: int, base_pose, spec: LaserSpec, rng: np.random.Generator, igno
         remaining = spec.max_range - travelled[todo]
         ends = start[todo] + dirs[todo] * remaining[:, None]
         hits = p.rayTestBatch(start[todo].tolist(), ends.tolist(), physicsClientId=client)
-        again = []
-        for k, (body, _link, frac, _pos, _normal) in zip(todo, hits):
-            if body < 0:
-                continue
-            d = frac * (spec.max_range - travelled[k])
-            if ignore_body is not None and body == ignore_body:
-                step = d + min(_EPS * 2 ** passes[k], _MAX_STEP)
-                passes[k] += 1
-                travelled[k] += step
-                start[k] = start[k] + dirs[k] * step
-                if travelled[k] < spec.max_range:
-                    again.append(k)
-                continue
-            ranges[k] = travelled[k] + d
-        todo = np.array(again, dtype=int)
+        # the hits as arrays (one ray's arithmetic as before, all rays at once)
+        body = np.fromiter((h[0] for h in hits), dtype=np.int64, count=len(hits))
+        frac = np.fromiter((h[2] for h in hits), dtype=np.float64, count=len(hits))
+        d = frac * (spec.max_range - travelled[todo])
+        hit = body >= 0
+        own = hit & (body == ignore_body) if ignore_body is not None else np.zeros(len(todo), dtype=bool)
+        done = todo[hit & ~own]
+        ranges[done] = travelled[done] + d[hit & ~own]
+        k = todo[own]
+        step = d[own] + np.minimum(_EPS * 2.0 ** passes[k], _MAX_STEP)
+        passes[k] += 1
+        travelled[k] += step
+        start[k] = start[k] + dirs[k] * step[:, None]
+        todo = k[travelled[k] < spec.max_range]
     noise = rng.normal(0.0, spec.range_sigma, len(world)) if spec.range_sigma > 0 else np.zeros(len(world))
     returned = ranges < spec.max_range
     ranges[returned] = np.clip(ranges[returned] + noise[returned], spec.min_range,

@@ -4,19 +4,21 @@ World side (the simulator's own bookkeeping, nothing the robot's mind sees).  A 
 costs the physics engine a set of contact constraints on every step; asleep it costs nothing.
 The robot never sleeps (a sleeping robot stops answering its motors: that is how fingers
 froze on a set-down mug when every body could sleep).  Before every stretch of steps each
-object whose box comes within `margin` of the robot (two boxes: around its base links, and
-around its arm, torso and head links) is woken and kept awake while it stays near, so the
+object whose box comes within `margin` of the robot (two boxes: around its base, and around
+its torso, head and arm links) is woken and kept awake while it stays near, so the
 robot never meets an object that is asleep.  Everything else may fall asleep by the engine's
 own test (nearly still for 2 s), and wakes when something awake touches it.
 
     sleeper = Sleeper(world.client, world.bodies, robot_body_id)
-    sleeper.wake_near()        # before each stretch of at most MAX_CHUNK steps (RobotBody.step);
+    sleeper.wake_near()        # before every MAX_CHUNK-th physics step (RobotBody.step);
                                # True when some object is near the robot
 """
 
 from __future__ import annotations
 
-# Steps between two checks (RobotBody.step cuts longer calls into stretches this long).  At
+import numpy as np
+
+# Steps between two checks (RobotBody.step checks before every MAX_CHUNK-th step).  At
 # 1/120 s that is 1/30 s, in which no link moves farther than MARGIN (the gripper, with every
 # arm joint at its top speed at once, under 4 m/s; the base, 1 m/s).
 MAX_CHUNK = 4
@@ -31,9 +33,20 @@ class Sleeper:
         self.objects = set(bodies.values())
         links = [ln for ln in range(p.getNumJoints(robot, physicsClientId=client))
                  if p.getCollisionShapeData(robot, ln, physicsClientId=client)]
-        # two boxes: the base's links (low: they can only meet what lies on the floor) and the rest
-        low = [ln for ln in links if p.getAABB(robot, ln, physicsClientId=client)[1][2] < 0.5]
-        self.groups = [low, [ln for ln in links if ln not in low]]
+        # the links that move with the base (base, torso, head) by their own boxes: the base's
+        # box alone (it can only meet what lies on the floor), the torso and head in a second;
+        # the arm's links (they move fast and far) as spheres about their joints, in that second box
+        info = {ln: p.getJointInfo(robot, ln, physicsClientId=client)[12].decode() for ln in links}
+        self.base = [ln for ln in links if info[ln] == "base_link"]
+        self.body = [ln for ln in links if info[ln] in ("torso_lift_link", "head_pan_link", "head_tilt_link")]
+        self.arm = [ln for ln in links if ln not in self.base and ln not in self.body]
+        radii = []
+        for ln in self.arm:  # the farthest corner of the link's box from its frame's origin
+            lo, hi = p.getAABB(robot, ln, physicsClientId=client)
+            origin = np.asarray(p.getLinkState(robot, ln, physicsClientId=client)[4])
+            corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+            radii.append(float(np.max(np.linalg.norm(corners - origin, axis=1))))
+        self.arm_r = [r + margin for r in radii]
         for b in self.objects:
             p.changeDynamics(b, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
         # the robot itself never sleeps: standing still, it would stop answering its motors
@@ -42,19 +55,25 @@ class Sleeper:
         self.awake: set[int] = set()  # objects kept awake now (near the robot)
         self.wakes = 0  # how often an object came near and was woken (for benches)
 
+    def _overlapping(self, lo, hi, out: set) -> None:
+        for b, _ in self.p.getOverlappingObjects(lo, hi, physicsClientId=self.client) or ():
+            if b in self.objects:
+                out.add(b)
+
     def near(self) -> set[int]:
-        """Body ids of the objects whose boxes overlap the box around a group of robot links
-        (each link's own current box), grown by margin."""
+        """Body ids of the objects whose boxes overlap the robot's two boxes, grown by margin."""
         p, c, m = self.p, self.client, self.margin
-        out = set()
-        for links in self.groups:
-            boxes = [p.getAABB(self.robot, ln, physicsClientId=c) for ln in links]
-            lo = [min(b[0][k] for b in boxes) - m for k in range(3)]
-            hi = [max(b[1][k] for b in boxes) + m for k in range(3)]
-            for b, _ in p.getOverlappingObjects(lo, hi, physicsClientId=c) or ():
-                if b in self.objects:
-                    out.add(b)
+        out: set[int] = set()
+        for ln in self.base:
+            lo, hi = p.getAABB(self.robot, ln, physicsClientId=c)
+            self._overlapping([v - m for v in lo], [v + m for v in hi], out)
+        arm = [(s[4], r) for s, r in zip(p.getLinkStates(self.robot, self.arm, physicsClientId=c), self.arm_r)]
+        boxes = [p.getAABB(self.robot, ln, physicsClientId=c) for ln in self.body]
+        lo = [min(min(o[k] - r for o, r in arm), min(b[0][k] for b in boxes) - m) for k in range(3)]
+        hi = [max(max(o[k] + r for o, r in arm), max(b[1][k] for b in boxes) + m) for k in range(3)]
+        self._overlapping(lo, hi, out)
         return out
+
     def wake_near(self) -> bool:
         """Keep every object near the robot awake, let the others sleep; True when any is near."""
         p, c = self.p, self.client
