@@ -3,7 +3,10 @@
 Prints per-class precision/recall, 3D position error (median, p95) and, for the same
 frames in the same run, the render time and the detection+lifting time on one core.
 
-    .venv/bin/python bench/bench_perception.py [--images 200] [--seed 0]
+    .venv/bin/python bench/bench_perception.py [--images 200] [--seed 0] [--mode vga|qvga]
+
+--mode qvga renders the same captures at 320x240 (the camera's QVGA mode: the robot's coarse
+scan views); an object counts as visible from a quarter of the 640x480 pixel threshold.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--images", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--mode", choices=("vga", "qvga"), default="vga")
     args = ap.parse_args()
 
     import cv2
@@ -31,6 +35,7 @@ def main() -> int:
     from breakfast_cli.perception.dataset import eval_seed, make_capture
     from breakfast_cli.perception.detector import load_detector
     from breakfast_cli.perception.train import evaluate
+    from breakfast_cli.world.camera import CAMERA_MODES
     from breakfast_cli.world.world import open_world
 
     from breakfast_cli.catalog import load_catalog
@@ -39,16 +44,17 @@ def main() -> int:
     render, detect = [], []
     t0 = time.perf_counter()
     with open_world(seed=args.seed, settle=0) as world:
-        report = evaluate(world, det, args.images, args.seed)
+        intr = CAMERA_MODES[args.mode]
+        report = evaluate(world, det, args.images, args.seed, intrinsics=intr)
         # timing pass over the first 50 frames: render and detect each, one after the other
         for i in range(min(50, args.images)):
-            cap = make_capture(world, eval_seed(args.seed, i), labels=False)
+            cap = make_capture(world, eval_seed(args.seed, i), labels=False, intrinsics=intr)
             f = cap.frame
             a = time.perf_counter()
             det.detect(f.rgb, f.depth, f.intrinsics, f.pose)
             detect.append((time.perf_counter() - a) * 1000)
             render.append(f.render_ms)
-    print(f"perception bench: {args.images} held-out captures, seed {args.seed}, "
+    print(f"perception bench: {args.images} held-out captures at {intr.width}x{intr.height}, seed {args.seed}, "
           f"{time.perf_counter() - t0:.0f} s total")
     print(f"{'object':15s} {'precision':>9s} {'recall':>7s} {'support':>7s}")
     worst_p, worst_r = 1.0, 1.0
@@ -60,7 +66,7 @@ def main() -> int:
     print(f"worst precision {worst_p:.3f}, worst recall {worst_r:.3f}")
     print(f"3D position error: median {pe['median'] * 100:.2f} cm, p95 {pe['p95'] * 100:.2f} cm")
     print(f"not scored: {report['not_scored']}")
-    print(f"one 640x480 frame, one core: render {np.median(render):.1f} ms (median), "
+    print(f"one {intr.width}x{intr.height} frame, one core: render {np.median(render):.1f} ms (median), "
           f"detection+lifting {np.median(detect):.1f} ms (median), {np.percentile(detect, 95):.1f} ms (p95)")
     print(f"eval pass mean: detection+lifting {report['ms_per_frame']:.1f} ms, render {report['render_ms_per_frame']:.1f} ms")
     return 0

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from breakfast_cli.world.camera import FETCH_HEAD, Frame, head_camera_pose, look_at, render_rgbd
+from breakfast_cli.world.camera import FETCH_HEAD, Frame, Intrinsics, head_camera_pose, look_at, render_rgbd
 from breakfast_cli.world.world import World
 
 MIN_VISIBLE_PX = 150  # objects showing fewer pixels are "hidden": not expected to be found
@@ -38,11 +38,12 @@ class Truth:
     visible_px: int
     body: int
     truncated: bool = False  # its pixels touch the image border
+    min_px: int = MIN_VISIBLE_PX  # MIN_VISIBLE_PX at 640x480, scaled with the image's pixel count
 
     @property
     def expected(self) -> bool:
         """Fully in the frame and not hidden: a detector should find it."""
-        return self.visible_px >= MIN_VISIBLE_PX and not self.truncated
+        return self.visible_px >= self.min_px and not self.truncated
 
 
 @dataclass
@@ -127,7 +128,8 @@ def _clutter_body(world: World, rng, t, placed) -> int | None:
     return None
 
 
-def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = True) -> Capture:
+def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = True,
+                 intrinsics: Intrinsics = FETCH_HEAD) -> Capture:
     """Set up and render one capture on `world` (objects are moved; call again to reuse)."""
     import pybullet as p
 
@@ -164,14 +166,15 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
                 extra.append(b)
     base, pan, tilt, torso = random_view(rng, t)
     pose = head_camera_pose(base, pan, tilt, torso)
-    frame = render_rgbd(world.client, pose, seed=int(rng.integers(0, 2**31)), intrinsics=FETCH_HEAD, labels=True)
+    frame = render_rgbd(world.client, pose, seed=int(rng.integers(0, 2**31)), intrinsics=intrinsics, labels=True)
+    min_px = int(round(MIN_VISIBLE_PX * intrinsics.width * intrinsics.height / (FETCH_HEAD.width * FETCH_HEAD.height)))
     truth = []
     for name in on:
         body = world.bodies[name]
         ys, xs = np.nonzero(frame.label_mask == body)
         h, w = frame.label_mask.shape
         cut = bool(len(xs)) and (xs.min() <= 0 or ys.min() <= 0 or xs.max() >= w - 1 or ys.max() >= h - 1)
-        truth.append(Truth(name, world.object_pose(name)[0], int(len(xs)), body, cut))
+        truth.append(Truth(name, world.object_pose(name)[0], int(len(xs)), body, cut, min_px))
     cap = Capture(seed, t.name, frame, truth, extra)
     for b in extra:
         p.removeBody(b, physicsClientId=world.client)

@@ -146,14 +146,18 @@ def match(dets, truth):
     return tps, fps, fns, len(hidden)
 
 
-def evaluate(world, detector, images: int, seed: int = 0, progress=None) -> dict:
+def evaluate(world, detector, images: int, seed: int = 0, progress=None, intrinsics=None) -> dict:
+    """Precision, recall and 3D error on held-out captures (at `intrinsics`, default 640x480)."""
+    from breakfast_cli.world.camera import FETCH_HEAD
+
+    intrinsics = intrinsics or FETCH_HEAD
     names = world.catalog.names
     tp = {n: 0 for n in names}
     fp = {n: 0 for n in names}
     fn = {n: 0 for n in names}
     errors, det_ms, render_ms, hidden, truncated = [], [], [], 0, 0
     for i in range(images):
-        cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False)
+        cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False, intrinsics=intrinsics)
         truncated += sum(1 for t in cap.truth if t.truncated and t.visible_px > 0)
         f = cap.frame
         t0 = time.perf_counter()

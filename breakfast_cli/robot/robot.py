@@ -11,7 +11,7 @@
     robot.open_gripper(), robot.close_gripper(), robot.gripper_width(), robot.finger_contacts(),
     robot.holding()                        # touch + finger encoders
     robot.drive(v, w)                      # base velocity command (navigation's controller)
-    robot.frame() -> Frame                 # a head-camera frame with the BELIEVED camera pose
+    robot.frame(mode="vga") -> Frame       # a head-camera frame with the BELIEVED camera pose
 
 `client`, `body`, `links` and `joints` are the self-model's (breakfast_cli.robot.model), so
 collision checks written against them run in the robot's own client.  The model is synced
@@ -129,11 +129,12 @@ class Robot:
         self._fresh()
         return self.model.head_angles_for(target_xyz)
 
-    def frame(self):
-        """A head-camera frame, stamped with where the robot believes its camera was."""
+    def frame(self, mode: str = "vga"):
+        """A head-camera frame ("vga" 640x480 or "qvga" 320x240), stamped with where the robot
+        believes its camera was."""
         from breakfast_cli.world.camera import CameraPose
 
-        frame = self.hw.camera_frame()
+        frame = self.hw.camera_frame(mode)
         return dataclasses.replace(frame, pose=CameraPose.from_eye_forward_up(*self.camera_pose()))
 
     # -- motors ----------------------------------------------------------------------------------

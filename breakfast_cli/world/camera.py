@@ -18,7 +18,7 @@ The depth image is what a PrimeSense/Kinect-class structured-light sensor return
     beside every near-to-far depth edge, computed from the scene's own disparity;
   - random dropout of pixels along depth edges;
   - axial noise, sigma(z) = 1.2 mm + 1.9 mm * (z - 0.4 m)^2 (Nguyen et al. 2012, Kinect);
-  - disparity quantised to 1/8 pixel.
+  - disparity quantised to 1/8 pixel (of the native 640x480 image, in the QVGA mode too).
 The RGB image gets seeded lighting (light direction, colour, ambient/diffuse/specular
 balance, shadows), an exposure gain and sensor noise.  `Frame.label_mask` (per-pixel body
 ids) is filled only when asked for: it is for training labels and scoring, never an input
@@ -72,6 +72,12 @@ class Intrinsics:
 
 
 FETCH_HEAD = Intrinsics()
+# The same sensor's QVGA mode (PrimeSense/Kinect-class cameras stream depth and colour at
+# 320x240 as well as 640x480, OpenNI's QVGA output modes): the same field of view, half the
+# focal length in pixels.  Its depth is the VGA disparity map downscaled, so the disparity
+# keeps its native 1/8-pixel quantum (depth_noise).
+FETCH_HEAD_QVGA = Intrinsics(width=320, height=240, fx=FETCH_HEAD.fx / 2, fy=FETCH_HEAD.fy / 2)
+CAMERA_MODES = {"vga": FETCH_HEAD, "qvga": FETCH_HEAD_QVGA}
 
 
 @dataclass(frozen=True)
@@ -207,6 +213,17 @@ def projection_matrix(intr: Intrinsics):
     return p.computeProjectionMatrixFOV(intr.vfov_deg, intr.width / intr.height, NEAR, FAR)
 
 
+def _neighbour_max_min(z: np.ndarray):
+    """Max and min over each pixel's four neighbours (wrapping around at the borders, as
+    np.roll does), from slices of one padded copy instead of eight rolled ones."""
+    zp = np.pad(z, 1, mode="wrap")
+    h, w = z.shape
+    up, down = zp[0:h, 1:w + 1], zp[2:h + 2, 1:w + 1]
+    left, right = zp[1:h + 1, 0:w], zp[1:h + 1, 2:w + 2]
+    return (np.maximum(np.maximum(up, down), np.maximum(left, right)),
+            np.minimum(np.minimum(up, down), np.minimum(left, right)))
+
+
 def depth_noise(z: np.ndarray, intr: Intrinsics, rng: np.random.Generator) -> np.ndarray:
     """A Kinect/PrimeSense-class reading of the true z-depth image `z` (metres)."""
     z = z.astype(np.float64)
@@ -222,15 +239,15 @@ def depth_noise(z: np.ndarray, intr: Intrinsics, rng: np.random.Generator) -> np
     shadow = np.zeros_like(z, dtype=bool)
     shadow[:, 1:] = run[:, :-1] > p_right[:, 1:] + 0.5
     # depth edges: random dropout in a thin band
-    zmax = np.maximum.reduce([np.roll(z, s, a) for a in (0, 1) for s in (-1, 1)])
-    zmin = np.minimum.reduce([np.roll(z, s, a) for a in (0, 1) for s in (-1, 1)])
+    zmax, zmin = _neighbour_max_min(z)
     edge = (zmax - zmin) > 0.02 + 0.02 * z
     drop = edge & (rng.random(z.shape) < 0.6)
     # axial noise and disparity quantisation
     sigma = 0.0012 + 0.0019 * (z - 0.4) ** 2
     noisy = z + rng.standard_normal(z.shape) * sigma
     d = fb / np.maximum(noisy, 1e-3)
-    d = np.round(d * 8.0) / 8.0
+    q = 8.0 * (FETCH_HEAD.fx / intr.fx)  # 1/8 of a native (VGA) pixel, in this image's pixels
+    d = np.round(d * q) / q
     out = fb / np.maximum(d, 1e-6)
     out[(z < MIN_RANGE) | (z > MAX_RANGE) | shadow | drop] = 0.0
     return out.astype(np.float32)

@@ -8,7 +8,8 @@
     hw.gripper_width(), hw.finger_contacts()                        # finger encoders, touch
     hw.odometry() -> (x, y, yaw) in the odometry frame              # wheel odometry
     hw.laser_scan() -> np.ndarray of ranges (m)                     # planar laser
-    hw.camera_frame() -> Frame with pose=None                       # head RGB-D (no pose!)
+    hw.camera_frame(mode="vga") -> Frame with pose=None             # head RGB-D (no pose!);
+                                                                    # mode "qvga": 320x240
     hw.mocap_pose() -> (x, y, yaw)                                  # ideal robot only: a
                                                                     # motion-capture oracle
     hw.stamp(tag)                                                   # mark a moment (scoring)
@@ -103,12 +104,16 @@ class Hardware:
         self._scans += 1
         return scan(self._body.client, self._body.true_base_pose(), spec, rng, ignore_body=self._body.body)
 
-    def camera_frame(self):
-        from breakfast_cli.world.camera import CameraPose, render_rgbd
+    def camera_frame(self, mode: str = "vga"):
+        """One RGB-D frame in one of the camera's output modes: "vga" 640x480, "qvga" 320x240."""
+        from breakfast_cli.world.camera import CAMERA_MODES, CameraPose, render_rgbd
 
+        if mode not in CAMERA_MODES:
+            raise ValueError(f"unknown camera mode '{mode}' (modes: {', '.join(CAMERA_MODES)})")
         pose = CameraPose.from_eye_forward_up(*self._body.true_camera_pose())
         self._renders += 1
-        frame = render_rgbd(self._body.client, pose, seed=self._seed * 100003 + self._renders)
+        frame = render_rgbd(self._body.client, pose, seed=self._seed * 100003 + self._renders,
+                            intrinsics=CAMERA_MODES[mode])
         if self._log is not None:
             self._log.snapshot(f"frame:{self._renders}")
         return dataclasses.replace(frame, pose=None, label_mask=None, index=self._renders)
