@@ -23,8 +23,9 @@ iterations per arm motion; an unexpected error in a step fails that object only.
 Steps: navigate (A* on the floor map, driven by the base motors on the pose estimate; a
 navigate to the dining table is folded into the place that follows it), look (head at the
 table's centre; when the wanted object is not seen, pan left and right, then tilt the head up
-and down, up to MAX_LOOKS views; everything seen becomes a collision proxy), pick (drive
-sideways and dock so the object is in reach, look again from close by, top-down grasp from
+and down, up to MAX_LOOKS views, in the camera's 320x240 mode; everything seen becomes a
+collision proxy), pick (drive sideways and dock so the object is in reach, look again from
+close by at 640x480, top-down grasp from
 that PERCEIVED pose, lift over the neighbours, verify by touch), place (dock at the dining
 slot, come in above what is set down there, lower onto the table, relax and open, retreat,
 look at what it set down, undock), ask_user (the user carries a non-graspable object to its
@@ -61,6 +62,10 @@ OBJECT_WALL_BUDGET = 60.0  # wall seconds per object attempt
 TIME_STEP = 1.0 / 120.0  # physics step while the robot works (grasps hold as at 240 Hz)
 LOOK_PANS = (0.0, -0.38, 0.38)  # head pan about the table centre first ...
 LOOK_TILTS = (0.2, -0.2)  # ... then up and down (the paper's robot nodded until it saw it)
+# The views that scan a table for the object are taken in the camera's 320x240 mode (a
+# quarter of the pixels to render and read: enough to find it and to dock in front of it);
+# the close look before a grasp and the check of a set-down are taken at 640x480.
+SCAN_MODE = "qvga"
 
 
 @dataclass
@@ -288,9 +293,9 @@ class Executor:
         return False, f"unknown step action '{st.action}'"
 
     # -- look ------------------------------------------------------------------------------
-    def _frame(self):
+    def _frame(self, mode: str = "vga"):
         self.localiser.correct_now(self.robot.hw)
-        return self.robot.frame()
+        return self.robot.frame(mode)
 
     def _seen(self, frame, dets, a: ObjectReport, exclude_self=True) -> None:
         """Everything seen on this table becomes a collision proxy for arm planning."""
@@ -316,7 +321,7 @@ class Executor:
         for k, (pan, tilt) in enumerate(views[:MAX_LOOKS]):
             self._check_budget(a)
             self.robot.point_head(pan, tilt)
-            frame = self._frame()
+            frame = self._frame(SCAN_MODE)
             dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
             if self.captures:
                 self._capture_look(frame, dets, a.item, k)
