@@ -15,12 +15,9 @@ from breakfast_cli.world.world import open_world  # noqa: E402
 def test_a_sleeping_object_is_woken_and_pushed_when_the_robot_comes():
     """An object on the floor ahead lies still long enough to sleep; the base drives into it
     and pushes it along (a sleeping body would act as a static one against the robot)."""
-    import pybullet as p
-
     with open_world(seed=0) as w:
-        p.setTimeStep(1 / 120, physicsClientId=w.client)
         body = RobotBody(w.client, start=(0.0, 0.0, 0.0))
-        body.dt = 1 / 120
+        body.set_time_step(1 / 120)
         body.sleeper = w.sleep_far_from(body.body)
         w.set_object_pose("milk", (1.2, 0.0, w.catalog.get("milk").size[2] / 2 + 0.002))
         body.step(4 * 120)  # 4 s: far from the robot, it settles and falls asleep
@@ -52,14 +49,36 @@ def test_objects_far_from_the_robot_are_not_kept_awake():
 
 def test_the_robot_never_sleeps():
     """Standing still for seconds among sleeping objects, it still answers its motors."""
-    import pybullet as p
-
     with open_world(seed=0) as w:
-        p.setTimeStep(1 / 120, physicsClientId=w.client)
         body = RobotBody(w.client, start=(0.0, 0.0, 0.0))
-        body.dt = 1 / 120
+        body.set_time_step(1 / 120)
         body.sleeper = w.sleep_far_from(body.body)
         body.step(6 * 120)
         body.finger_command(0.0, 40.0)
         body.step(120)
         assert body.gripper_width() < 0.01
+
+
+def test_merged_steps_drive_the_base_as_single_steps_do():
+    """With nothing near, the base's steps merge two by two; it ends where single steps take it."""
+    ends, taken = [], []
+    for sleeper in (False, True):
+        with open_world(seed=0) as w:
+            body = RobotBody(w.client, start=(-1.2, -1.5, 0.0))
+            body.set_time_step(1 / 120)
+            if sleeper:
+                body.sleeper = w.sleep_far_from(body.body)
+            for k in range(240):  # 4 s: speed up, turn while driving, slow down
+                v = min(0.8, 0.02 * k) if k < 200 else 0.8 - 0.02 * (k - 200)
+                body.command_base(v, 0.4 if 60 <= k < 120 else 0.0)
+                body.step(2)
+            body.command_base(0.0, 0.0)
+            body.step(2)
+            ends.append(body.true_base_pose())
+            taken.append(body.physics_steps)
+            if sleeper:
+                assert not body.sleeper.awake
+    (x0, y0, a0), (x1, y1, a1) = ends
+    assert abs(x0 - x1) < 0.003 and abs(y0 - y1) < 0.003 and abs(a0 - a1) < 0.003, ends
+    assert abs(x0 - -1.2) > 2.0  # it did drive
+    assert taken[0] == 482 and taken[1] < 0.6 * taken[0]  # and the steps did merge

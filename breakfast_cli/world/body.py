@@ -6,6 +6,7 @@ and motor commands only.
 
     body = RobotBody(client_id, start=(x, y, yaw), flaws=RobotFlaws.none())
     body.step(steps)                       # advance physics; body.sim_time counts simulated s
+                                           # (steps merge two by two while only the robot moves)
     body.set_joint_targets({"shoulder_pan": 0.3, "head_pan": 0.1, ...})   # position servos
     body.command_base(v, w)                # forward speed (m/s) and turn rate (rad/s), robot frame
     body.finger_command(target, force), body.finger_relax()
@@ -37,6 +38,11 @@ from breakfast_cli.robot.spec import (ARM_FORCES, ARM_JOINTS, BASE_JOINTS, FINGE
 from breakfast_cli.world.flaws import RobotFlaws
 from breakfast_cli.world.sleep import MAX_CHUNK
 
+# While the base drives and nothing but the robot moves nearby, this many physics steps go as
+# one: the base's velocity motors and the arm holding its posture need no finer step; grasps,
+# contacts and the arm's own motions keep the executor's step.
+COARSE = 2
+
 BASE_FORCE = 3000.0  # N: the base's drive never stalls on a table-top object
 
 
@@ -65,6 +71,7 @@ class RobotBody:
         self.fingers = [self.joints[n] for n in FINGERS]
         self.sim_time = 0.0
         self.dt = p.getPhysicsEngineParameters(physicsClientId=client_id)["fixedTimeStep"]
+        self._engine_dt = self.dt  # the step the engine is set to now (COARSE * dt while merging)
         for f in self.fingers:
             p.changeDynamics(self.body, f, lateralFriction=FINGER_FRICTION, spinningFriction=0.003,
                              frictionAnchor=1, physicsClientId=client_id)
@@ -79,6 +86,8 @@ class RobotBody:
         self._head_dir = {"head_pan": 0.0, "head_tilt": 0.0}  # sign of the last commanded move
         self.sleeper = None  # world side: a breakfast_cli.world.sleep.Sleeper to call before each stretch
         self._since_wake_check = 0
+        self._near = True  # whether an object was near the robot at the last check
+        self.physics_steps = 0  # engine steps taken (fewer than dt steps when they merge)
         self.reset(start)
 
     # -- set-up ---------------------------------------------------------------------------
@@ -96,24 +105,40 @@ class RobotBody:
     # -- clock ------------------------------------------------------------------------------
     def set_time_step(self, dt: float) -> None:
         self.p.setTimeStep(dt, physicsClientId=self.client)
-        self.dt = dt
+        self.dt = self._engine_dt = dt
 
     def step(self, steps: int = 1) -> None:
+        """`steps` physics steps of dt.  With a sleeper, what is near the robot is woken at
+        least every MAX_CHUNK steps, and while the base drives with nothing near it (no object
+        in the hand or within reach: only the robot moves) COARSE steps go as one."""
         p = self.p
         moving = self._base_cmd != (0.0, 0.0)
         n = max(1, int(steps))
-        for _ in range(n):
+        k = 0
+        while k < n:
+            merge = 1
             if self.sleeper is not None:
-                # wake what is near the robot at least every MAX_CHUNK steps
                 if self._since_wake_check >= MAX_CHUNK:
                     self._since_wake_check = 0
                 if self._since_wake_check == 0:
-                    self.sleeper.wake_near()
-                self._since_wake_check += 1
+                    self._near = self.sleeper.wake_near()
+                if (moving and not self._near and n - k >= COARSE
+                        and self._since_wake_check + COARSE <= MAX_CHUNK):
+                    merge = COARSE
+                self._since_wake_check += merge
+            self._physics_dt(merge * self.dt)
             if moving:
                 self._drive_base()
             p.stepSimulation(physicsClientId=self.client)
+            self.physics_steps += 1
+            k += merge
+        self._physics_dt(self.dt)
         self.sim_time += n * self.dt
+
+    def _physics_dt(self, dt: float) -> None:
+        if dt != self._engine_dt:
+            self.p.setTimeStep(dt, physicsClientId=self.client)
+            self._engine_dt = dt
 
     # -- motors -------------------------------------------------------------------------------
     def _servo(self, names=None) -> None:
