@@ -1,0 +1,30 @@
+"""Same seed, same outcome: two runs of one setup give the same JSON, wall time aside."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+pytest.importorskip("pybullet")
+
+
+@pytest.mark.parametrize("robot", ["realistic", "ideal"])
+def test_the_same_seed_gives_byte_identical_json(robot):
+    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.episode import default_detector, run_setup
+    from breakfast_cli.scene import load_scene
+
+    catalog = load_catalog()
+    scene = load_scene(catalog=catalog)
+    detect = default_detector(catalog)
+    docs, logs = [], []
+    for _ in range(2):
+        r = run_setup(["cup", "spoon"], seed=11, catalog=catalog, scene=scene, detect=detect, robot=robot)
+        doc = r.to_json()
+        assert doc.pop("wall_seconds") > 0
+        docs.append(json.dumps(doc, sort_keys=True))
+        logs.append(list(r.log))
+    assert docs[0] == docs[1]
+    assert logs[0] == logs[1]  # the robot's own account too, step by step
+    assert json.loads(docs[0])["sim_seconds"] > 10
