@@ -13,7 +13,8 @@ over the setup: trust it on a shared machine, where wall time also counts other 
 work), the real-time factor (simulated / wall seconds, and simulated / CPU seconds: the
 factor on an idle core), the setups correct and per-object PE / ME / GE counts.
 `--after` (default: this checkout) is the code measured; without `--before` it runs twice
-(a check that the two sides agree).
+(a check that the two sides agree).  `--save FILE` keeps the JSON; `--report FILE` prints
+the tables of a saved one.
 """
 
 from __future__ import annotations
@@ -126,10 +127,15 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--robot", choices=("realistic", "ideal", "both"), default="both")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--save", default=None, help="also write the JSON (with every run) to this file")
+    ap.add_argument("--report", default=None, help="print the tables of a JSON saved before, run nothing")
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
         return worker(args.worker)
+    if args.report:
+        report(json.loads(Path(args.report).read_text()))
+        return 0
     after = Path(args.after).resolve() if args.after else HERE
     before = Path(args.before).resolve() if args.before else after
     for tree in (before, after):
@@ -168,13 +174,21 @@ def main(argv=None) -> int:
             s[side]["outcomes_equal"] = same
             s[side]["json_identical"] = identical
         out["robots"][robot] = s
+    out["runs"] = {f"{side}/{robot}": v for (side, robot), v in rows.items()}
+    if args.save:
+        Path(args.save).write_text(json.dumps(out, indent=1))
     if args.json:
-        out["runs"] = {f"{side}/{robot}": v for (side, robot), v in rows.items()}
         print(json.dumps(out, indent=1))
-        return 0
+    else:
+        report(out)
+    return 0
+
+
+def report(out: dict) -> None:
+    """The before/after table of each robot, from bench_speed's JSON."""
     for robot, s in out["robots"].items():
         b, a = s["before"], s["after"]
-        print(f"\n{robot} robot, {b['runs']} setups (before: {before}; after: {after})")
+        print(f"\n{robot} robot, {b['runs']} setups (before: {out['before']}; after: {out['after']})")
         print(f"  {'':28s} {'before':>10s} {'after':>10s} {'speed-up':>8s}")
         for key, label, fmt in (("wall_seconds_median", "wall s per setup (median)", "{:10.2f}"),
                                 ("cpu_seconds_median", "CPU s per setup (median)", "{:10.2f}"),
@@ -194,8 +208,12 @@ def main(argv=None) -> int:
             ca = a["per_object"].get(name, {"n": 0, "pe": 0, "me": 0, "ge": 0})
             print(f"    {name:14s} n={cb['n']:2d}  PE {cb['pe']}/{ca['pe']}  ME {cb['me']}/{ca['me']}  "
                   f"GE {cb['ge']}/{ca['ge']}   (before/after)")
-    return 0
-
+        for side in ("before", "after"):
+            for r in out.get("runs", {}).get(f"{side}/{robot}", []):
+                for o in r["result"]["objects"]:
+                    if o["pe"] or o["me"] or o["ge"]:
+                        print(f"  {side}: seed {r['seed']} {o['item']} {'PE ' if o['pe'] else ''}"
+                              f"{'ME ' if o['me'] else ''}{'GE ' if o['ge'] else ''}({o['note'] or 'no note'})")
 
 if __name__ == "__main__":
     raise SystemExit(main())
