@@ -3,9 +3,9 @@
 World side (the simulator's own bookkeeping, nothing the robot's mind sees).  A resting object
 costs the physics engine a set of contact constraints on every step; asleep it costs nothing.
 The robot never sleeps (a sleeping robot stops answering its motors: that is how fingers
-froze on a set-down mug when every body could sleep).  Before every stretch of steps each
-object whose box comes within `margin` of the robot (two boxes: around its base, and around
-its torso, head and arm links) is woken and kept awake while it stays near, so the
+froze on a set-down mug when every body could sleep).  At least every MAX_CHUNK physics
+steps, each object whose box comes within `margin` of the robot (two boxes: around its base,
+and around its torso, head and arm links) is woken and kept awake while it stays near, so the
 robot never meets an object that is asleep.  Everything else may fall asleep by the engine's
 own test (nearly still for 2 s), and wakes when something awake touches it.
 
