@@ -5,7 +5,10 @@ Prints per-class precision/recall, 3D position error (median, p95), distractors 
 catalog objects and, for the same frames in the same run, the render time and the
 detection+lifting time on one core.
 
-    .venv/bin/python bench/bench_perception.py [--images 200] [--seed 0] [--household tidy|cluttered]
+    .venv/bin/python bench/bench_perception.py [--images 200] [--seed 0] [--household tidy|cluttered] [--mode vga|qvga]
+
+--mode qvga renders the same captures at 320x240 (the camera's QVGA mode: the robot's coarse
+scan views); an object counts as visible from a quarter of the 640x480 pixel threshold.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ def main() -> int:
     ap.add_argument("--images", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--household", choices=("tidy", "cluttered"), default="tidy")
+    ap.add_argument("--mode", choices=("vga", "qvga"), default="vga")
     args = ap.parse_args()
 
     import cv2
@@ -37,6 +41,7 @@ def main() -> int:
     from breakfast_cli.perception.train import evaluate
     from breakfast_cli.resources import household_scene_path
     from breakfast_cli.scene import load_scene
+    from breakfast_cli.world.camera import CAMERA_MODES
     from breakfast_cli.world.world import open_world
 
     catalog = load_catalog()
@@ -45,14 +50,15 @@ def main() -> int:
     protocol = "household" if args.household == "cluttered" else "arrangements"
     render, detect = [], []
     t0 = time.perf_counter()
+    intr = CAMERA_MODES[args.mode]
     with open_world(scene, catalog, seed=args.seed, settle=0) as world:
-        report = evaluate(world, det, args.images, args.seed, protocol=protocol)
+        report = evaluate(world, det, args.images, args.seed, protocol=protocol, intrinsics=intr)
         # timing pass over the first 50 frames: render and detect each, one after the other
         for i in range(min(50, args.images)):
             if protocol == "household":
-                cap = household_capture(world, eval_seed(args.seed, i), labels=False)
+                cap = household_capture(world, eval_seed(args.seed, i), labels=False, intrinsics=intr)
             else:
-                cap = make_capture(world, eval_seed(args.seed, i), labels=False)
+                cap = make_capture(world, eval_seed(args.seed, i), labels=False, intrinsics=intr)
             f = cap.frame
             a = time.perf_counter()
             det.detect(f.rgb, f.depth, f.intrinsics, f.pose)
@@ -71,7 +77,7 @@ def main() -> int:
     print(f"3D position error: median {pe['median'] * 100:.2f} cm, p95 {pe['p95'] * 100:.2f} cm")
     print(f"not scored: {report['not_scored']}")
     print(f"distractors: {report['distractors']}")
-    print(f"one 640x480 frame, one core: render {np.median(render):.1f} ms (median), "
+    print(f"one {intr.width}x{intr.height} frame, one core: render {np.median(render):.1f} ms (median), "
           f"detection+lifting {np.median(detect):.1f} ms (median), {np.percentile(detect, 95):.1f} ms (p95)")
     print(f"eval pass mean: detection+lifting {report['ms_per_frame']:.1f} ms, render {report['render_ms_per_frame']:.1f} ms")
     return 0

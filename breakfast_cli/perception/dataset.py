@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from breakfast_cli.world.camera import FETCH_HEAD, Frame, head_camera_pose, look_at, render_rgbd
+from breakfast_cli.world.camera import FETCH_HEAD, Frame, Intrinsics, head_camera_pose, look_at, render_rgbd
 from breakfast_cli.world.world import World
 
 MIN_VISIBLE_PX = 150  # objects showing fewer pixels are "hidden": not expected to be found
@@ -50,11 +50,12 @@ class Truth:
     body: int
     truncated: bool = False  # its pixels touch the image border
     scored: bool = True  # False: on another table than the one in view (seen in passing)
+    min_px: int = MIN_VISIBLE_PX  # MIN_VISIBLE_PX at 640x480, scaled with the image's pixel count
 
     @property
     def expected(self) -> bool:
         """On the table in view, fully in the frame and not hidden: a detector should find it."""
-        return self.scored and self.visible_px >= MIN_VISIBLE_PX and not self.truncated
+        return self.scored and self.visible_px >= self.min_px and not self.truncated
 
 
 @dataclass
@@ -144,13 +145,14 @@ def _truth_of(frame, world, name, body, scored=True) -> Truth:
     ys, xs = np.nonzero(frame.label_mask == body)
     h, w = frame.label_mask.shape
     cut = bool(len(xs)) and (xs.min() <= 0 or ys.min() <= 0 or xs.max() >= w - 1 or ys.max() >= h - 1)
-    return Truth(name, world.object_pose(name)[0], int(len(xs)), body, cut, scored)
+    min_px = int(round(MIN_VISIBLE_PX * w * h / (FETCH_HEAD.width * FETCH_HEAD.height)))
+    return Truth(name, world.object_pose(name)[0], int(len(xs)), body, cut, scored, min_px)
 
 
-def _render(world, rng, t):
+def _render(world, rng, t, intrinsics: Intrinsics = FETCH_HEAD):
     base, pan, tilt, torso = random_view(rng, t)
     pose = head_camera_pose(base, pan, tilt, torso)
-    return render_rgbd(world.client, pose, seed=int(rng.integers(0, 2**31)), intrinsics=FETCH_HEAD, labels=True)
+    return render_rgbd(world.client, pose, seed=int(rng.integers(0, 2**31)), intrinsics=intrinsics, labels=True)
 
 
 def _place_decoy(world, pool, k, rng, t, placed, gap, edge) -> int | None:
@@ -169,7 +171,7 @@ def _place_decoy(world, pool, k, rng, t, placed, gap, edge) -> int | None:
 
 
 def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = True, crowded: bool = False,
-                 pool=None) -> Capture:
+                 pool=None, intrinsics: Intrinsics = FETCH_HEAD) -> Capture:
     """Set up and render one arrangement on `world` (objects are moved; call again to reuse).
 
     crowded needs a DecoyPool (`pool`) for its decoys."""
@@ -226,7 +228,7 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
             b = _clutter_body(world, rng, t, placed_rects)
             if b is not None:
                 extra.append(b)
-    frame = _render(world, rng, t)
+    frame = _render(world, rng, t, intrinsics)
     truth = [_truth_of(frame, world, name, world.bodies[name]) for name in on]
     cap = Capture(seed, t.name, frame, truth, extra)
     for b in extra:
@@ -236,7 +238,7 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
     return cap
 
 
-def household_capture(world: World, seed: int, labels: bool = True) -> Capture:
+def household_capture(world: World, seed: int, labels: bool = True, intrinsics: Intrinsics = FETCH_HEAD) -> Capture:
     """The household as its scene file sets it out (fresh seeded jitter), one table in view.
 
     Truth: the catalog objects and distractors standing on that table; objects of other
@@ -248,7 +250,7 @@ def household_capture(world: World, seed: int, labels: bool = True) -> Capture:
     relayout(world, rng, JITTER_XY, JITTER_YAW)
     tables = list(world.scene.tables.values())
     t = tables[int(rng.integers(len(tables)))]
-    frame = _render(world, rng, t)
+    frame = _render(world, rng, t, intrinsics)
     truth = [_truth_of(frame, world, name, world.bodies[name], scored=place.table == t.name)
              for name, place in world.scene.objects.items()]
     truth = [tr for tr in truth if tr.scored or tr.visible_px > 0]

@@ -157,11 +157,16 @@ def match(dets, truth):
     return tps, fps, fns, len(hidden)
 
 
-def evaluate(world, detector, images: int, seed: int = 0, progress=None, protocol: str = "arrangements") -> dict:
+def evaluate(world, detector, images: int, seed: int = 0, progress=None, protocol: str = "arrangements",
+             intrinsics=None) -> dict:
     """Per-class precision/recall and 3D error over held-out captures: random arrangements
-    on the household's tables, or (protocol "household") the household as it stands."""
+    on the household's tables, or (protocol "household") the household as it stands; at
+    `intrinsics` (default the 640x480 head camera)."""
+    from breakfast_cli.world.camera import FETCH_HEAD
+
     if protocol not in PROTOCOLS:
         raise ValueError(f"unknown evaluation protocol {protocol!r}")
+    intrinsics = intrinsics or FETCH_HEAD
     names = world.catalog.names
     tp = {n: 0 for n in names}
     fp = {n: 0 for n in names}
@@ -170,9 +175,9 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
     distractors_seen, taken_for = 0, {}  # taken_for: {label: detections on a distractor}
     for i in range(images):
         if protocol == "household":
-            cap = household_capture(world, eval_seed(seed, i), labels=False)
+            cap = household_capture(world, eval_seed(seed, i), labels=False, intrinsics=intrinsics)
         else:
-            cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False)
+            cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False, intrinsics=intrinsics)
         truncated += sum(1 for t in cap.truth if t.truncated and t.visible_px > 0)
         f = cap.frame
         t0 = time.perf_counter()
