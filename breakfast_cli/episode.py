@@ -99,13 +99,13 @@ def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0
         mind.close()
 
 
-def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
-               robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None):
-    """Run the robot on `steps` in a built world and score it (the world stays open)."""
+def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
+                robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None):
+    """The robot's mind on its Hardware in a built world: (executor, body, truth log, robot info
+    for the scorer).  The caller closes the executor."""
     from breakfast_cli.resources import household_label
     from breakfast_cli.robot.estimator import make_localiser
     from breakfast_cli.robot.executor import Executor
-    from breakfast_cli.world.scoring import score
     from breakfast_cli.world.user import User
 
     check_robot(robot)
@@ -114,10 +114,20 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
     info = {"kind": robot, "household": household_label(scene.source),
             "robot_seed": robot_seed if robot == "realistic" else None, "recovery": recovery,
             "calibrated": correction is not None}
-    _, hw, log, _ = build_hardware(world, robot, seed, robot_seed)
+    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed)
     localiser = make_localiser(robot, scene, scene.robot_start, seed)
     ex = Executor(hw, scene, world.catalog, detect, localiser, User(world), seed=seed, recovery=recovery,
                   captures=Path(captures) if captures else None, camera_correction=correction)
+    return ex, body, log, info
+
+
+def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
+               robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None):
+    """Run the robot on `steps` in a built world and score it (the world stays open)."""
+    from breakfast_cli.world.scoring import score
+
+    ex, _, log, info = executor_in(world, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
+                                   captures=captures, camera_correction=camera_correction)
     try:
         report = ex.execute(steps)
     finally:

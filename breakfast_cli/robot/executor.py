@@ -100,6 +100,17 @@ class ObjectReport:
 
 
 @dataclass
+class LookView:
+    """The last view a look took: its frame, everything detected in it, and the detection of
+    the wanted object the look chose (None when it was not seen)."""
+
+    table: str
+    frame: object
+    detections: list
+    chosen: object = None
+
+
+@dataclass
 class RobotReport:
     objects: list[ObjectReport]
     checks: list[dict]  # {"tag", "kind": "look" | "place", "base": (x, y, yaw), "eye": (x, y, z) | None}
@@ -108,11 +119,11 @@ class RobotReport:
     wall_seconds: float
 
 
-class _Budget(Exception):
+class OutOfBudget(Exception):
     pass
 
 
-class _Retry(Exception):
+class Retry(Exception):
     """The robot noticed something it can recover from (empty pick, drop, bad set-down)."""
 
     def __init__(self, kind: str, why: str, table: str | None = None):
@@ -145,6 +156,7 @@ class Executor:
         self.log: list[str] = []
         self.checks: list[dict] = []
         self._stage = None
+        self.last_view: LookView | None = None  # the latest look's last view (breakfast_cli.env shows it)
         self._dt0 = hardware.dt
         self.robot.set_time_step(TIME_STEP)
 
@@ -157,7 +169,7 @@ class Executor:
 
     def _check_budget(self, a: ObjectReport) -> None:
         if self.robot.sim_time - a._t0 > OBJECT_SIM_BUDGET or time.monotonic() - a._w0 > OBJECT_WALL_BUDGET:
-            raise _Budget(f"time budget for the {a.item} spent")
+            raise OutOfBudget(f"time budget for the {a.item} spent")
 
     def _belief_check(self, tag: str, kind: str, eye=None) -> None:
         """Record where the robot believed it was at this moment (scored against the truth later)."""
@@ -168,31 +180,25 @@ class Executor:
     def execute(self, steps: list[Step]) -> RobotReport:
         w0 = time.monotonic()
         s0 = self.robot.sim_time
-        reports: dict[str, ObjectReport] = {}
-        order: list[str] = []
-        pending: list[Step] = []
-        tasks: list[tuple[ObjectReport, list[Step]]] = []
-        for st in steps:  # group steps by object: the navigate before look/place belongs to it
-            if st.object is None:
-                pending.append(st)
-                continue
-            if st.object not in reports:
-                a = ObjectReport(st.object, graspable=self.catalog.get(st.object).graspable)
-                reports[st.object] = a
-                order.append(st.object)
-                tasks.append((a, []))
-            task = next(t for t in tasks if t[0].item == st.object)
-            task[1].extend(pending + [st])
-            pending = []
+        tasks = object_tasks(steps, self.catalog)
         for a, task_steps in tasks:
             self._run_object(a, task_steps)
-        self.robot.step(0.5)  # let everything come to rest before scoring
+        return self.finish([a for a, _ in tasks], s0, w0)
+
+    def finish(self, objects: list[ObjectReport], s0: float, w0: float) -> RobotReport:
+        """Let everything come to rest before scoring, restore the world's step, report."""
+        self.robot.step(0.5)
         self.robot.set_time_step(self._dt0)
-        return RobotReport([reports[i] for i in order], list(self.checks), list(self.log),
-                           self.robot.sim_time - s0, time.monotonic() - w0)
+        return RobotReport(list(objects), list(self.checks), list(self.log), self.robot.sim_time - s0,
+                           time.monotonic() - w0)
+
+    def start_object(self, a: ObjectReport, sim_t0: float | None = None, wall_t0: float | None = None) -> None:
+        """Start the object's time budget (now, or at the given clock readings)."""
+        a._t0 = self.robot.sim_time if sim_t0 is None else sim_t0
+        a._w0 = time.monotonic() if wall_t0 is None else wall_t0
 
     def _run_object(self, a: ObjectReport, task_steps: list[Step]) -> None:
-        a._t0, a._w0 = self.robot.sim_time, time.monotonic()
+        self.start_object(a)
         for st in task_steps:
             if st.slot is not None:
                 a.slot = st.slot
@@ -203,45 +209,62 @@ class Executor:
         while k < len(task_steps):
             st = task_steps[k]
             nxt = task_steps[k + 1] if k + 1 < len(task_steps) else None
-            try:
-                self._check_budget(a)
-                ok, why = self._run_step(st, a, nxt)
-            except _Retry as r:
-                restart = self._plan_retry(a, r, task_steps)
+            ok, why, noticed = self.try_step(st, a, nxt)
+            if noticed is not None:
+                restart = self._plan_retry(a, noticed, task_steps)
                 if restart is not None:
                     k = restart
                     continue
-                ok, why = False, str(r)
-            except _Budget as e:
-                ok, why = False, str(e)
-            except Exception as e:  # noqa: BLE001 - one object's fault must not end the run
-                ok, why = False, f"internal error in {st.action}: {type(e).__name__}: {e}"
             if not ok:
-                a.failed = why
-                self._say(f"{a.item}: {st.action} failed: {why}")
-                try:
-                    self._recover_posture()
-                except Exception as e:  # noqa: BLE001
-                    self._say(f"recovery after the {a.item} failed too: {type(e).__name__}: {e}")
+                self.fail(a, st.action, why)
                 return
             k += 1
 
-    def _plan_retry(self, a: ObjectReport, r: _Retry, task_steps: list[Step]) -> int | None:
+    def try_step(self, st: Step, a: ObjectReport, nxt: Step | None = None) -> tuple[bool, str, Retry | None]:
+        """One step for object `a`, its budget checked first: (ok, why, what the robot noticed
+        and could retry after, or None).  An unexpected error fails this step only."""
+        try:
+            self._check_budget(a)
+            ok, why = self.run_step(st, a, nxt)
+            return ok, why, None
+        except Retry as r:
+            self._say(f"{a.item}: {r}")
+            return False, str(r), r
+        except OutOfBudget as e:
+            return False, str(e), None
+        except Exception as e:  # noqa: BLE001 - one object's fault must not end the run
+            return False, f"internal error in {st.action}: {type(e).__name__}: {e}", None
+
+    def fail(self, a: ObjectReport, action: str, why: str) -> None:
+        """The object's attempt failed: note why, open the hand, back off to the driving posture."""
+        a.failed = why
+        self._say(f"{a.item}: {action} failed: {why}")
+        try:
+            self._recover_posture()
+        except Exception as e:  # noqa: BLE001
+            self._say(f"recovery after the {a.item} failed too: {type(e).__name__}: {e}")
+
+    def forget_attempt(self, a: ObjectReport, kind: str) -> None:
+        """After noticing trouble (a Retry's kind): what was perceived and grasped is stale; a
+        set-down seen bad no longer counts as placed."""
+        a.perceived = None
+        a.grasp = None
+        if kind == "bad set-down":
+            self.placed.pop(a.item, None)
+            self.ps.remove(a.item)
+
+    def _plan_retry(self, a: ObjectReport, r: Retry, task_steps: list[Step]) -> int | None:
         """Where to restart the object's steps after what the robot noticed, or None to give up."""
-        self._say(f"{a.item}: {r}")
         if not self.recovery or a.attempts > MAX_RETRIES:
             return None
         a.attempts += 1
         a.recoveries.append(r.kind)
         self._recover_posture()
-        a.perceived = None
-        a.grasp = None
+        self.forget_attempt(a, r.kind)
         if r.kind == "bad set-down":
             # pick it up again from the dining table, where it was seen
             dining = self.scene.dining.name
             self._redo = [Step("look", object=a.item, table=dining), Step("pick", object=a.item, table=dining)]
-            self.placed.pop(a.item, None)
-            self.ps.remove(a.item)
         else:
             self._redo = None
         # restart from the look (for a drop: from the drive back to the source table)
@@ -269,29 +292,37 @@ class Executor:
             self.nav.dock(self.robot, self._stage[:2])
             self._stage = None
 
-    def _run_step(self, st: Step, a: ObjectReport, nxt: Step | None = None) -> tuple[bool, str]:
+    # -- the task-level actions, one method each (breakfast_cli.env drives them one at a time) ----
+    def run_step(self, st: Step, a: ObjectReport, nxt: Step | None = None) -> tuple[bool, str]:
+        """One planner Step for object `a` (`nxt`: the step after it); may raise Retry or OutOfBudget."""
         if st.action == "navigate":
-            self._undock()
-            if nxt is not None and nxt.action == "place" and nxt.table == st.table:
-                return True, ""  # the place drives straight to the slot's work pose
-            table = self.scene.tables[st.table]
-            res = self.nav.go_to(self.robot, table.approach)
-            self._say(f"drive to {st.table}: {'ok' if res.ok else res.reason} ({res.distance:.1f} m)")
-            return res.ok, res.reason
+            return self.navigate(st, nxt)
         if st.action == "look":
-            if st.table == self.scene.dining.name and self._stage is None:
-                ok, why = self._dock_at(self.scene.dining, self.scene.dining.to_world(
-                    self.scene.dining.slots[a.slot]))
-                if not ok:
-                    return False, why
-            return self._look(st, a)
+            return self.look(st, a)
         if st.action == "pick":
-            return self._pick(st, a)
+            return self.pick(st, a)
         if st.action == "place":
-            return self._place(st, a)
+            return self.place(st, a)
         if st.action == "ask_user":
-            return self._ask_user(st, a)
+            return self.ask_user(st, a)
         return False, f"unknown step action '{st.action}'"
+
+    def navigate(self, st: Step, nxt: Step | None = None) -> tuple[bool, str]:
+        self._undock()
+        if nxt is not None and nxt.action == "place" and nxt.table == st.table:
+            return True, ""  # the place drives straight to the slot's work pose
+        table = self.scene.tables[st.table]
+        res = self.nav.go_to(self.robot, table.approach)
+        self._say(f"drive to {st.table}: {'ok' if res.ok else res.reason} ({res.distance:.1f} m)")
+        return res.ok, res.reason
+
+    def look(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+        """Look for a.item on st.table (at the dining table: docked at its slot, to check it)."""
+        if st.table == self.scene.dining.name and self._stage is None and a.slot is not None:
+            ok, why = self._dock_at(self.scene.dining, self.scene.dining.to_world(self.scene.dining.slots[a.slot]))
+            if not ok:
+                return False, why
+        return self._look(st, a)
 
     # -- look ------------------------------------------------------------------------------
     def _frame(self, mode: str = "vga"):
@@ -304,7 +335,7 @@ class Executor:
             if d.position is not None and d.label in self.catalog and (d.label != a.item or not exclude_self):
                 self.ps.add(d.label, self.catalog.get(d.label), d.position)
 
-    def _use_detection(self, a: ObjectReport, frame, d, table_z: float) -> None:
+    def use_detection(self, a: ObjectReport, frame, d, table_z: float) -> None:
         a.perceived = tuple(float(v) for v in d.position)
         a.perceived_yaw = self._estimate_yaw(frame, d, table_z, a.item)
         a.frame = frame.index
@@ -324,13 +355,15 @@ class Executor:
             self.robot.point_head(pan, tilt)
             frame = self._frame(SCAN_MODE)
             dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+            self.last_view = LookView(st.table, frame, list(dets))
             if self.captures:
                 self._capture_look(frame, dets, a.item, k)
             self._seen(frame, dets, a)
             mine = [d for d in dets if d.label == a.item and d.position is not None]
             if mine:
                 d = max(mine, key=lambda d: d.score)
-                self._use_detection(a, frame, d, top)
+                self.last_view.chosen = d
+                self.use_detection(a, frame, d, top)
                 self._say(f"look: {a.item} seen at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, "
                           f"{a.perceived[2]:.3f}) in view {k + 1}")
                 return True, ""
@@ -367,7 +400,7 @@ class Executor:
         res = self.nav.dock(self.robot, work[:2])
         return res.ok, res.reason
 
-    def _pick(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+    def pick(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
         from breakfast_cli.robot.grasping import pick
 
         if a.perceived is None:
@@ -387,7 +420,7 @@ class Executor:
                   + (f" (fingers {res.width * 100:.1f} cm apart)" if res.ok else ""))
         if not res.ok:
             if res.reason.startswith("grasp not verified"):
-                raise _Retry("empty pick", f"pick came up empty ({res.reason})", st.table)
+                raise Retry("empty pick", f"pick came up empty ({res.reason})", st.table)
             return False, res.reason
         a.grasp = res.grasp
         self._undock()
@@ -407,7 +440,7 @@ class Executor:
             self._say(f"look closer: {a.item} not seen again; keeping the first estimate")
             return
         d = min(mine, key=lambda d: math.dist(d.position[:2], a.perceived[:2]))
-        self._use_detection(a, frame, d, table.size[2])
+        self.use_detection(a, frame, d, table.size[2])
         self._say(f"look closer: {a.item} at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, {a.perceived[2]:.3f})")
 
     def _stamp_closed(self, a: ObjectReport, attempt: PickTry) -> None:
@@ -415,7 +448,7 @@ class Executor:
         self.hw.stamp(attempt.closed_tag)
 
     # -- place -----------------------------------------------------------------------------
-    def _place(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+    def place(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
         from breakfast_cli.robot.grasping import place, retreat
 
         if a.grasp is None:
@@ -423,7 +456,7 @@ class Executor:
         attempt = a.tries[-1] if a.tries else PickTry()
         if not self.robot.holding():
             attempt.dropped = True
-            raise _Retry("drop", f"the {a.item} is no longer in the hand")
+            raise Retry("drop", f"the {a.item} is no longer in the hand")
         table = self.scene.tables[st.table]
         slot_xy = table.to_world(table.slots[st.slot])
         ok, why = self._dock_at(table, slot_xy)
@@ -452,7 +485,7 @@ class Executor:
         return True, ""
 
     def _verify_set_down(self, a: ObjectReport, table, slot_xy) -> None:
-        """Look at what was just set down; raise _Retry when the camera sees it lying or off its slot."""
+        """Look at what was just set down; raise Retry when the camera sees it lying or off its slot."""
         obj = self.catalog.get(a.item)
         top = table.size[2]
         self.robot.look_at((slot_xy[0], slot_xy[1], top + obj.size[2] / 2))
@@ -469,11 +502,11 @@ class Executor:
         lying = obj.shape != "sphere" and abs(d.position[2] - (top + obj.size[2] / 2)) > UPRIGHT_Z_TOL
         self._say(f"check: {a.item} seen {off * 100:.1f} cm from its slot" + (", lying" if lying else ""))
         if off > SLOT_TOL or lying:
-            raise _Retry("bad set-down", f"the {a.item} is {'lying' if lying else 'off its slot'} "
+            raise Retry("bad set-down", f"the {a.item} is {'lying' if lying else 'off its slot'} "
                                          f"({off * 100:.1f} cm away)")
 
     # -- the user's part ---------------------------------------------------------------------
-    def _ask_user(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+    def ask_user(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
         """The user carries a non-graspable object to its slot (their hands, not the robot's)."""
         a.user_fetch = True
         self.user.bring(a.item, st.slot)
@@ -488,3 +521,22 @@ class Executor:
 
         self.captures.mkdir(parents=True, exist_ok=True)
         cv2.imwrite(str(self.captures / f"look-{len(self.log):03d}-{item}-{k + 1}.png"), annotate(frame.rgb, dets))
+
+
+def object_tasks(steps: list[Step], catalog: Catalog) -> list[tuple[ObjectReport, list[Step]]]:
+    """The planner's steps grouped by object, in order: the navigate before a look or a place
+    belongs to the object that follows it.  Each object is run (and fails) on its own."""
+    reports: dict[str, ObjectReport] = {}
+    pending: list[Step] = []
+    tasks: list[tuple[ObjectReport, list[Step]]] = []
+    for st in steps:
+        if st.object is None:
+            pending.append(st)
+            continue
+        if st.object not in reports:
+            reports[st.object] = ObjectReport(st.object, graspable=catalog.get(st.object).graspable)
+            tasks.append((reports[st.object], []))
+        task = next(t for t in tasks if t[0].item == st.object)
+        task[1].extend(pending + [st])
+        pending = []
+    return tasks
