@@ -13,6 +13,8 @@ Per graspable object:
       a PE (and an ME), not a GE;
   ME  it did not end upright (tilt < UPRIGHT_TOL; a sphere has no up) within SLOT_TOL (5 cm) of
       its slot on the dining table, for any reason.
+An object the robot cannot grasp is delivered when the user was asked to bring it (the
+executor always asks; an agent driving breakfast_cli.env may not, and then it is an ME).
 With recovery, an object counts each kind of error once if any attempt made it.  A breakfast
 is correct when every graspable object is delivered (no ME).
 
@@ -98,8 +100,10 @@ def _both_pads(truth: dict | None, item: str) -> bool:
 def score_object(a, log, world, believed: dict) -> ObjectOutcome:
     import pybullet as p
 
-    if a.user_fetch or not a.graspable:
+    if a.user_fetch:
         return ObjectOutcome(a.item, True, user_fetch=True, reason=a.failed)
+    if not a.graspable:  # the user was never asked to bring it (an agent's choice: breakfast_cli.env)
+        return ObjectOutcome(a.item, False, me=True, reason=a.failed or "the user was not asked to bring it")
     frames = [t.frame for t in a.tries if t.frame is not None] or ([a.frame] if a.frame is not None else [])
     perceived = [t.perceived for t in a.tries if t.frame is not None] or ([a.perceived] if a.frame is not None else [])
     pe, first_err = not frames, None

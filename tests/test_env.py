@@ -1,0 +1,146 @@
+"""The Gymnasium environment (breakfast_cli.env): the API contract, a random agent, and the
+planner agent reaching serve --sim's outcome for the same seed."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+gymnasium = pytest.importorskip("gymnasium")
+
+
+def test_check_env_passes():
+    from gymnasium.utils.env_checker import check_env
+
+    from breakfast_cli.env import BreakfastEnv
+
+    env = BreakfastEnv(render_mode="rgb_array", max_steps=5)
+    try:
+        check_env(env)
+    finally:
+        env.close()
+
+
+def test_registered_and_made_by_id():
+    import breakfast_cli.env  # noqa: F401
+
+    env = gymnasium.make("breakfast/SetTable-v0", robot="ideal")
+    assert env.unwrapped.robot == "ideal"
+    assert env.action_space.shape == (3,) and "rgb" in env.observation_space.spaces
+    env.close()
+
+
+def test_a_random_agent_runs_and_the_rewards_add_up():
+    from breakfast_cli.env import BreakfastEnv
+
+    env = BreakfastEnv(max_steps=12)
+    obs, info = env.reset(seed=5)  # a seeded random request
+    assert env.observation_space.contains(obs)
+    assert info["breakfast"] and obs["request"].sum() == len(info["breakfast"])
+    env.action_space.seed(5)
+    total, steps, invalid, acted = 0.0, 0, 0, 0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        steps += 1
+        total += reward
+        assert env.observation_space.contains(obs), info["action"]
+        assert isinstance(info["ok"], bool) and isinstance(info["why"], str)
+        invalid += info["invalid"]
+        acted += not info["invalid"]
+        if terminated or truncated:
+            break
+    assert steps <= 12 and acted >= 1
+    outcome = info["outcome"]
+    assert total == sum(o["delivered"] for o in outcome["objects"])  # the rewards sum to what ended up set
+    assert {o["item"] for o in outcome["objects"]} == set(env.unwrapped.items)
+    for o in outcome["objects"]:
+        assert {"pe", "me", "ge", "delivered", "note"} <= set(o)
+    with pytest.raises(Exception, match="call reset"):
+        env.step(env.action_space.sample())
+    env.close()
+
+
+def test_the_observation_holds_the_robots_beliefs_not_the_truth():
+    from breakfast_cli.env import BreakfastEnv
+
+    env = BreakfastEnv(robot="realistic")
+    lay = env.layout
+    obs, _ = env.reset(seed=2, options={"breakfast": ["cup"]})
+    t0 = obs["rgb"].copy()
+    # invalid actions change nothing and take no simulated time
+    for action in (lay.action("pick", 0), lay.action("place", 0, 1), lay.action("look", 0),
+                   lay.action("ask_user", lay.objects.index("cup"), 0)):
+        obs, reward, terminated, truncated, info = env.step(action)
+        assert info["invalid"] and not info["ok"] and info["sim_time"] == 0.0 and reward == 0.0
+    obs, _, _, _, info = env.step(lay.action("navigate", lay.tables.index(env.scene.table_of("cup").name)))
+    assert info["ok"] and info["sim_time"] > 1.0
+    est, true = env.unwrapped.ex.robot.base_pose(), env.unwrapped._body.true_base_pose()
+    np.testing.assert_allclose(obs["base"], est, atol=1e-5)
+    assert np.hypot(est[0] - true[0], est[1] - true[1]) > 1e-4  # the estimate, with its error
+    assert not np.array_equal(obs["rgb"], t0)  # it drove: the head view changed
+    obs, _, _, _, info = env.step(lay.action("look", lay.objects.index("cup")))
+    assert info["ok"] and lay.objects.index("cup") in obs["det_label"]
+    n = int((obs["det_label"] < len(lay.objects)).sum())
+    assert n >= 1 and np.all(np.diff(obs["det_score"][:n]) <= 0)  # most confident first
+    k = list(obs["det_label"]).index(lay.objects.index("cup"))  # the first cup: the one the look chose
+    np.testing.assert_allclose(obs["det_xyz"][k], env.ex.last_view.chosen.position, atol=1e-6)
+    env.close()
+
+
+def test_bad_requests_and_options_are_one_line_errors():
+    from breakfast_cli.env import BreakfastEnv
+    from breakfast_cli.errors import BreakfastError
+
+    for kwargs, message in (({"robot": "android"}, "unknown robot"), ({"camera": "4k"}, "unknown camera mode"),
+                            ({"max_steps": 0}, "max_steps"), ({"household": "castle"}, "unknown household")):
+        with pytest.raises(BreakfastError, match=message):
+            BreakfastEnv(**kwargs)
+    env = BreakfastEnv()
+    for options, message in (({"breakfast": ["toast"]}, "unknown object 'toast'"),
+                             ({"breakfast": "cup"}, "a list of object names"),
+                             ({"guests": 2}, "unknown reset option")):
+        with pytest.raises(BreakfastError, match=message):
+            env.reset(seed=0, options=options)
+    env.close()
+
+
+def test_without_gymnasium_the_import_names_the_extra(monkeypatch):
+    for name in [m for m in sys.modules if m == "breakfast_cli.env" or m.startswith("breakfast_cli.env.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "gymnasium", None)
+    with pytest.raises(ModuleNotFoundError) as err:
+        import breakfast_cli.env  # noqa: F401
+    assert str(err.value) == "breakfast_cli.env needs gymnasium: pip install 'breakfast-cli[env]'"
+
+
+def test_the_planner_agent_reaches_serve_sims_outcome(run, taught):
+    """serve --sim runs recovery's retries inside the executor; the planner agent replays the
+    plan's steps only, so both run with --no-recovery.  Everything but the wall time is
+    byte-identical: the per-object outcomes, sim seconds and the robot's belief errors."""
+    from breakfast_cli.env import BreakfastEnv, PlannerAgent
+
+    doc = run.json("serve", "milk-and-banana", "--sim", "--seed", "3", "--no-recovery")
+    env = BreakfastEnv(recovery=False)
+    obs, info = env.reset(seed=3, options={"breakfast": doc["items"]})
+    assert [s.to_json() for s in env.plan] == doc["plan"]
+    agent, total, steps = PlannerAgent(env), 0.0, 0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(agent.act(obs, info))
+        total += reward
+        steps += 1
+        if terminated or truncated:
+            break
+    assert terminated and steps == len(doc["plan"])
+    outcome = info["outcome"]
+    for d in (doc, outcome):
+        assert d.pop("wall_seconds") > 0
+    mine = {k: outcome[k] for k in ("correct", "objects", "sim_seconds", "robot")}
+    theirs = {k: doc[k] for k in ("correct", "objects", "sim_seconds", "robot")}
+    assert json.dumps(mine, sort_keys=True) == json.dumps(theirs, sort_keys=True)
+    assert total == sum(o["delivered"] for o in outcome["objects"]) >= 1
+    assert any(o["user_fetch"] for o in outcome["objects"])  # the banana: ask_user was replayed too
+    env.close()
