@@ -34,31 +34,39 @@ def test_registered_and_made_by_id():
     env.close()
 
 
-def test_a_random_agent_runs_and_the_rewards_add_up():
-    from breakfast_cli.env import BreakfastEnv
-
-    env = BreakfastEnv(max_steps=12)
-    obs, info = env.reset(seed=5)  # a seeded random request
-    assert env.observation_space.contains(obs)
-    assert info["breakfast"] and obs["request"].sum() == len(info["breakfast"])
-    env.action_space.seed(5)
-    total, steps, invalid, acted = 0.0, 0, 0, 0
+def _episode(env, obs, info, act):
+    total, trace = 0.0, []
     while True:
-        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-        steps += 1
+        obs, reward, terminated, truncated, info = env.step(act(obs, info))
         total += reward
         assert env.observation_space.contains(obs), info["action"]
         assert isinstance(info["ok"], bool) and isinstance(info["why"], str)
-        invalid += info["invalid"]
-        acted += not info["invalid"]
+        trace.append((info["action"], info["ok"], info["invalid"], info["sim_time"]))
         if terminated or truncated:
-            break
-    assert steps <= 12 and acted >= 1
-    outcome = info["outcome"]
-    assert total == sum(o["delivered"] for o in outcome["objects"])  # the rewards sum to what ended up set
-    assert {o["item"] for o in outcome["objects"]} == set(env.unwrapped.items)
-    for o in outcome["objects"]:
-        assert {"pe", "me", "ge", "delivered", "note"} <= set(o)
+            return total, trace, info
+
+
+def test_random_agents_run_and_the_rewards_add_up():
+    from breakfast_cli.env import BreakfastEnv, RandomAgent
+
+    env = BreakfastEnv(max_steps=15)
+    for k, make_agent in enumerate((lambda: RandomAgent(env, seed=5), lambda: env.action_space.sample)):
+        obs, info = env.reset(seed=5 + k)  # a seeded random request
+        assert env.observation_space.contains(obs)
+        assert info["breakfast"] and obs["request"].sum() == len(info["breakfast"])
+        env.action_space.seed(5)
+        agent = make_agent()
+        total, trace, info = _episode(env, obs, info, agent.act if hasattr(agent, "act") else lambda o, i: agent())
+        assert len(trace) <= 15
+        outcome = info["outcome"]
+        assert total == sum(o["delivered"] for o in outcome["objects"])  # the rewards sum to what ended up set
+        assert {o["item"] for o in outcome["objects"]} == set(env.items)
+        for o in outcome["objects"]:
+            assert {"pe", "me", "ge", "delivered", "note"} <= set(o)
+        if k == 0:  # the meaningful random agent drives, looks and picks (the seed's episode does)
+            done = {a.split()[0] for a, ok, invalid, _ in trace if ok and not invalid}
+            assert {"drive", "pick", "place"} <= done, trace
+            assert trace[-1][3] > 10.0 and len(trace) == 15
     with pytest.raises(Exception, match="call reset"):
         env.step(env.action_space.sample())
     env.close()
@@ -117,15 +125,18 @@ def test_without_gymnasium_the_import_names_the_extra(monkeypatch):
     assert str(err.value) == "breakfast_cli.env needs gymnasium: pip install 'breakfast-cli[env]'"
 
 
-def test_the_planner_agent_reaches_serve_sims_outcome(run, taught):
+@pytest.mark.parametrize("household, seed", [("tidy", 3), ("cluttered", 4)])
+def test_the_planner_agent_reaches_serve_sims_outcome(run, taught, household, seed):
     """serve --sim runs recovery's retries inside the executor; the planner agent replays the
     plan's steps only, so both run with --no-recovery.  Everything but the wall time is
-    byte-identical: the per-object outcomes, sim seconds and the robot's belief errors."""
+    byte-identical: the per-object outcomes, sim seconds and the robot's belief errors.
+    Tidy seed 3 sets all three; cluttered seed 4 fails a look (the milk unseen) and a pick
+    (the cup, empty), so the agent's skipping of a failed object's steps is checked too."""
     from breakfast_cli.env import BreakfastEnv, PlannerAgent
 
-    doc = run.json("serve", "milk-and-banana", "--sim", "--seed", "3", "--no-recovery")
-    env = BreakfastEnv(recovery=False)
-    obs, info = env.reset(seed=3, options={"breakfast": doc["items"]})
+    doc = run.json("serve", "milk-and-banana", "--sim", "--seed", seed, "--household", household, "--no-recovery")
+    env = BreakfastEnv(recovery=False, household=household)
+    obs, info = env.reset(seed=seed, options={"breakfast": doc["items"]})
     assert [s.to_json() for s in env.plan] == doc["plan"]
     agent, total, steps = PlannerAgent(env), 0.0, 0
     while True:
@@ -134,7 +145,7 @@ def test_the_planner_agent_reaches_serve_sims_outcome(run, taught):
         steps += 1
         if terminated or truncated:
             break
-    assert terminated and steps == len(doc["plan"])
+    assert terminated and steps <= len(doc["plan"]) + 1  # + "done" when something failed
     outcome = info["outcome"]
     for d in (doc, outcome):
         assert d.pop("wall_seconds") > 0
@@ -142,5 +153,8 @@ def test_the_planner_agent_reaches_serve_sims_outcome(run, taught):
     theirs = {k: doc[k] for k in ("correct", "objects", "sim_seconds", "robot")}
     assert json.dumps(mine, sort_keys=True) == json.dumps(theirs, sort_keys=True)
     assert total == sum(o["delivered"] for o in outcome["objects"]) >= 1
+    assert doc["robot"]["household"] == household and doc["robot"]["recovery"] is False
+    if household == "cluttered":  # the case is there for its failures: make sure it still has them
+        assert sum(bool(o["note"]) for o in outcome["objects"]) >= 2, outcome["objects"]
     assert any(o["user_fetch"] for o in outcome["objects"])  # the banana: ask_user was replayed too
     env.close()

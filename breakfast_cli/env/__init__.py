@@ -8,7 +8,7 @@
 
     # or without the import: gymnasium.make("breakfast_cli.env:breakfast/SetTable-v0")
 
-    from breakfast_cli.env import BreakfastEnv, PlannerAgent, Layout
+    from breakfast_cli.env import BreakfastEnv, PlannerAgent, RandomAgent, Layout
 
 gymnasium is the optional extra ``breakfast-cli[env]``; the rest of the CLI never imports it.
 The environment (set_table.py), its action and observation encodings (layout.py) and a
@@ -25,11 +25,11 @@ try:
 except ModuleNotFoundError:
     raise ModuleNotFoundError(MISSING) from None
 
-from breakfast_cli.env.agents import PlannerAgent  # noqa: E402
+from breakfast_cli.env.agents import PlannerAgent, RandomAgent  # noqa: E402
 from breakfast_cli.env.layout import VERBS, Layout  # noqa: E402
 from breakfast_cli.env.set_table import BreakfastEnv  # noqa: E402
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(id=ENV_ID, entry_point="breakfast_cli.env.set_table:BreakfastEnv")
 
-__all__ = ["BreakfastEnv", "ENV_ID", "Layout", "PlannerAgent", "VERBS"]
+__all__ = ["BreakfastEnv", "ENV_ID", "Layout", "PlannerAgent", "RandomAgent", "VERBS"]

@@ -1,7 +1,8 @@
-"""A scripted policy for BreakfastEnv: replay the task planner's steps as actions.
+"""Scripted policies for BreakfastEnv: replay the task planner's steps, or act at random.
 
     agent = PlannerAgent(env)              # after env.reset(...)
     action = agent.act(obs, info)          # until it says done
+    agent = RandomAgent(env, seed=0)       # random meaningful actions (never "done")
 
 It does what Executor.execute does with recovery off (`serve --sim --no-recovery`): the
 plan's steps grouped by object (the drive before a look or a place belongs to the object
@@ -53,3 +54,29 @@ class PlannerAgent:
             if int(v) == label:
                 return k
         return 0
+
+
+class RandomAgent:
+    """Uniform over meaningful actions (a baseline that acts, unlike action_space.sample(),
+    most of whose targets are out of range for their verb): a random verb but "done", a
+    random table, requested object, detection of the last look, or slot.  Seeded."""
+
+    def __init__(self, env, seed: int = 0):
+        import numpy as np
+
+        self.layout = env.unwrapped.layout
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, obs, info) -> object:
+        lay, rng = self.layout, self.rng
+        verb = ("navigate", "look", "pick", "place", "ask_user")[int(rng.integers(5))]
+        slot = int(rng.integers(lay.slots))
+        if verb == "navigate":
+            return lay.action(verb, int(rng.integers(len(lay.tables))))
+        if verb == "pick":
+            seen = int((obs["det_label"] < len(lay.objects)).sum())
+            return lay.action(verb, int(rng.integers(max(seen, 1))))
+        if verb == "place":
+            return lay.action(verb, 0, slot)
+        wanted = [i for i, v in enumerate(obs["request"]) if v]
+        return lay.action(verb, int(rng.choice(wanted)), slot)
