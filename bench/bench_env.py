@@ -3,8 +3,8 @@
     .venv/bin/python bench/bench_env.py [--seeds N] [--random-steps N] [--camera qvga|vga] [--json]
 
 Two agents on the tidy household: the planner agent on "milk-and-banana" (milk, cup,
-banana; N seeds, recovery off), and a random agent (uniform over the action space, seeded)
-for a fixed number of steps across episodes of at most 20 actions.  Per agent: env steps per
+banana; N seeds, recovery off), and RandomAgent (random meaningful actions, seeded) for a
+fixed number of steps across episodes of at most 20 actions (random requests).  Per agent: env steps per
 wall second, simulated seconds per wall second, the wall seconds per reset (the household
 and robot built), and the share of step wall time spent rendering the observation's head
 view.  For scale the same seeds run through run_setup (serve --sim's path) give the
@@ -65,18 +65,20 @@ def run_planner(env, seeds):
 
 
 def run_random(env, n_steps, seed):
-    env.action_space.seed(seed)
+    from breakfast_cli.env import RandomAgent
+
     steps = resets = 0
     wall_steps = wall_resets = sim = 0.0
     done = True
     while steps < n_steps:
         if done:
             t = time.perf_counter()
-            env.reset(seed=seed + resets)
+            obs, info = env.reset(seed=seed + resets)
             wall_resets += time.perf_counter() - t
+            agent = RandomAgent(env, seed=seed + resets)
             resets += 1
         t = time.perf_counter()
-        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        obs, _, terminated, truncated, info = env.step(agent.act(obs, info))
         wall_steps += time.perf_counter() - t
         steps += 1
         done = terminated or truncated
