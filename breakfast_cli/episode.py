@@ -13,8 +13,12 @@
                       #   recovery, calibrated, localisation_error_m: {mean, max}, camera_error_m,
                       #   camera_mount_error_m}}
 
-This is the only place that holds both sides: the World (bodies, physics, ground truth) and
-the robot's mind (breakfast_cli.robot.executor), which gets a Hardware and nothing else.
+    ex, body, log, info = executor_in(world, detect, seed=0, ...)   # the mind on its hardware,
+                                      # for a caller that drives it step by step (breakfast_cli.env)
+
+This is the only place that holds both sides (with breakfast_cli.env, which builds on it):
+the World (bodies, physics, ground truth) and the robot's mind (breakfast_cli.robot.executor),
+which gets a Hardware and nothing else.
 Each run_setup builds its own DIRECT client and the robot's own model client.
 
 Robots:

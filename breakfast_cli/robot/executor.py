@@ -5,6 +5,13 @@
     report = ex.execute(steps)       # steps = planner.plan(items, catalog, scene)
     ex.close()
 
+    # or one task-level action at a time (breakfast_cli.env does), for ObjectReports `a`:
+    ok, why, noticed = ex.try_step(step, a, next_step)   # budget checked; noticed: a Retry or None
+    ex.fail(a, action, why)          # after a failure: note it, open the hand, back off
+    ex.navigate / look / pick / place / ask_user (step, a)   # what run_step dispatches to
+    ex.last_view                     # the latest look's last frame, detections and its choice
+    report = ex.finish(objects, s0, w0)
+
 The executor is handed the robot's Hardware (sensors and motors: breakfast_cli.world.hardware),
 the map (the scene file), the catalog, a detector, a localiser and the user (who fetches
 what the robot cannot grasp).  It never gets the World.  Its `RobotReport` says only what
