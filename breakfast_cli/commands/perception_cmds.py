@@ -124,6 +124,36 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             con.print(f"distractors in view: {dis['seen']}; taken for catalog objects: {dis['taken_for_objects']} "
                       f"({taken})")
 
+    @command(perception_app, "export", outputs={"out": "dir"})
+    def export_cmd(
+        ctx: typer.Context,
+        images: int = typer.Option(..., "--images", help="Synthetic captures to render (training seeds: even)."),
+        fmt: str = typer.Option(..., "--format", help="yolo (images/, labels/, data.yaml, obj.names) or coco (instances.json)."),
+        out: Path = typer.Option(..., "--out", help="A new or empty directory for the dataset."),
+        household: Optional[str] = typer.Option(
+            None, "--household", help="tidy (default; random arrangements as `perception train` renders them) or "
+                                      "cluttered (the household as it stands, distractors unlabelled)."),
+        seed: int = typer.Option(0, "--seed", help="Base seed of the images (same seed, same files)."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Write synthetic RGB-D captures with their boxes as a YOLO or COCO dataset, with depth and cameras."""
+        from breakfast_cli.perception.export import check_export_dir, check_format, export_dataset
+        from breakfast_cli.world.world import open_world
+
+        state = get_state(ctx)
+        check_format(fmt)
+        check_export_dir(out)
+        name, scene, protocol = eval_household(state, household)
+        with open_world(scene, state.catalog, seed=seed, settle=0) as world, \
+                progress_bar(images, f"exporting ({fmt})", json_out) as tick:
+            summary = export_dataset(world, images, fmt, out, seed, protocol, name, progress=tick)
+        if json_out:
+            emit_json(summary)
+        else:
+            typer.echo(f"wrote {plural(images, 'image')} with {plural(summary['boxes'], 'box', 'boxes')} "
+                       f"({summary['format']}, {name} household) to {out} in {summary['seconds']} s "
+                       f"({summary['images_per_second']} images/s)")
+
     @command(app, "capture", outputs={"out": "dir"})
     def capture_cmd(
         ctx: typer.Context,
