@@ -124,11 +124,11 @@ class AppState:
     def train_hint(self) -> str:
         return f"train one for this household with `breakfast --home {self.home} perception train`"
 
-    def detector(self, spec: str | None = None):
+    def detector(self, spec: str | None = None, label_map: str | None = None):
         """The detector a --sim command or perception teaching uses (the store's model when there is one)."""
         from breakfast_cli.perception.detector import load_detector
 
-        return load_detector(spec, self.catalog, self.model_dir, retrain=self.train_hint())
+        return load_detector(spec, self.catalog, self.model_dir, retrain=self.train_hint(), label_map=label_map)
 
     def memory(self):
         """The taught breakfasts (validated)."""

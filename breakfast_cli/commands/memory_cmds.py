@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from breakfast_cli.cli_support import command, console, emit_json, get_state, split_items
+from breakfast_cli.commands.perception_cmds import LABEL_MAP_HELP
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.text import plural
 
@@ -28,7 +29,7 @@ def _items_table(title: str, breakfasts):
     return table
 
 
-def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed):
+def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed, label_map=None):
     """The breakfast as the robot's perception saw it (--sim-place or --image), and the JSON to print."""
     from breakfast_cli.memory import episodic
     from breakfast_cli.perception import teaching
@@ -36,13 +37,15 @@ def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed
     episodic.check_name(name)
     if sim_place is not None:
         placed = teaching.check_placement(split_items(sim_place), state.scene, state.catalog)
-        result = teaching.see_sim_placement(state.scene, state.catalog, placed, seed, state.detector(detector))
+        det = state.detector(detector, label_map)
+        result = teaching.see_sim_placement(state.scene, state.catalog, placed, seed, det)
         seen = result.seen
         doc = {"name": name, "placed": result.placed, "seen": seen, "learning_error": result.learning_error}
         note = (f"learning error: placed {', '.join(result.placed)}; missed {', '.join(result.missed) or 'nothing'}, "
                 f"saw extra {', '.join(result.extra) or 'nothing'}") if result.learning_error else None
     else:
-        seen, _ = teaching.see_image(image, depth, state.scene, state.catalog, state.detector(detector), camera)
+        det = state.detector(detector, label_map)
+        seen, _ = teaching.see_image(image, depth, state.scene, state.catalog, det, camera)
         doc, note = {"name": name, "image": str(image), "seen": seen}, None
     if not seen:
         raise BreakfastError("perception saw no catalog object: nothing taught")
@@ -70,6 +73,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         detector: Optional[str] = typer.Option(
             None, "--detector", help="builtin (default), darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES[,SIZE]."
         ),
+        label_map: Optional[str] = typer.Option(None, "--label-map", help=LABEL_MAP_HELP),
         seed: int = typer.Option(0, "--seed", help="Seed of the simulated placement, lighting and sensor noise."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
@@ -82,6 +86,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                                 ("--image", image)) if v is not None]
         if len(given) > 1:
             raise BreakfastError(f"give one of --items, --from-file, --sim-place, --image, not both ({' and '.join(given)})")
+        if label_map is not None and sim_place is None and image is None:
+            raise BreakfastError("--label-map goes with --image or --sim-place (and a darknet/onnx --detector)")
         if (depth is not None or camera is not None) and image is None:
             raise BreakfastError("--depth and --camera go with --image")
         seen_doc = le_note = None
@@ -92,7 +98,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         elif name is None or not given:
             raise BreakfastError("teach needs NAME and --items a,b,c, --sim-place a,b,c or --image RGB (or --from-file PRESET)")
         elif sim_place is not None or image is not None:
-            seen_breakfast, seen_doc, le_note = _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed)
+            seen_breakfast, seen_doc, le_note = _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed,
+                                                                 label_map)
             new = [seen_breakfast]
         else:
             new = [episodic.make_breakfast(name, split_items(items), state.catalog)]

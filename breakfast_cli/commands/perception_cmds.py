@@ -15,6 +15,8 @@ perception_app = typer.Typer(help="Train and evaluate the object detector on syn
                              rich_markup_mode=None, no_args_is_help=True)
 
 DETECTOR_HELP = "builtin (default), darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES[,SIZE]."
+LABEL_MAP_HELP = ("With a darknet/onnx --detector trained on other classes: coco (COCO's cup, bowl, spoon, knife, "
+                  "fork, banana, apple, orange) or a YAML file of detector class: catalog name; other classes are dropped.")
 
 
 def eval_household(state, household: str | None):
@@ -162,6 +164,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         seed: int = typer.Option(0, "--seed", help="Seed of the household jitter, lighting and sensor noise."),
         views: int = typer.Option(3, "--views", help="Head poses sweeping the table (1 or more)."),
         detector: Optional[str] = typer.Option(None, "--detector", help=DETECTOR_HELP),
+        label_map: Optional[str] = typer.Option(None, "--label-map", help=LABEL_MAP_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print the detections JSON."),
     ) -> None:
         """Look at a table in the simulated household; save annotated RGB, depth and detections."""
@@ -173,7 +176,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
             raise BreakfastError(f"unknown table '{look}'{closest(look, state.scene.tables)} "
                                  f"(tables: {', '.join(state.scene.tables)})")
-        det = state.detector(detector)
+        det = state.detector(detector, label_map)
         if out.exists() and not out.is_dir():
             raise BreakfastError(f"--out {out} exists and is not a directory")
         from breakfast_cli.perception.observe import observe_table

@@ -251,14 +251,25 @@ def _some(names, n: int = 5) -> str:
     return ", ".join(names[:n]) + (f" and {len(names) - n} more" if len(names) > n else "")
 
 
-def load_detector(spec: str | None = None, catalog=None, model_dir: Path | None = None, retrain: str = RETRAIN):
-    """A detector from a spec: None/'builtin', 'darknet:CFG,WEIGHTS,NAMES' or 'onnx:MODEL,NAMES'."""
+def load_detector(spec: str | None = None, catalog=None, model_dir: Path | None = None, retrain: str = RETRAIN,
+                  label_map: str | None = None):
+    """A detector from a spec: None/'builtin', 'darknet:CFG,WEIGHTS,NAMES' or 'onnx:MODEL,NAMES';
+    ``label_map`` ('coco' or a YAML file, perception/label_map.py) for a YOLO trained on other classes."""
+    if label_map is not None and (spec is None or spec == "builtin"):
+        raise BreakfastError("--label-map goes with --detector darknet:... or onnx:... "
+                             "(the built-in detector knows the catalog's names)")
     if spec is None or spec == "builtin":
         return load_builtin(model_dir, catalog, retrain)
     kind, _, rest = spec.partition(":")
     if kind in ("darknet", "onnx"):
         from breakfast_cli.perception.yolo import load_yolo
 
-        return load_yolo(kind, rest, catalog)
+        lm = None
+        if label_map is not None:
+            from breakfast_cli.catalog import load_catalog
+            from breakfast_cli.perception.label_map import load_label_map
+
+            lm = load_label_map(label_map, catalog if catalog is not None else load_catalog())
+        return load_yolo(kind, rest, catalog, lm)
     raise BreakfastError(
         f"unknown --detector '{spec}': use builtin, darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES")

@@ -101,7 +101,7 @@ def _write_png(path: Path, image) -> None:
         raise BreakfastError(f"cannot write {path}")
 
 
-def _captures(world, images: int, seed: int, protocol: str):
+def captures(world, images: int, seed: int, protocol: str):
     """(image seed, Capture) for each image: training seeds, the `perception train` mix or the household."""
     pool = None
     if protocol == "arrangements":
@@ -137,7 +137,7 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
             (tmp / sub).mkdir()
         manifest_images, coco_images, coco_anns = [], [], []
         boxes = truncated = 0
-        for k, (s, cap) in enumerate(_captures(world, images, seed, protocol)):
+        for k, (s, cap) in enumerate(captures(world, images, seed, protocol)):
             stem = f"{k:06d}"
             f = cap.frame
             h, w = f.rgb.shape[:2]

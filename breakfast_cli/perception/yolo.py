@@ -27,20 +27,25 @@ CONF_THRESHOLD = 0.4
 NMS_IOU = 0.45
 
 
-def _read_names(path: Path, catalog) -> list[str]:
+def _read_names(path: Path, catalog, label_map=None) -> list[str]:
+    """The names file's classes; without a label map every one must be a catalog object."""
     from breakfast_cli.yamlio import read_text
 
     names = [line.strip() for line in read_text(path).splitlines() if line.strip()]
     if not names:
         raise BreakfastError(f"the class names file {path} is empty")
-    if catalog is not None:
+    if label_map is not None:
+        label_map.check_names(names, path)
+    elif catalog is not None:
         unknown = [n for n in names if n not in catalog]
         if unknown:
             raise BreakfastError(f"{path}: class(es) not in the catalog: {', '.join(unknown[:5])}")
     return names
 
 
-def load_yolo(kind: str, rest: str, catalog=None) -> "YoloDetector":
+def load_yolo(kind: str, rest: str, catalog=None, label_map=None) -> "YoloDetector":
+    """``label_map``: a perception.label_map.LabelMap (its classes reported under their catalog
+    names, every other class dropped), or None (the names must be catalog names)."""
     import cv2
 
     parts = [p.strip() for p in rest.split(",")] if rest else []
@@ -63,7 +68,7 @@ def load_yolo(kind: str, rest: str, catalog=None) -> "YoloDetector":
     for f in files:
         if not is_file(f):
             raise BreakfastError(f"--detector: no such file {f}")
-    classes = _read_names(names, catalog)
+    classes = _read_names(names, catalog, label_map)
     if kind == "darknet":
         size = _darknet_size(cfg)  # checked before OpenCV reads the weights
     try:
@@ -76,7 +81,8 @@ def load_yolo(kind: str, rest: str, catalog=None) -> "YoloDetector":
         raise BreakfastError(f"--detector {kind}: OpenCV cannot load the model ({first})") from None
     net.setPreferableBackend(cv2.dnn.DNN_BACKEND_OPENCV)
     net.setPreferableTarget(cv2.dnn.DNN_TARGET_CPU)
-    return YoloDetector(net, classes, kind, size)
+    labels = [label_map.mapping.get(c) for c in classes] if label_map is not None else list(classes)
+    return YoloDetector(net, classes, kind, size, labels)
 
 
 def _darknet_size(cfg: Path) -> tuple[int, int]:
@@ -104,8 +110,10 @@ def _darknet_size(cfg: Path) -> tuple[int, int]:
 class YoloDetector:
     name = "yolo"
 
-    def __init__(self, net, classes, kind, size):
+    def __init__(self, net, classes, kind, size, labels=None):
         self.net, self.classes, self.kind = net, classes, kind
+        # the catalog name each class is reported as; None: dropped (not in the --label-map)
+        self.labels = list(classes) if labels is None else labels
         self.size = size if isinstance(size, tuple) else (size, size)
         self.out_names = net.getUnconnectedOutLayersNames()
         self.last_ms = 0.0
@@ -153,6 +161,9 @@ class YoloDetector:
         self.net.setInput(blob)
         outs = self.net.forward(self.out_names)
         boxes, scores, ids = self._rows(outs, w, h)
+        # unmapped classes go before suppression: a dropped class's box must not hide a kept one
+        kept = [i for i, k in enumerate(ids) if self.labels[k] is not None]
+        boxes, scores, ids = [boxes[i] for i in kept], [scores[i] for i in kept], [ids[i] for i in kept]
         keep = cv2.dnn.NMSBoxes(boxes, scores, CONF_THRESHOLD, NMS_IOU) if boxes else []
         keep = np.asarray(keep).reshape(-1)
         cut = None
@@ -164,7 +175,7 @@ class YoloDetector:
         for i in keep:
             box = tuple(boxes[i])
             pos = self._lift(box, cut, depth, intr, pose) if cut is not None else None
-            dets.append(Detection(self.classes[ids[i]], scores[i], box, pos))
+            dets.append(Detection(self.labels[ids[i]], scores[i], box, pos))
         self.last_ms = (time.perf_counter() - t0) * 1000.0
         return nms(dets)
 
