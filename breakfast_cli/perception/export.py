@@ -137,9 +137,11 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
             (tmp / sub).mkdir()
         manifest_images, coco_images, coco_anns = [], [], []
         boxes = truncated = 0
+        render_ms = 0.0
         for k, (s, cap) in enumerate(captures(world, images, seed, protocol)):
             stem = f"{k:06d}"
             f = cap.frame
+            render_ms += f.render_ms
             h, w = f.rgb.shape[:2]
             objs = labelled_objects(f.label_mask, body_to_name)
             _write_png(tmp / "images" / f"{stem}.png", cv2.cvtColor(f.rgb, cv2.COLOR_RGB2BGR))
@@ -189,7 +191,7 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
         raise
     seconds = time.perf_counter() - t0
     return {"out": str(out), "format": fmt, "household": household, "images": images, "boxes": boxes,
-            "truncated_boxes": truncated, "classes": len(names), "seconds": round(seconds, 2),
+            "truncated_boxes": truncated, "classes": len(names), "seconds": round(seconds, 2), "render_seconds": round(render_ms / 1000.0, 2),
             "images_per_second": round(images / seconds, 2) if seconds > 0 else None}
 
 
@@ -200,13 +202,14 @@ def _umask() -> int:
 
 
 def _write_yolo_meta(d: Path, names: list[str], images: int, final: Path) -> None:
-    """obj.names, obj.data and train.txt for Darknet (run it from OUT: the paths are relative),
+    """obj.names, obj.data and train.txt for Darknet (run it from OUT: the paths are relative, and
+    "./images/" holds the "/images/" Darknet swaps for "/labels/" to find a label file),
     data.yaml for ultralytics (its `path` absolute: ultralytics resolves a relative one against
     its own datasets directory, not the file's)."""
     from breakfast_cli.yamlio import dump_yaml
 
     (d / "obj.names").write_text("".join(n + "\n" for n in names), encoding="utf-8")
-    (d / "train.txt").write_text("".join(f"images/{k:06d}.png\n" for k in range(images)), encoding="utf-8")
+    (d / "train.txt").write_text("".join(f"./images/{k:06d}.png\n" for k in range(images)), encoding="utf-8")
     (d / "obj.data").write_text(f"classes = {len(names)}\ntrain = train.txt\nvalid = train.txt\n"
                                 "names = obj.names\nbackup = backup/\n", encoding="utf-8")
     data = {"path": str(final), "train": "images", "val": "images", "nc": len(names),

@@ -59,7 +59,10 @@ def load_label_map(spec: str, catalog) -> LabelMap:
     path = Path(spec)
     if not is_file(path):
         raise BreakfastError(f"--label-map: no such file {spec} (or give a built-in map: {', '.join(BUILTIN)})")
-    doc = read_yaml(path)  # a parse error: one line, PATH: the fault
+    try:
+        doc = read_yaml(path)
+    except BreakfastError as exc:  # PATH: the fault, said as this option's
+        raise BreakfastError(f"--label-map {exc}") from None
     shape = f"--label-map {path}: expected a mapping of detector class: catalog name"
     if not isinstance(doc, dict) or not doc:
         raise BreakfastError(f"{shape}, got {'nothing' if not doc else type(doc).__name__}")

@@ -39,7 +39,8 @@ def _read_names(path: Path, catalog, label_map=None) -> list[str]:
     elif catalog is not None:
         unknown = [n for n in names if n not in catalog]
         if unknown:
-            raise BreakfastError(f"{path}: class(es) not in the catalog: {', '.join(unknown[:5])}")
+            raise BreakfastError(f"{path}: class(es) not in the catalog: {', '.join(unknown[:5])} (a detector "
+                                 "trained on other classes needs --label-map coco or a map file)")
     return names
 
 
