@@ -152,3 +152,17 @@ def test_bad_export_input(run, args, message, tmp_path, home, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written, no partial dir
     assert (tmp_path / "full" / "old.txt").read_text() == "keep me"
     assert snapshot(home) == {}
+
+
+def test_an_interrupted_export_leaves_nothing_at_out(tmp_path):
+    from breakfast_cli.perception.export import export_dataset
+
+    out = tmp_path / "ds"
+
+    def interrupt():
+        raise KeyboardInterrupt
+
+    with open_world(load_scene(household_scene_path("tidy"), CATALOG), CATALOG, seed=0, settle=0) as world:
+        with pytest.raises(KeyboardInterrupt):
+            export_dataset(world, 3, "yolo", out, progress=interrupt)
+    assert list(tmp_path.iterdir()) == []  # neither OUT nor the hidden partial directory
