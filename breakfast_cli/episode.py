@@ -5,13 +5,15 @@
     result = run_setup(items, seed=0)                    # realistic robot, scene as given
     result = run_setup(items, seed=0, catalog=cat, scene=scene, detect=default_detector(cat),
                        robot="ideal" | "realistic", recovery=True, robot_seed=0,
-                       captures=Path("caps"), camera_correction=None | {...})
+                       captures=Path("caps"), camera_correction=None | {...},
+                       video=Path("run.gif") | Path("run.mp4"))   # world/recorder.py
     result.correct, result.objects, result.sim_seconds, result.wall_seconds, result.robot
     result.to_json()  # {"correct", "objects": [{item, delivered, pe, me, ge, user_fetch,
                       #   pose_error_m, note, attempts, perceived_error_m, recoveries}],
                       #  "sim_seconds", "wall_seconds", "robot": {kind, household, robot_seed,
                       #   recovery, calibrated, localisation_error_m: {mean, max}, camera_error_m,
-                      #   camera_mount_error_m}}
+                      #   camera_mount_error_m},
+                      #  "video": {path, format, frames, bytes} only when recorded}
 
 This is the only place that holds both sides: the World (bodies, physics, ground truth) and
 the robot's mind (breakfast_cli.robot.executor), which gets a Hardware and nothing else.
@@ -23,6 +25,11 @@ Robots:
              offsets and backlash (breakfast_cli.world.flaws, drawn from `robot_seed`)
   ideal      a motion-capture base pose and a flawless head: today's perfect self-knowledge,
              kept for comparison
+
+`video`: a recorder (breakfast_cli.world.recorder) films the run from a fixed room camera,
+with the robot's head view and its current step; it is fed by the body's stepping, the
+Hardware's frames and the executor's narration, and feeds nothing back: the same seed gives
+the same outcome with and without it.
 
 `camera_correction` (breakfast_cli.robot.camera_correction; what `breakfast calibrate --sim`
 stores) is handed to the realistic robot's mind, which corrects the camera pose it believes in
@@ -57,8 +64,9 @@ def check_robot(kind: str) -> str:
     return kind
 
 
-def build_hardware(world, robot: str, seed: int, robot_seed: int):
-    """The robot's body in the world, and the Hardware its mind will get."""
+def build_hardware(world, robot: str, seed: int, robot_seed: int, on_frame=None):
+    """The robot's body in the world, and the Hardware its mind will get (``on_frame``: a
+    recorder handed each camera frame the robot takes)."""
     import numpy as np
 
     from breakfast_cli.world.body import RobotBody
@@ -80,7 +88,8 @@ def build_hardware(world, robot: str, seed: int, robot_seed: int):
         # the wheels' systematic errors belong to the robot (its seed); the slip to this run
         odometry = WheelOdometry(body.true_base_pose(), FETCH_SLIP, np.random.default_rng([robot_seed, 0x0D0]),
                                  slip_rng=np.random.default_rng([seed, 0x0D0]))
-    hw = Hardware(body, world.scene, seed=seed, laser=laser, odometry=odometry, mocap=not realistic, truth_log=log)
+    hw = Hardware(body, world.scene, seed=seed, laser=laser, odometry=odometry, mocap=not realistic, truth_log=log,
+                  on_frame=on_frame)
     return body, hw, log, flaws
 
 
@@ -100,8 +109,10 @@ def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0
 
 
 def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
-               robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None):
-    """Run the robot on `steps` in a built world and score it (the world stays open)."""
+               robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None,
+               video: Path | None = None):
+    """Run the robot on `steps` in a built world and score it (the world stays open); with
+    `video`, a recorder films it into that file."""
     from breakfast_cli.resources import household_label
     from breakfast_cli.robot.estimator import make_localiser
     from breakfast_cli.robot.executor import Executor
@@ -114,22 +125,39 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
     info = {"kind": robot, "household": household_label(scene.source),
             "robot_seed": robot_seed if robot == "realistic" else None, "recovery": recovery,
             "calibrated": correction is not None}
-    _, hw, log, _ = build_hardware(world, robot, seed, robot_seed)
+    recorder = None
+    if video is not None:
+        from breakfast_cli.video import open_video
+        from breakfast_cli.world.recorder import Recorder
+
+        recorder = Recorder(open_video(Path(video)))
+    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed,
+                                      on_frame=recorder.head_view if recorder else None)
     localiser = make_localiser(robot, scene, scene.robot_start, seed)
+    if recorder is not None:
+        recorder.attach(world.client, scene, body)
     ex = Executor(hw, scene, world.catalog, detect, localiser, User(world), seed=seed, recovery=recovery,
-                  captures=Path(captures) if captures else None, camera_correction=correction)
+                  captures=Path(captures) if captures else None, camera_correction=correction,
+                  narrate=recorder.caption if recorder else None)
     try:
         report = ex.execute(steps)
+    except BaseException:
+        if recorder is not None:
+            recorder.discard()
+        raise
     finally:
         ex.close()
+    film = recorder.finish() if recorder is not None else None
     if captures:
         world.capture_dining(Path(captures) / "dining-final.png", seed)
-    return score(report, log, world, info)
+    result = score(report, log, world, info)
+    result.video = film
+    return result
 
 
 def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene | None = None, detect=None,
               captures: Path | None = None, robot: str = "realistic", recovery: bool = True,
-              robot_seed: int = 0, camera_correction: dict | None = None):
+              robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None):
     """Plan, build the household (seeded), run the robot, score.  One DIRECT client per call."""
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.scene import load_scene
@@ -144,6 +172,6 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     detect = detect or default_detector(catalog)
     with open_world(scene, catalog, seed=seed) as world:
         result = execute_in(world, steps, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
-                            captures=captures, camera_correction=camera_correction)
+                            captures=captures, camera_correction=camera_correction, video=video)
     result.wall_seconds = time.monotonic() - w0
     return result

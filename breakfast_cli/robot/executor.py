@@ -1,13 +1,15 @@
 """Execute the task planner's Steps with the robot's own senses, and report what it believes.
 
     ex = Executor(hardware, scene, catalog, detect, localiser, user, seed=0, recovery=True,
-                  camera_correction=None)   # a stored head-camera calibration (robot.calibration)
+                  camera_correction=None,   # a stored head-camera calibration (robot.calibration)
+                  narrate=None)             # told each step as it starts ("pick milk"): a caption
     report = ex.execute(steps)       # steps = planner.plan(items, catalog, scene)
     ex.close()
 
 The executor is handed the robot's Hardware (sensors and motors: breakfast_cli.world.hardware),
 the map (the scene file), the catalog, a detector, a localiser and the user (who fetches
-what the robot cannot grasp).  It never gets the World.  Its `RobotReport` says only what
+what the robot cannot grasp).  It never gets the World.  `narrate(text)` is an outlet only (a
+video's caption): the executor says what step it starts and ignores what comes back.  Its `RobotReport` says only what
 the robot believed: what it perceived in which frame, where it thought it was, which moments
 it stamped (grasp closing, release) and why it gave up; the world scores that report against
 its own log of the truth afterwards (breakfast_cli.world.scoring).
@@ -123,7 +125,7 @@ class _Retry(Exception):
 
 class Executor:
     def __init__(self, hardware, scene: Scene, catalog: Catalog, detect, localiser, user, seed: int = 0,
-                 recovery: bool = True, captures=None, camera_correction: dict | None = None):
+                 recovery: bool = True, captures=None, camera_correction: dict | None = None, narrate=None):
         from breakfast_cli.robot.grasping import PlanningScene
         from breakfast_cli.robot.navigation import Navigator
         from breakfast_cli.robot.robot import Robot
@@ -136,6 +138,7 @@ class Executor:
         self.seed = seed
         self.recovery = recovery
         self.captures = captures
+        self._narrate_to = narrate
         self.rng = np.random.default_rng(seed)
         self.robot = Robot(hardware, scene, localiser, camera_correction)
         self.localiser = localiser
@@ -154,6 +157,10 @@ class Executor:
     # -- bookkeeping ---------------------------------------------------------------------
     def _say(self, msg: str) -> None:
         self.log.append(f"[{self.robot.sim_time:7.2f}s] {msg}")
+
+    def _narrate(self, text: str) -> None:
+        if self._narrate_to is not None:
+            self._narrate_to(text)  # out only: nothing it returns is used
 
     def _check_budget(self, a: ObjectReport) -> None:
         if self.robot.sim_time - a._t0 > OBJECT_SIM_BUDGET or time.monotonic() - a._w0 > OBJECT_WALL_BUDGET:
@@ -219,6 +226,7 @@ class Executor:
             if not ok:
                 a.failed = why
                 self._say(f"{a.item}: {st.action} failed: {why}")
+                self._narrate(f"{a.item}: {st.action} failed")
                 try:
                     self._recover_posture()
                 except Exception as e:  # noqa: BLE001
@@ -229,6 +237,8 @@ class Executor:
     def _plan_retry(self, a: ObjectReport, r: _Retry, task_steps: list[Step]) -> int | None:
         """Where to restart the object's steps after what the robot noticed, or None to give up."""
         self._say(f"{a.item}: {r}")
+        self._narrate(f"{a.item}: {r.kind}, retrying" if self.recovery and a.attempts <= MAX_RETRIES
+                      else f"{a.item}: {r.kind}")
         if not self.recovery or a.attempts > MAX_RETRIES:
             return None
         a.attempts += 1
@@ -274,11 +284,13 @@ class Executor:
             self._undock()
             if nxt is not None and nxt.action == "place" and nxt.table == st.table:
                 return True, ""  # the place drives straight to the slot's work pose
+            self._narrate(f"navigate to {st.table}")
             table = self.scene.tables[st.table]
             res = self.nav.go_to(self.robot, table.approach)
             self._say(f"drive to {st.table}: {'ok' if res.ok else res.reason} ({res.distance:.1f} m)")
             return res.ok, res.reason
         if st.action == "look":
+            self._narrate(f"look for {st.object} on {st.table}")
             if st.table == self.scene.dining.name and self._stage is None:
                 ok, why = self._dock_at(self.scene.dining, self.scene.dining.to_world(
                     self.scene.dining.slots[a.slot]))
@@ -286,10 +298,13 @@ class Executor:
                     return False, why
             return self._look(st, a)
         if st.action == "pick":
+            self._narrate(f"pick {st.object}")
             return self._pick(st, a)
         if st.action == "place":
+            self._narrate(f"place {st.object} at slot {st.slot} of {st.table}")
             return self._place(st, a)
         if st.action == "ask_user":
+            self._narrate(f"ask the user for the {st.object}")
             return self._ask_user(st, a)
         return False, f"unknown step action '{st.action}'"
 

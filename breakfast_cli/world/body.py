@@ -7,6 +7,8 @@ and motor commands only.
     body = RobotBody(client_id, start=(x, y, yaw), flaws=RobotFlaws.none())
     body.step(steps)                       # advance physics; body.sim_time counts simulated s
                                            # (steps merge two by two while only the robot moves)
+    body.every(0.5, fn)                    # world side: fn(sim_time) every 0.5 simulated s of
+                                           # stepping (a video's frames); body.every(None, None) stops
     body.set_joint_targets({"shoulder_pan": 0.3, "head_pan": 0.1, ...})   # position servos
     body.command_base(v, w)                # forward speed (m/s) and turn rate (rad/s), robot frame
     body.finger_command(target, force), body.finger_relax()
@@ -90,6 +92,7 @@ class RobotBody:
         self._since_wake_check = 0
         self._near = True  # whether an object was near the robot at the last check
         self.physics_steps = 0  # engine steps taken (fewer than dt steps when they merge)
+        self._timer = None  # [next simulated time, interval, fn]: see every()
         self.reset(start)
 
     # -- set-up ---------------------------------------------------------------------------
@@ -134,8 +137,21 @@ class RobotBody:
             p.stepSimulation(physicsClientId=self.client)
             self.physics_steps += 1
             k += merge
+            if self._timer is not None and self.sim_time + k * self.dt >= self._timer[0] - 1e-9:
+                self._fire(self.sim_time + k * self.dt)
         self._physics_dt(self.dt)
         self.sim_time += n * self.dt
+
+    def every(self, interval: float | None, fn) -> None:
+        """Call ``fn(sim_time)`` each time another ``interval`` simulated seconds have been
+        stepped (world side only: a recorder; it must not step or move anything)."""
+        self._timer = None if interval is None else [self.sim_time + interval, float(interval), fn]
+
+    def _fire(self, t: float) -> None:
+        timer = self._timer
+        while timer[0] <= t + 1e-9:  # one call however many intervals a merged step crossed
+            timer[0] += timer[1]
+        timer[2](t)
 
     def _physics_dt(self, dt: float) -> None:
         if dt != self._engine_dt:

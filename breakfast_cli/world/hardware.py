@@ -14,6 +14,9 @@
                                                                     # motion-capture oracle
     hw.stamp(tag)                                                   # mark a moment (scoring)
 
+`on_frame` (world side, for a video) is handed each frame's colour image as the robot takes
+it; it returns nothing to the robot.
+
 A camera frame carries no pose: the mind works out where its camera was from its own
 estimate and kinematics.  `mocap_pose` exists only for the ideal robot (the comparison
 baseline, as if the room had a motion-capture system); the realistic robot's Hardware
@@ -34,8 +37,9 @@ class NoSuchSensor(RuntimeError):
 
 class Hardware:
     def __init__(self, body: RobotBody, scene, seed: int = 0, laser=None, odometry=None, mocap: bool = False,
-                 truth_log=None):
+                 truth_log=None, on_frame=None):
         self._body = body
+        self._on_frame = on_frame  # world side: a recorder given each frame's colour image (keeps a copy)
         self._log = truth_log  # world-side recorder of ground truth at the robot's moments
         self._scene = scene
         self._seed = int(seed)
@@ -116,6 +120,8 @@ class Hardware:
                             intrinsics=CAMERA_MODES[mode])
         if self._log is not None:
             self._log.snapshot(f"frame:{self._renders}")
+        if self._on_frame is not None:
+            self._on_frame(frame.rgb)
         return dataclasses.replace(frame, pose=None, label_mask=None, index=self._renders)
 
     def stamp(self, tag: str) -> None:

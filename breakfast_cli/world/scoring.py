@@ -67,11 +67,15 @@ class SetupResult:
     wall_seconds: float
     log: list[str] = field(default_factory=list)
     robot: dict = field(default_factory=dict)
+    video: dict | None = None  # {path, format, frames, bytes} when the run was filmed (world/recorder.py)
 
     def to_json(self) -> dict:
-        return {"correct": self.correct, "objects": [o.to_json() for o in self.objects],
-                "sim_seconds": round(self.sim_seconds, 2), "wall_seconds": round(self.wall_seconds, 2),
-                "robot": self.robot}
+        doc = {"correct": self.correct, "objects": [o.to_json() for o in self.objects],
+               "sim_seconds": round(self.sim_seconds, 2), "wall_seconds": round(self.wall_seconds, 2),
+               "robot": self.robot}
+        if self.video is not None:
+            doc["video"] = dict(self.video)
+        return doc
 
 
 def _in_base_frame(pt, base):
