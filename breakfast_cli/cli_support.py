@@ -20,8 +20,9 @@ Each raises BreakfastError (one line, exit 2) naming the option and the bound:
 ``command()`` applies them before the body runs: every numeric option by its parameter name
 (``OPTION_BOUNDS``: a new option named ``robot_seed``, ``shard`` or ``images`` is covered by
 adding one line there), and output paths declared per command with
-``@command(app, "capture", outputs={"out": "dir"})`` (``"file"`` for a file such as
-``--video``).  The caps are documented in the README ("Limits").
+``@command(app, "capture", outputs={"out": "dir"})`` (``"file"`` for a file; ``"video"`` for
+a video file: a known extension and, for .mp4, its extra installed; ``"video-dir"`` for a
+directory of videos).  The caps are documented in the README ("Limits").
 """
 
 from __future__ import annotations
@@ -320,7 +321,13 @@ def check_options(values: dict, outputs: dict[str, str]) -> None:
         else:
             check_float(_flag(param), value, 0.0, cap)
     for param, kind in outputs.items():
-        if values.get(param) is not None:
+        if values.get(param) is None:
+            continue
+        if kind in ("video", "video-dir"):  # breakfast_cli.video: a known format, .mp4's extra installed
+            from breakfast_cli.video import check_video_dir, check_video_file
+
+            (check_video_file if kind == "video" else check_video_dir)(Path(values[param]), _flag(param))
+        else:
             (check_output_dir if kind == "dir" else check_output_file)(Path(values[param]), _flag(param))
 
 

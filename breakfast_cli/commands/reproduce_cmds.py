@@ -20,6 +20,7 @@ WORKERS_HELP = "Setups run in this many local processes (with --scheduler local:
 SCHEDULER_HELP = "Run the setups on Dask: 'local' (a LocalCluster on this machine) or tcp://HOST:PORT."
 SHARD_HELP = "Run part K/N of the setups and write them to --out (merge the parts with `reproduce merge`)."
 SHARD_OUT_HELP = "With --shard: the shard's JSON file."
+VIDEOS = "videos"  # reproduce all --video: OUT[/ROBOT-HOUSEHOLD]/videos/seed-S-day-01.gif
 
 
 def _config(command, state, seeds, days=15, teach=False, surprise_seeds=(), creativity_seeds=(), report_pictures=False):
@@ -138,12 +139,13 @@ def check_report_dir(out: Path) -> None:
 
 
 def make_report_dir(out: Path) -> None:
-    """Create OUT and empty its captures (pictures of an older run must not end up in this report)."""
+    """Create OUT and empty its captures and videos (an older run's must not end up in this report)."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise BreakfastError(f"cannot create {out}: {exc.strerror or exc}") from None
     shutil.rmtree(out / "captures", ignore_errors=True)
+    shutil.rmtree(out / VIDEOS, ignore_errors=True)
 
 
 def _rich(title, headers, rows):
@@ -291,14 +293,18 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             None, "--household", help="Only this household (default: tidy and cluttered; with --scene, that file)."),
         recovery: bool = RECOVERY_OPTION,
         robot_seed: int = ROBOT_SEED_OPTION,
+        video: bool = typer.Option(False, "--video", help="Film the first setup of each robot and household; "
+                                   "its GIF goes into report.md."),
     ) -> None:
         """Every table of the paper, ours beside theirs, for each robot and household, into OUT/report.md."""
         from breakfast_cli.commands.serve_cmds import print_shard_written
-        from breakfast_cli.experiments.robot_runs import build_plan
+        from breakfast_cli.experiments.robot_runs import build_plan, video_name
         from breakfast_cli.orchestration.execute import engine_options, execute, shard_summary
 
         state, seeds_, cseeds = get_state(ctx), parse_seed_range(seeds, cap=MAX_SIM_SEEDS), parse_seed_range(creativity_seeds, "--creativity-seeds")
         opts = engine_options(scheduler, workers, shard, out)  # everything checked before --out is created
+        if video and shard is not None:
+            raise BreakfastError("--video goes without --shard: the report that shows the video is made by `reproduce merge`")
         if shard is None:
             out = out if out is not None else Path("report")
             check_report_dir(out)
@@ -315,7 +321,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         docs = []
         for label, run_state, config in configs:
             where = out / label if len(configs) > 1 else out
-            plan, results = execute(lambda: build_plan(config, run_state), opts, json_out,
+            film = where / VIDEOS / video_name(seeds_[0], 1) if video else None
+            plan, results = execute(lambda: build_plan(config, run_state, report_video=film), opts, json_out,
                                     captures_root=where / "captures", before_run=lambda: make_report_dir(where))
             doc = robot_doc(plan, results, run_state, where)
             write_results(where, doc)
@@ -374,7 +381,17 @@ def _robots_report(docs, seeds, days, out: Path) -> str:
                   "### Table I", _markdown(*table1_rows(d["table1"])),
                   "\n".join(f"- {line}" for line in summary_lines(d["table1"]["accuracy"], d["table1"]["timing"])),
                   "### Table II", _markdown(*table2_rows(d["table2"]["rows"]))]
+        films = _videos(Path(d["report"]).parent, out)
+        if films:
+            parts += ["### Video: its first setup", films]
     return "\n\n".join(parts) + "\n"
+
+
+def _videos(where: Path, out: Path) -> str:
+    """Markdown for the GIFs filmed into WHERE/videos (reproduce all --video), linked from OUT."""
+    films = sorted((where / VIDEOS).glob("*.gif"))
+    return "\n".join(f"![{p.stem}: room camera, head view inset, current step]({p.relative_to(out).as_posix()})"
+                     for p in films)
 
 
 def _report(t1, t2, t3, creativity, seeds, days, cseeds, out: Path, caps: Path, cx) -> str:
@@ -403,5 +420,6 @@ def _report(t1, t2, t3, creativity, seeds, days, cseeds, out: Path, caps: Path, 
             "## Pictures: the dining table after setup",
             pics(first) or "(no captures)",
             pics(surprises),
+            *(["## Video: the first setup (`--video`)", _videos(out, out)] if (out / VIDEOS).is_dir() else []),
         ]
     ) + "\n"

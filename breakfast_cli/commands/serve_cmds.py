@@ -15,6 +15,10 @@ from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.text import every, plural
 
+VIDEO_HELP = ("With --sim: film the setup into this .gif or .mp4 (a room camera at 320x240 every 0.5 simulated s, "
+              "the head view inset, the current step; .mp4 needs breakfast-cli[video]).")
+VIDEO_DIR_HELP = "With --sim: film every setup into this directory, one GIF per seed and day."
+
 REASON_TEXT = {
     "requested": "as requested",
     "least-eaten": "least eaten in the last {k} days",
@@ -71,6 +75,9 @@ def print_outcome(outcome: dict) -> None:
     out.print(
         f"breakfast {verdict}: {outcome['sim_seconds']:.0f} simulated s, {outcome['wall_seconds']:.1f} wall s"
     )
+    film = outcome.get("video")
+    if film:
+        out.print(f"video: {film['path']} ({film['frames']} frames, {film['bytes'] / 1e6:.1f} MB)")
 
 
 STORE_FILES = ("memory.yaml", "stm.json", "household.json", "catalog.yaml", "scene.yaml")
@@ -125,7 +132,7 @@ def _protocol_state(state, preset: Optional[str], mode: str):
 
 
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
-    @command(app, "serve", outputs={"captures": "dir"})
+    @command(app, "serve", outputs={"captures": "dir", "video": "video"})
     def serve(
         ctx: typer.Context,
         name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days."),
@@ -133,6 +140,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         stm_days: Optional[int] = typer.Option(None, "--stm-days", help="STM window k in days (stored for later runs)."),
         sim: bool = typer.Option(False, "--sim", help="Have the simulated robot lay the table in the PyBullet household."),
         captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save the camera views and the final table here."),
+        video: Optional[Path] = typer.Option(None, "--video", help=VIDEO_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -149,16 +157,16 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if sim:
             from breakfast_cli.experiments.sim_days import sim_executor
 
-            execute = sim_executor(state, seed or 0, captures)
-        elif captures is not None:
-            raise BreakfastError("--captures needs --sim")
+            execute = sim_executor(state, seed or 0, captures, video=video)
+        elif captures is not None or video is not None:
+            raise BreakfastError(f"{'--captures' if captures is not None else '--video'} needs --sim")
         served = serve_once(state, name, seed, stm_days, execute=execute)
         if json_out:
             emit_json(served.to_json())
         else:
             print_served(served, stm_days or stm.load(state.store).k)
 
-    @command(app, "simulate-days", outputs={"captures": "dir"})
+    @command(app, "simulate-days", outputs={"captures": "dir", "video": "video-dir"})
     def simulate_days(
         ctx: typer.Context,
         days: int = typer.Option(15, "--days", help="Number of days (breakfasts) to run."),
@@ -182,6 +190,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         shard: Optional[str] = typer.Option(None, "--shard", help="With --sim: run part K/N of the setups; write them to --out."),
         out: Optional[Path] = typer.Option(None, "--out", help="With --shard: the shard's JSON file (merge with `reproduce merge`)."),
         captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save camera views and final tables here."),
+        video: Optional[Path] = typer.Option(None, "--video", help=VIDEO_DIR_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -204,10 +213,10 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
             opts = engine_options(scheduler, workers, shard, out, out_only_for_shards=True)
             _simulate_days_sim(state, days, stm_every, stm_days, preset, parse_seed_range(seeds or str(seed), cap=MAX_SIM_SEEDS),
-                               opts, captures, json_out)
+                               opts, captures, json_out, video)
             return
-        if any(v is not None for v in (seeds, workers, captures, scheduler, shard, out)):
-            raise BreakfastError("--seeds, --workers, --captures, --scheduler, --shard and --out need --sim")
+        if any(v is not None for v in (seeds, workers, captures, scheduler, shard, out, video)):
+            raise BreakfastError("--seeds, --workers, --captures, --video, --scheduler, --shard and --out need --sim")
         with _protocol_state(state, preset, mode) as run_state:
             served = run_days(run_state, days, stm_every, stm_days, seed)
             names = [b.name for b in run_state.memory()]
@@ -250,14 +259,15 @@ def _print_protocol(served, rows, days, stm_every, k, seed) -> None:
     out.print(table)
 
 
-def _simulate_days_sim(state, days, stm_every, k, preset, seeds, opts, captures, json_out) -> None:
+def _simulate_days_sim(state, days, stm_every, k, preset, seeds, opts, captures, json_out, video=None) -> None:
     from breakfast_cli.experiments.robot_runs import build_plan, run_config
     from breakfast_cli.orchestration.execute import execute, shard_summary
 
     config = run_config("simulate-days", state, seeds, days, stm_every, k, preset, use_home_memory=True,
                         setup_options=dict(state.setup_options))
-    plan, results = execute(lambda: build_plan(config, state, captures="all" if captures else None), opts, json_out,
-                            captures_root=captures)
+    make_dir = (lambda: video.mkdir(parents=True, exist_ok=True)) if video is not None else None  # checked already
+    plan, results = execute(lambda: build_plan(config, state, captures="all" if captures else None, videos=video),
+                            opts, json_out, captures_root=captures, before_run=make_dir)
     if results is None:
         print_shard_written(shard_summary(plan, opts), json_out)
         return

@@ -104,9 +104,12 @@ class Plan:
     tasks: list[Task]
 
 
-def build_plan(config: RunConfig, state, captures: str | None = None) -> Plan:
+def build_plan(config: RunConfig, state, captures: str | None = None, videos: Path | None = None,
+               report_video: Path | None = None) -> Plan:
     """The schedule and its tasks.  ``captures="all"``: every setup keeps every camera view
-    (simulate-days --captures); the report's pictures come from ``config.report_pictures``."""
+    (simulate-days --captures); the report's pictures come from ``config.report_pictures``.
+    ``videos``: every setup is filmed into that directory (video_name: seed and day in the
+    name); ``report_video``: the report's first setup is filmed into that file."""
     from breakfast_cli.memory import episodic
     from breakfast_cli.perception.teaching import check_placement
 
@@ -122,10 +125,13 @@ def build_plan(config: RunConfig, state, captures: str | None = None) -> Plan:
     for seed in config.seeds:
         for day, doc in enumerate(days[seed], 1):
             where = f"seed-{seed}/day-{day:02d}"
+            film = str(Path(videos).absolute() / video_name(seed, day)) if videos is not None else None
             tasks.append(Task(SETUP, seed, day, tuple(doc["items"]), day_seed(seed, day), world, opts,
-                              captures, where if captures else None))
+                              captures, where if captures else None, film))
     if config.report_pictures:
         _mark_report_pictures(tasks)
+    if report_video is not None:
+        _mark_report_video(tasks, Path(report_video))
     for seed in config.teach_seeds:
         for i, b in enumerate(memory):
             check_placement(list(b.items), scene, catalog)  # before any work, not in a worker
@@ -151,6 +157,20 @@ def _mark_report_pictures(tasks: list[Task]) -> None:
     for i, t in enumerate(tasks):
         if t.key in chosen:
             tasks[i] = dataclasses.replace(t, capture=t.capture or "final", capture_dir="experiment1/" + "/".join(path(t)[1:]))
+
+
+def video_name(seed: int, day: int, suffix: str = ".gif") -> str:
+    return f"seed-{seed}-day-{day:02d}{suffix}"
+
+
+def _mark_report_video(tasks: list[Task], path: Path) -> None:
+    """reproduce all --video: the setup whose final table the report shows first is filmed."""
+    import dataclasses
+
+    setups = sorted((t for t in tasks if t.kind == SETUP), key=lambda t: (f"seed-{t.seed}", f"day-{t.index:02d}"))
+    if setups:
+        i = tasks.index(setups[0])
+        tasks[i] = dataclasses.replace(tasks[i], video=str(path.absolute()))
 
 
 def schedule_days(state, memory, seed: int, days: int, stm_every: int, k: int) -> list[dict]:

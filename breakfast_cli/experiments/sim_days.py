@@ -16,9 +16,10 @@ def day_seed(seed: int, day: int) -> int:
     return seed * 1000 + day
 
 
-def sim_executor(state, seed: int, captures: Path | None = None, detect=None, setup_options: dict | None = None):
+def sim_executor(state, seed: int, captures: Path | None = None, detect=None, setup_options: dict | None = None,
+                 video: Path | None = None):
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
-    ``setup_options``: run_setup's robot keywords, default the state's)."""
+    ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there)."""
     from breakfast_cli.episode import run_setup
 
     detect = detect or state.detector().detect  # the store's own model when it has one
@@ -26,7 +27,7 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
 
     def execute(items, steps):
         result = run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene, detect=detect, captures=captures,
-                           **options)
+                           video=video, **options)
         return result.to_json()
 
     return execute

@@ -45,6 +45,9 @@ class Task:
     setup_options: dict = field(default_factory=dict)
     capture: str | None = None  # None | "all" (every camera view) | "final" (the final table only)
     capture_dir: str | None = None  # where the caller writes the pictures, relative to its captures root
+    # a video of the setup (.gif/.mp4), filmed and written by the worker that runs it: an absolute
+    # path, so on a cluster at an address it must be on a filesystem the workers share
+    video: str | None = None
 
     @property
     def key(self) -> str:
@@ -83,13 +86,14 @@ def _setup(task: Task) -> dict:
 
     world = task.world
     detect = cached_detector(world.catalog, world.model_dir).detect
+    video = Path(task.video) if task.video else None
     if task.capture is None:
         result = run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog, scene=world.scene,
-                           detect=detect, **task.setup_options)
+                           detect=detect, video=video, **task.setup_options)
         return {"outcome": result.to_json(), "captures": {}}
     with tempfile.TemporaryDirectory(prefix="breakfast-task-") as tmp:
         result = run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog, scene=world.scene,
-                           detect=detect, captures=Path(tmp), **task.setup_options)
+                           detect=detect, captures=Path(tmp), video=video, **task.setup_options)
         pictures = {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir())
                     if p.is_file() and (task.capture == "all" or p.name == "dining-final.png")}
     return {"outcome": result.to_json(), "captures": pictures}
