@@ -103,7 +103,7 @@ def test_serve_sim_with_object_scene_lacks_logs_nothing(run, taught, tmp_path):
 def test_reproduce_all_writes_a_report(run, tmp_path):
     out = tmp_path / "report"
     doc = run.json("reproduce", "all", "--seeds", "0..0", "--days", "1", "--creativity-seeds", "0..1", "--out", out,
-                   "--household", "tidy")
+                   "--household", "tidy", "--video")
     text = (out / "report.md").read_text()
     for heading in ("Table I", "Table II", "Table III", "creativity", "Realistic robot, tidy household",
                     "Ideal robot, tidy household"):
@@ -114,6 +114,13 @@ def test_reproduce_all_writes_a_report(run, tmp_path):
     assert len(doc["table3"]["rows"]) == 5 and all(r["valid"] for r in doc["table3"]["rows"])
     assert len(doc["table1"]["rows"]) == 7
     assert list(out.glob("*/captures/**/dining-final.png"))  # one report per robot, each with its pictures
+    # --video: the first setup of each robot filmed, its GIF in the top report and in its own
+    films = sorted(out.glob("*/videos/*.gif"))
+    assert [p.relative_to(out).as_posix() for p in films] == ["ideal-tidy/videos/seed-0-day-01.gif",
+                                                             "realistic-tidy/videos/seed-0-day-01.gif"]
+    for p in films:
+        assert f"]({p.relative_to(out).as_posix()})" in text
+        assert "](videos/seed-0-day-01.gif)" in (p.parent.parent / "report.md").read_text()
 
 
 def test_surprise_sim_sets_up_a_new_breakfast(run, taught):
