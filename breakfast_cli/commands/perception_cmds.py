@@ -15,6 +15,8 @@ perception_app = typer.Typer(help="Train and evaluate the object detector on syn
                              rich_markup_mode=None, no_args_is_help=True)
 
 DETECTOR_HELP = "builtin (default), darknet:CFG,WEIGHTS,NAMES or onnx:MODEL,NAMES[,SIZE]."
+LABEL_MAP_HELP = ("With a darknet/onnx --detector trained on other classes: coco (COCO's cup, bowl, spoon, knife, "
+                  "fork, banana, apple, orange) or a YAML file of detector class: catalog name; other classes are dropped.")
 
 
 def eval_household(state, household: str | None):
@@ -124,6 +126,36 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             con.print(f"distractors in view: {dis['seen']}; taken for catalog objects: {dis['taken_for_objects']} "
                       f"({taken})")
 
+    @command(perception_app, "export", outputs={"out": "dir"})
+    def export_cmd(
+        ctx: typer.Context,
+        images: int = typer.Option(..., "--images", help="Synthetic captures to render (training seeds: even)."),
+        fmt: str = typer.Option(..., "--format", help="yolo (images/, labels/, data.yaml, obj.names) or coco (instances.json)."),
+        out: Path = typer.Option(..., "--out", help="A new or empty directory for the dataset."),
+        household: Optional[str] = typer.Option(
+            None, "--household", help="tidy (default; random arrangements as `perception train` renders them) or "
+                                      "cluttered (the household as it stands, distractors unlabelled)."),
+        seed: int = typer.Option(0, "--seed", help="Base seed of the images (same seed, same files)."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Write synthetic RGB-D captures with their boxes as a YOLO or COCO dataset, with depth and cameras."""
+        from breakfast_cli.perception.export import check_export_dir, check_format, export_dataset
+        from breakfast_cli.world.world import open_world
+
+        state = get_state(ctx)
+        check_format(fmt)
+        check_export_dir(out)
+        name, scene, protocol = eval_household(state, household)
+        with open_world(scene, state.catalog, seed=seed, settle=0) as world, \
+                progress_bar(images, f"exporting ({fmt})", json_out) as tick:
+            summary = export_dataset(world, images, fmt, out, seed, protocol, name, progress=tick)
+        if json_out:
+            emit_json(summary)
+        else:
+            typer.echo(f"wrote {plural(images, 'image')} with {plural(summary['boxes'], 'box', 'boxes')} "
+                       f"({summary['format']}, {name} household) to {out} in {summary['seconds']} s "
+                       f"({summary['images_per_second']} images/s)")
+
     @command(app, "capture", outputs={"out": "dir"})
     def capture_cmd(
         ctx: typer.Context,
@@ -132,6 +164,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         seed: int = typer.Option(0, "--seed", help="Seed of the household jitter, lighting and sensor noise."),
         views: int = typer.Option(3, "--views", help="Head poses sweeping the table (1 or more)."),
         detector: Optional[str] = typer.Option(None, "--detector", help=DETECTOR_HELP),
+        label_map: Optional[str] = typer.Option(None, "--label-map", help=LABEL_MAP_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print the detections JSON."),
     ) -> None:
         """Look at a table in the simulated household; save annotated RGB, depth and detections."""
@@ -143,7 +176,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
             raise BreakfastError(f"unknown table '{look}'{closest(look, state.scene.tables)} "
                                  f"(tables: {', '.join(state.scene.tables)})")
-        det = state.detector(detector)
+        det = state.detector(detector, label_map)
         if out.exists() and not out.is_dir():
             raise BreakfastError(f"--out {out} exists and is not a directory")
         from breakfast_cli.perception.observe import observe_table
