@@ -50,6 +50,7 @@ import numpy as np
 from breakfast_cli.env.layout import MAX_DETECTIONS, Layout
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.planning.planner import Step
+from breakfast_cli.robot.executor import budget_clock
 
 CAMERAS = ("qvga", "vga")
 REQUEST_SIZES = (1, 5)  # a random request holds this many objects (the paper's breakfasts: 2-5)
@@ -323,16 +324,16 @@ class BreakfastEnv(gymnasium.Env):
 
     def _run(self, st: Step, a, nxt: Step | None = None):
         """One executor step under the current task's budget; a failure ends the task."""
-        # the object's budget counts the wall time spent acting, not the agent's time between steps
-        self.ex.start_object(a, self._task_t0, time.monotonic() - self._task_wall)
-        w = time.monotonic()
+        # the object's budget counts the CPU time spent acting, not the agent's time between steps
+        self.ex.start_object(a, self._task_t0, budget_clock() - self._task_wall)
+        w = budget_clock()
         ok, why, noticed = self.ex.try_step(st, a, nxt)
         if not ok:
             self.ex.fail(a, st.action, why)
             if noticed is not None:
                 self.ex.forget_attempt(a, noticed.kind)
                 self._noticed[a.item] = noticed.kind
-        self._task_wall += time.monotonic() - w
+        self._task_wall += budget_clock() - w
         if not ok or (st.action in ("place", "ask_user")):
             if a.item in self._reports:
                 self._ended.add(a.item)

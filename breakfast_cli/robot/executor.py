@@ -27,7 +27,7 @@ mount), as a real robot's perception does.
 
 The Executor works at TIME_STEP (1/120 s; grasps hold as at 240 Hz) and restores the world's
 own step at the end.  Bounds: MAX_LOOKS head poses per look, OBJECT_SIM_BUDGET /
-OBJECT_WALL_BUDGET per object (retries included), NAV_TIMEOUT per drive, bounded RRT
+OBJECT_CPU_BUDGET per object (retries included), NAV_TIMEOUT per drive, bounded RRT
 iterations per arm motion; an unexpected error in a step fails that object only.
 
 Steps: navigate (A* on the floor map, driven by the base motors on the pose estimate; a
@@ -68,7 +68,14 @@ MAX_LOOKS = 6
 MAX_RETRIES = 2  # recovery attempts per object beyond the first
 REFINE_RADIUS = 0.10  # a second, closer look's detection is the same object within this
 OBJECT_SIM_BUDGET = 150.0  # simulated seconds per object attempt
-OBJECT_WALL_BUDGET = 60.0  # wall seconds per object attempt
+OBJECT_CPU_BUDGET = 60.0  # CPU seconds of this thread per object attempt (a guard against a hang)
+
+
+def budget_clock() -> float:
+    """The clock of the hang guard: this thread's CPU time.  A wall clock would let a busy machine
+    (or a worker sharing its process) spend an object's budget and change the outcome of a seed;
+    one attempt costs a few CPU seconds however loaded the machine is."""
+    return time.thread_time()
 TIME_STEP = 1.0 / 120.0  # physics step while the robot works (grasps hold as at 240 Hz)
 LOOK_PANS = (0.0, -0.38, 0.38)  # head pan about the table centre first ...
 LOOK_TILTS = (0.2, -0.2)  # ... then up and down (the paper's robot nodded until it saw it)
@@ -182,7 +189,7 @@ class Executor:
             self._narrate_to(text)  # out only: nothing it returns is used
 
     def _check_budget(self, a: ObjectReport) -> None:
-        if self.robot.sim_time - a._t0 > OBJECT_SIM_BUDGET or time.monotonic() - a._w0 > OBJECT_WALL_BUDGET:
+        if self.robot.sim_time - a._t0 > OBJECT_SIM_BUDGET or budget_clock() - a._w0 > OBJECT_CPU_BUDGET:
             raise OutOfBudget(f"time budget for the {a.item} spent")
 
     def _belief_check(self, tag: str, kind: str, eye=None) -> None:
@@ -206,10 +213,10 @@ class Executor:
         return RobotReport(list(objects), list(self.checks), list(self.log), self.robot.sim_time - s0,
                            time.monotonic() - w0)
 
-    def start_object(self, a: ObjectReport, sim_t0: float | None = None, wall_t0: float | None = None) -> None:
-        """Start the object's time budget (now, or at the given clock readings)."""
+    def start_object(self, a: ObjectReport, sim_t0: float | None = None, cpu_t0: float | None = None) -> None:
+        """Start the object's time budget (now, or at the given readings of sim_time and budget_clock)."""
         a._t0 = self.robot.sim_time if sim_t0 is None else sim_t0
-        a._w0 = time.monotonic() if wall_t0 is None else wall_t0
+        a._w0 = budget_clock() if cpu_t0 is None else cpu_t0
 
     def _run_object(self, a: ObjectReport, task_steps: list[Step]) -> None:
         self.start_object(a)
