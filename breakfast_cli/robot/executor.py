@@ -400,12 +400,14 @@ class Executor:
         return False, f"the {a.item} was not detected in {min(len(views), MAX_LOOKS)} views"
 
     def _estimate_yaw(self, frame, det, table_z: float, item: str):
-        """Yaw of a box's long axis from the depth pixels inside its detection box."""
-        from breakfast_cli.robot.grasping import estimate_yaw
+        """Yaw of a box's long axis (a square box's faces, modulo 90 degrees) from the depth
+        pixels inside its detection box."""
+        from breakfast_cli.robot.grasping import estimate_square_yaw, estimate_yaw
 
         obj = self.catalog.get(item)
-        if obj.shape != "box" or abs(obj.size[0] - obj.size[1]) < 0.01:
+        if obj.shape != "box":
             return None
+        square = abs(obj.size[0] - obj.size[1]) <= 0.01
         x, y, w, h = det.box
         ys, xs = np.mgrid[y:y + h, x:x + w]
         ys, xs = ys.ravel(), xs.ravel()
@@ -417,7 +419,7 @@ class Executor:
         pts = frame.pose.to_world(pc)
         near = np.hypot(pts[:, 0] - det.position[0], pts[:, 1] - det.position[1]) < max(obj.size[:2]) * 0.75
         pts = pts[near & (pts[:, 2] > table_z + 0.01)]
-        return estimate_yaw(pts)  # the long horizontal axis
+        return estimate_square_yaw(pts) if square else estimate_yaw(pts)  # faces mod 90 deg / long axis
 
     # -- pick ------------------------------------------------------------------------------
     def _dock_at(self, table, target_xy) -> tuple[bool, str]:

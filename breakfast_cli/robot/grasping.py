@@ -13,6 +13,7 @@ perceived objects become collision proxies in a `PlanningScene`.
              -> PickResult(ok, reason, grasp, width)
     result = place(robot, ps, obj, grasp, target_xy, table_z, rng) -> PlaceResult(ok, reason)
     estimate_yaw(points_xyz) -> float | None # a box's long-axis yaw from its top-face points (PCA)
+    estimate_square_yaw(points_xyz)          # a square box's face yaw, modulo 90 degrees
     arm_collision_fn(robot, ps, held=None, ignore=()) -> conf -> bool
     held_proxy(ps, obj, grasp) -> (shape, pos, quat)   # the held object as the grasp believes it
     retreat(robot, ps, rng)                  # arm back to the driving posture, collision-checked
@@ -228,6 +229,31 @@ def estimate_yaw(points) -> float | None:
     return float(math.atan2(major[1], major[0]))
 
 
+def estimate_square_yaw(points) -> float | None:
+    """Yaw of a square-footprint box's faces, modulo 90 degrees, from its top-face points: the
+    rotation whose bounding rectangle (2nd-98th percentile, so stray depth pixels do not count)
+    is smallest, in [0, pi/2); None when too few points are seen."""
+    pts = np.asarray(points, float)
+    if len(pts) < 20:
+        return None
+    top = pts[pts[:, 2] > pts[:, 2].max() - 0.012]
+    if len(top) < 15:
+        return None
+    xy = top[:, :2] - top[:, :2].mean(axis=0)
+    th = np.radians(np.arange(0.0, 90.0, 1.0))
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    u, v = c * xy[:, 0] + s * xy[:, 1], -s * xy[:, 0] + c * xy[:, 1]  # [angles, points]
+    lo_u, hi_u = np.percentile(u, [2, 98], axis=1)
+    lo_v, hi_v = np.percentile(v, [2, 98], axis=1)
+    area = (hi_u - lo_u) * (hi_v - lo_v)
+    return float(th[int(np.argmin(area))])
+
+
+def _nearest_quarter(angle: float) -> float:
+    """`angle` wrapped into [-pi/4, pi/4)."""
+    return (angle + math.pi / 4) % (math.pi / 2) - math.pi / 4
+
+
 @dataclass
 class GraspPlan:
     psi: float  # gripper yaw about z (top-down)
@@ -264,6 +290,10 @@ def plan_grasp(obj: CatalogObject, xyz, yaw, table_z: float, base_yaw: float) ->
             phi = base_yaw
         else:
             phi = base_yaw + math.pi / 2
+    elif obj.shape == "box" and abs(sx - sy) <= 0.01:
+        # a square footprint: yaw is of its faces, modulo 90 degrees; close across the pair of
+        # faces nearest the robot's lateral axis (the wrist then turns at most 45 degrees)
+        phi = base_yaw + math.pi / 2 + _nearest_quarter(yaw - base_yaw - math.pi / 2)
     else:
         # estimated yaw is of the long horizontal axis; close across the short one
         phi = yaw + math.pi / 2
