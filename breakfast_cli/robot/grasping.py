@@ -212,15 +212,23 @@ def _near(client, body, x, y, radius=2.2) -> bool:
     return math.hypot(dx, dy) < radius
 
 
-def estimate_yaw(points) -> float | None:
-    """Yaw of a box-like object's long horizontal axis from its top-face points (PCA), or None."""
+def _top_face_xy(points):
+    """The horizontal coordinates (about their mean) of the points within 12 mm of the highest,
+    an object's top face; None when too few are seen to tell a direction."""
     pts = np.asarray(points, float)
     if len(pts) < 20:
         return None
     top = pts[pts[:, 2] > pts[:, 2].max() - 0.012]
     if len(top) < 15:
         return None
-    xy = top[:, :2] - top[:, :2].mean(axis=0)
+    return top[:, :2] - top[:, :2].mean(axis=0)
+
+
+def estimate_yaw(points) -> float | None:
+    """Yaw of a box-like object's long horizontal axis from its top-face points (PCA), or None."""
+    xy = _top_face_xy(points)
+    if xy is None:
+        return None
     cov = xy.T @ xy / len(xy)
     w, v = np.linalg.eigh(cov)
     if w[1] < 1.3 * w[0]:  # too round to tell
@@ -233,13 +241,9 @@ def estimate_square_yaw(points) -> float | None:
     """Yaw of a square-footprint box's faces, modulo 90 degrees, from its top-face points: the
     rotation whose bounding rectangle (2nd-98th percentile, so stray depth pixels do not count)
     is smallest, in [0, pi/2); None when too few points are seen."""
-    pts = np.asarray(points, float)
-    if len(pts) < 20:
+    xy = _top_face_xy(points)
+    if xy is None:
         return None
-    top = pts[pts[:, 2] > pts[:, 2].max() - 0.012]
-    if len(top) < 15:
-        return None
-    xy = top[:, :2] - top[:, :2].mean(axis=0)
     th = np.radians(np.arange(0.0, 90.0, 1.0))
     c, s = np.cos(th)[:, None], np.sin(th)[:, None]
     u, v = c * xy[:, 0] + s * xy[:, 1], -s * xy[:, 0] + c * xy[:, 1]  # [angles, points]
