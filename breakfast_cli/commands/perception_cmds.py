@@ -211,15 +211,11 @@ def write_capture(out: Path, obs) -> dict:
         stem = f"view{i}"
         cv2.imwrite(str(out / f"{stem}_rgb.png"), cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
         cv2.imwrite(str(out / f"{stem}_annotated.png"), annotate(frame.rgb, dets))
-        mm = np.clip(np.round(frame.depth * 1000.0), 0, 65535).astype(np.uint16)
-        cv2.imwrite(str(out / f"{stem}_depth.png"), mm)
+        cv2.imwrite(str(out / f"{stem}_depth.png"), frame.depth_mm())
         np.save(out / f"{stem}_depth.npy", frame.depth)
-        i_ = frame.intrinsics
         doc["views"].append({
             "rgb": f"{stem}_rgb.png", "annotated": f"{stem}_annotated.png", "depth_png_mm": f"{stem}_depth.png",
-            "depth_npy_m": f"{stem}_depth.npy",
-            "intrinsics": {"width": i_.width, "height": i_.height, "fx": i_.fx, "fy": i_.fy, "cx": i_.cx, "cy": i_.cy},
-            "camera_pose": frame.pose.as_dict(),
+            "depth_npy_m": f"{stem}_depth.npy", **frame.camera_doc(),
             "detections": [d.as_dict() for d in dets],
         })
     (out / "detections.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")

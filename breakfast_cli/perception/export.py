@@ -87,13 +87,6 @@ def yolo_line(cls: int, box, w: int, h: int) -> str:
     return f"{cls} {(x + bw / 2) / w:.6f} {(y + bh / 2) / h:.6f} {bw / w:.6f} {bh / h:.6f}"
 
 
-def camera_doc(frame) -> dict:
-    """The camera of one image, in the shape `breakfast capture` writes a view's (and `teach --camera` reads)."""
-    i = frame.intrinsics
-    return {"intrinsics": {"width": i.width, "height": i.height, "fx": i.fx, "fy": i.fy, "cx": i.cx, "cy": i.cy},
-            "camera_pose": frame.pose.as_dict()}
-
-
 def _write_png(path: Path, image) -> None:
     import cv2
 
@@ -145,9 +138,8 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
             h, w = f.rgb.shape[:2]
             objs = labelled_objects(f.label_mask, body_to_name)
             _write_png(tmp / "images" / f"{stem}.png", cv2.cvtColor(f.rgb, cv2.COLOR_RGB2BGR))
-            _write_png(tmp / "depth" / f"{stem}.png",
-                       np.clip(np.round(f.depth * 1000.0), 0, 65535).astype(np.uint16))
-            (tmp / "cameras" / f"{stem}.json").write_text(json.dumps(camera_doc(f), indent=1) + "\n", encoding="utf-8")
+            _write_png(tmp / "depth" / f"{stem}.png", f.depth_mm())
+            (tmp / "cameras" / f"{stem}.json").write_text(json.dumps(f.camera_doc(), indent=1) + "\n", encoding="utf-8")
             if fmt == "yolo":
                 lines = [yolo_line(cls_of[o["name"]], o["box"], w, h) for o in objs]
                 (tmp / "labels" / f"{stem}.txt").write_text("".join(line + "\n" for line in lines), encoding="utf-8")

@@ -122,6 +122,17 @@ class Frame:
     render_ms: float = 0.0
     index: int = -1  # the robot's frame counter (its truth is logged under "frame:<index>")
 
+    def camera_doc(self) -> dict:
+        """Its camera as files carry it: what `breakfast capture` writes per view, `perception
+        export` per image, and `teach --camera` reads."""
+        i = self.intrinsics
+        return {"intrinsics": {"width": i.width, "height": i.height, "fx": i.fx, "fy": i.fy, "cx": i.cx, "cy": i.cy},
+                "camera_pose": self.pose.as_dict()}
+
+    def depth_mm(self) -> np.ndarray:
+        """The depth as a 16-bit PNG holds it: millimetres, 0 = no reading."""
+        return np.clip(np.round(self.depth * 1000.0), 0, 65535).astype(np.uint16)
+
 
 def _rz(a):
     c, s = math.cos(a), math.sin(a)
