@@ -134,7 +134,7 @@ class BreakfastEnv(gymnasium.Env):
             self._reports[a.item] = a
         self._extra = {}  # reports for unrequested objects it handles
         self._s0, self._w0 = self.ex.robot.sim_time, w0
-        self._task_t0, self._task_wall = self._s0, 0.0
+        self._task_t0, self._task_cpu = self._s0, 0.0
         self._current = None  # the object being worked on
         self._ended: set[str] = set()  # requested objects whose attempt ended (set, brought or failed)
         self._set: set[str] = set()  # requested objects it believes are set (placed by it or the user)
@@ -325,7 +325,7 @@ class BreakfastEnv(gymnasium.Env):
     def _run(self, st: Step, a, nxt: Step | None = None):
         """One executor step under the current task's budget; a failure ends the task."""
         # the object's budget counts the CPU time spent acting, not the agent's time between steps
-        self.ex.start_object(a, self._task_t0, budget_clock() - self._task_wall)
+        self.ex.start_object(a, self._task_t0, budget_clock() - self._task_cpu)
         w = budget_clock()
         ok, why, noticed = self.ex.try_step(st, a, nxt)
         if not ok:
@@ -333,12 +333,12 @@ class BreakfastEnv(gymnasium.Env):
             if noticed is not None:
                 self.ex.forget_attempt(a, noticed.kind)
                 self._noticed[a.item] = noticed.kind
-        self._task_wall += budget_clock() - w
+        self._task_cpu += budget_clock() - w
         if not ok or (st.action in ("place", "ask_user")):
             if a.item in self._reports:
                 self._ended.add(a.item)
             self._current = None
-            self._task_t0, self._task_wall = self.ex.robot.sim_time, 0.0
+            self._task_t0, self._task_cpu = self.ex.robot.sim_time, 0.0
         return ok, why, None if noticed is None else noticed.kind
 
     def _attention(self):
