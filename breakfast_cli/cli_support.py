@@ -22,7 +22,7 @@ Each raises BreakfastError (one line, exit 2) naming the option and the bound:
 adding one line there), and output paths declared per command with
 ``@command(app, "capture", outputs={"out": "dir"})`` (``"file"`` for a file; ``"video"`` for
 a video file: a known extension and, for .mp4, its extra installed; ``"video-dir"`` for a
-directory of videos).  The caps are documented in the README ("Limits").
+directory of videos; ``"record"`` and ``"record-dir"`` likewise for MCAP recordings).  The caps are documented in the README ("Limits").
 """
 
 from __future__ import annotations
@@ -327,6 +327,10 @@ def check_options(values: dict, outputs: dict[str, str]) -> None:
             from breakfast_cli.video import check_video_dir, check_video_file
 
             (check_video_file if kind == "video" else check_video_dir)(Path(values[param]), _flag(param))
+        elif kind in ("record", "record-dir"):  # breakfast_cli.recording: .mcap, the [record] extra installed
+            from breakfast_cli.recording.files import check_record_target
+
+            check_record_target(Path(values[param]), kind, _flag(param))
         else:
             (check_output_dir if kind == "dir" else check_output_file)(Path(values[param]), _flag(param))
 

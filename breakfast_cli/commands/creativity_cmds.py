@@ -107,7 +107,7 @@ def _reproduce_table(results, jitter: float, seeds: list[int]):
 
 
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
-    @callback(surprise_app, outputs={"captures": "dir", "video": "video"})
+    @callback(surprise_app, outputs={"captures": "dir", "video": "video", "record": "record"})
     def surprise_cmd(
         ctx: typer.Context,
         seed: Optional[int] = typer.Option(None, "--seed", help="Seed (same seed, same surprise); default: fresh randomness."),
@@ -119,6 +119,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save the camera views and the final table here."),
         video: Optional[Path] = typer.Option(None, "--video", help="With --sim: film the setup into this .gif or .mp4 "
                                              "(with --count N: NAME-1.gif ... NAME-N.gif beside it)."),
+        record: Optional[Path] = typer.Option(None, "--record", help="With --sim: record the setup into this .mcap "
+                                              "file for Foxglove (with --count N: NAME-1.mcap ... beside it)."),
         rules_from: str = typer.Option("taught", "--rules-from", help=RULES_HELP),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -129,7 +131,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         The proposal is remembered: answer it with `surprise accept` or `surprise reject`."""
         if ctx.invoked_subcommand is not None:
             if seed is not None or count != 1 or json_out or explain or jitter is not None or sim or captures or video \
-                    or rules_from != "taught" or robot != "realistic" or household or not recovery or robot_seed:
+                    or record or rules_from != "taught" or robot != "realistic" or household or not recovery or robot_seed:
                 raise BreakfastError(f"options of `surprise` go without `{ctx.invoked_subcommand}` (put them after it if it has them)")
             return
         from breakfast_cli.creativity import surprise
@@ -143,6 +145,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             raise BreakfastError("--captures needs --sim")
         if video is not None and not sim:
             raise BreakfastError("--video needs --sim")
+        if record is not None and not sim:
+            raise BreakfastError("--record needs --sim")
         feedback.check_rules_from(rules_from)
         store = state.store
         if not state.memory():  # checked before locking, so a failed surprise creates nothing
@@ -163,8 +167,10 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                 for i, s in enumerate(found, 1):
                     where = captures / f"surprise-{i}" if captures is not None and count > 1 else captures
                     film = video.with_name(f"{video.stem}-{i}{video.suffix}") if video is not None and count > 1 else video
+                    rec = record.with_name(f"{record.stem}-{i}{record.suffix}") if record is not None and count > 1 else record
                     served.append(serve_items(state, "surprise", s.items,
-                                              execute=sim_executor(state, (seed or 0) + i - 1, where, video=film)))
+                                              execute=sim_executor(state, (seed or 0) + i - 1, where, video=film,
+                                                                   record=rec)))
                     doc = served[-1].to_json()
                     doc.pop("plan")
                     docs[i - 1] = {**doc, **docs[i - 1]}

@@ -21,6 +21,7 @@ SCHEDULER_HELP = "Run the setups on Dask: 'local' (a LocalCluster on this machin
 SHARD_HELP = "Run part K/N of the setups and write them to --out (merge the parts with `reproduce merge`)."
 SHARD_OUT_HELP = "With --shard: the shard's JSON file."
 VIDEOS = "videos"  # reproduce all --video: OUT[/ROBOT-HOUSEHOLD]/videos/seed-S-day-01.gif
+RECORDINGS = "recordings"  # reproduce all --record: OUT[/ROBOT-HOUSEHOLD]/recordings/seed-S-day-01.mcap
 
 
 def _config(command, state, seeds, days=15, teach=False, surprise_seeds=(), creativity_seeds=(), report_pictures=False):
@@ -146,6 +147,7 @@ def make_report_dir(out: Path) -> None:
         raise BreakfastError(f"cannot create {out}: {exc.strerror or exc}") from None
     shutil.rmtree(out / "captures", ignore_errors=True)
     shutil.rmtree(out / VIDEOS, ignore_errors=True)
+    shutil.rmtree(out / RECORDINGS, ignore_errors=True)
 
 
 def _rich(title, headers, rows):
@@ -295,16 +297,26 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         robot_seed: int = ROBOT_SEED_OPTION,
         video: bool = typer.Option(False, "--video", help="Film the first setup of each robot and household; "
                                    "its GIF goes into report.md."),
+        record: bool = typer.Option(False, "--record", help="Record the first setup of each robot and household "
+                                    "as an .mcap for Foxglove (needs breakfast-cli[record]); report.md links it."),
     ) -> None:
         """Every table of the paper, ours beside theirs, for each robot and household, into OUT/report.md."""
         from breakfast_cli.commands.serve_cmds import print_shard_written
         from breakfast_cli.experiments.robot_runs import build_plan, video_name
+        from breakfast_cli.recording.files import record_name
         from breakfast_cli.orchestration.execute import engine_options, execute, shard_summary
 
         state, seeds_, cseeds = get_state(ctx), parse_seed_range(seeds, cap=MAX_SIM_SEEDS), parse_seed_range(creativity_seeds, "--creativity-seeds")
         opts = engine_options(scheduler, workers, shard, out)  # everything checked before --out is created
         if video and shard is not None:
             raise BreakfastError("--video goes without --shard: the report that shows the video is made by `reproduce merge`")
+        if record and shard is not None:
+            raise BreakfastError("--record goes without --shard: the report that links the recording is made by "
+                                 "`reproduce merge`")
+        if record:
+            from breakfast_cli.recording.files import require_record
+
+            require_record()
         if shard is None:
             out = out if out is not None else Path("report")
             check_report_dir(out)
@@ -322,7 +334,9 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         for label, run_state, config in configs:
             where = out / label if len(configs) > 1 else out
             film = where / VIDEOS / video_name(seeds_[0], 1) if video else None
-            plan, results = execute(lambda: build_plan(config, run_state, report_video=film), opts, json_out,
+            rec = where / RECORDINGS / record_name(seeds_[0], 1) if record else None
+            plan, results = execute(lambda: build_plan(config, run_state, report_video=film, report_record=rec), opts,
+                                    json_out,
                                     captures_root=where / "captures", before_run=lambda: make_report_dir(where))
             doc = robot_doc(plan, results, run_state, where)
             write_results(where, doc)
@@ -384,6 +398,9 @@ def _robots_report(docs, seeds, days, out: Path) -> str:
         films = _videos(Path(d["report"]).parent, out)
         if films:
             parts += ["### Video: its first setup", films]
+        recs = _recordings(Path(d["report"]).parent, out)
+        if recs:
+            parts += ["### Recording: its first setup", recs]
     return "\n\n".join(parts) + "\n"
 
 
@@ -392,6 +409,13 @@ def _videos(where: Path, out: Path) -> str:
     films = sorted((where / VIDEOS).glob("*.gif"))
     return "\n".join(f"![{p.stem}: room camera, head view inset, current step]({p.relative_to(out).as_posix()})"
                      for p in films)
+
+
+def _recordings(where: Path, out: Path) -> str:
+    """Markdown links to the MCAP recordings in WHERE/recordings (reproduce all --record), from OUT."""
+    recs = sorted((where / RECORDINGS).glob("*.mcap"))
+    return "\n".join(f"- [{p.name}]({p.relative_to(out).as_posix()}): open it in Foxglove "
+                     f"(`breakfast record info {p.relative_to(out).as_posix()}` lists what it holds)" for p in recs)
 
 
 def _report(t1, t2, t3, creativity, seeds, days, cseeds, out: Path, caps: Path, cx) -> str:
@@ -421,5 +445,7 @@ def _report(t1, t2, t3, creativity, seeds, days, cseeds, out: Path, caps: Path, 
             pics(first) or "(no captures)",
             pics(surprises),
             *(["## Video: the first setup (`--video`)", _videos(out, out)] if (out / VIDEOS).is_dir() else []),
+            *(["## Recording: the first setup (`--record`)", _recordings(out, out)]
+              if (out / RECORDINGS).is_dir() else []),
         ]
     ) + "\n"

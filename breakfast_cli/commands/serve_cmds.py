@@ -18,6 +18,9 @@ from breakfast_cli.text import every, plural
 VIDEO_HELP = ("With --sim: film the setup into this .gif or .mp4 (a room camera at 320x240 every 0.5 simulated s, "
               "the head view inset, the current step; .mp4 needs breakfast-cli[video]).")
 VIDEO_DIR_HELP = "With --sim: film every setup into this directory, one GIF per seed and day."
+RECORD_HELP = ("With --sim: record the run into this .mcap file for Foxglove (camera, depth, laser, odometry, "
+               "the robot's beliefs, the truth under /truth/; needs breakfast-cli[record]).")
+RECORD_DIR_HELP = "With --sim: record every setup into this directory, one .mcap per seed and day."
 
 REASON_TEXT = {
     "requested": "as requested",
@@ -78,6 +81,10 @@ def print_outcome(outcome: dict) -> None:
     film = outcome.get("video")
     if film:
         out.print(f"video: {film['path']} ({film['frames']} frames, {film['bytes'] / 1e6:.1f} MB)")
+    rec = outcome.get("record")
+    if rec:
+        out.print(f"recording: {rec['path']} ({rec['messages']} messages on {rec['topics']} topics, "
+                  f"{rec['bytes'] / 1e6:.1f} MB; `breakfast record info` lists them)")
 
 
 STORE_FILES = ("memory.yaml", "stm.json", "household.json", "catalog.yaml", "scene.yaml")
@@ -132,7 +139,7 @@ def _protocol_state(state, preset: Optional[str], mode: str):
 
 
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
-    @command(app, "serve", outputs={"captures": "dir", "video": "video"})
+    @command(app, "serve", outputs={"captures": "dir", "video": "video", "record": "record"})
     def serve(
         ctx: typer.Context,
         name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days."),
@@ -141,6 +148,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         sim: bool = typer.Option(False, "--sim", help="Have the simulated robot lay the table in the PyBullet household."),
         captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save the camera views and the final table here."),
         video: Optional[Path] = typer.Option(None, "--video", help=VIDEO_HELP),
+        record: Optional[Path] = typer.Option(None, "--record", help=RECORD_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -157,16 +165,17 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if sim:
             from breakfast_cli.experiments.sim_days import sim_executor
 
-            execute = sim_executor(state, seed or 0, captures, video=video)
-        elif captures is not None or video is not None:
-            raise BreakfastError(f"{'--captures' if captures is not None else '--video'} needs --sim")
+            execute = sim_executor(state, seed or 0, captures, video=video, record=record)
+        elif captures is not None or video is not None or record is not None:
+            flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
+            raise BreakfastError(f"{flag} needs --sim")
         served = serve_once(state, name, seed, stm_days, execute=execute)
         if json_out:
             emit_json(served.to_json())
         else:
             print_served(served, stm_days or stm.load(state.store).k)
 
-    @command(app, "simulate-days", outputs={"captures": "dir", "video": "video-dir"})
+    @command(app, "simulate-days", outputs={"captures": "dir", "video": "video-dir", "record": "record-dir"})
     def simulate_days(
         ctx: typer.Context,
         days: int = typer.Option(15, "--days", help="Number of days (breakfasts) to run."),
@@ -191,6 +200,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         out: Optional[Path] = typer.Option(None, "--out", help="With --shard: the shard's JSON file (merge with `reproduce merge`)."),
         captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save camera views and final tables here."),
         video: Optional[Path] = typer.Option(None, "--video", help=VIDEO_DIR_HELP),
+        record: Optional[Path] = typer.Option(None, "--record", help=RECORD_DIR_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -213,10 +223,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
             opts = engine_options(scheduler, workers, shard, out, out_only_for_shards=True)
             _simulate_days_sim(state, days, stm_every, stm_days, preset, parse_seed_range(seeds or str(seed), cap=MAX_SIM_SEEDS),
-                               opts, captures, json_out, video)
+                               opts, captures, json_out, video, record)
             return
-        if any(v is not None for v in (seeds, workers, captures, scheduler, shard, out, video)):
-            raise BreakfastError("--seeds, --workers, --captures, --video, --scheduler, --shard and --out need --sim")
+        if any(v is not None for v in (seeds, workers, captures, scheduler, shard, out, video, record)):
+            raise BreakfastError("--seeds, --workers, --captures, --video, --record, --scheduler, --shard and --out "
+                                 "need --sim")
         with _protocol_state(state, preset, mode) as run_state:
             served = run_days(run_state, days, stm_every, stm_days, seed)
             names = [b.name for b in run_state.memory()]
@@ -259,15 +270,22 @@ def _print_protocol(served, rows, days, stm_every, k, seed) -> None:
     out.print(table)
 
 
-def _simulate_days_sim(state, days, stm_every, k, preset, seeds, opts, captures, json_out, video=None) -> None:
+def _simulate_days_sim(state, days, stm_every, k, preset, seeds, opts, captures, json_out, video=None,
+                       record=None) -> None:
     from breakfast_cli.experiments.robot_runs import build_plan, run_config
     from breakfast_cli.orchestration.execute import execute, shard_summary
 
     config = run_config("simulate-days", state, seeds, days, stm_every, k, preset, use_home_memory=True,
                         setup_options=dict(state.setup_options))
-    make_dir = (lambda: video.mkdir(parents=True, exist_ok=True)) if video is not None else None  # checked already
-    plan, results = execute(lambda: build_plan(config, state, captures="all" if captures else None, videos=video),
-                            opts, json_out, captures_root=captures, before_run=make_dir)
+    dirs = [d for d in (video, record) if d is not None]  # checked already
+
+    def make_dirs():
+        for d in dirs:
+            d.mkdir(parents=True, exist_ok=True)
+
+    plan, results = execute(lambda: build_plan(config, state, captures="all" if captures else None, videos=video,
+                                               records=record),
+                            opts, json_out, captures_root=captures, before_run=make_dirs if dirs else None)
     if results is None:
         print_shard_written(shard_summary(plan, opts), json_out)
         return

@@ -105,11 +105,14 @@ class Plan:
 
 
 def build_plan(config: RunConfig, state, captures: str | None = None, videos: Path | None = None,
-               report_video: Path | None = None) -> Plan:
+               report_video: Path | None = None, records: Path | None = None, report_record: Path | None = None) -> Plan:
     """The schedule and its tasks.  ``captures="all"``: every setup keeps every camera view
     (simulate-days --captures); the report's pictures come from ``config.report_pictures``.
     ``videos``: every setup is filmed into that directory (video_name: seed and day in the
-    name); ``report_video``: the report's first setup is filmed into that file."""
+    name); ``report_video``: the report's first setup is filmed into that file.  ``records`` and
+    ``report_record`` likewise for MCAP recordings (breakfast_cli.recording)."""
+    from breakfast_cli.recording.files import record_name
+
     from breakfast_cli.memory import episodic
     from breakfast_cli.perception.teaching import check_placement
 
@@ -126,12 +129,15 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
         for day, doc in enumerate(days[seed], 1):
             where = f"seed-{seed}/day-{day:02d}"
             film = str(Path(videos).absolute() / video_name(seed, day)) if videos is not None else None
+            rec = str(Path(records).absolute() / record_name(seed, day)) if records is not None else None
             tasks.append(Task(SETUP, seed, day, tuple(doc["items"]), day_seed(seed, day), world, opts,
-                              captures, where if captures else None, film))
+                              captures, where if captures else None, film, rec))
     if config.report_pictures:
         _mark_report_pictures(tasks)
     if report_video is not None:
         _mark_report_video(tasks, Path(report_video))
+    if report_record is not None:
+        _mark_report_video(tasks, Path(report_record), field="record")
     for seed in config.teach_seeds:
         for i, b in enumerate(memory):
             check_placement(list(b.items), scene, catalog)  # before any work, not in a worker
@@ -163,14 +169,15 @@ def video_name(seed: int, day: int, suffix: str = ".gif") -> str:
     return f"seed-{seed}-day-{day:02d}{suffix}"
 
 
-def _mark_report_video(tasks: list[Task], path: Path) -> None:
-    """reproduce all --video: the setup whose final table the report shows first is filmed."""
+def _mark_report_video(tasks: list[Task], path: Path, field: str = "video") -> None:
+    """reproduce all --video (--record): the setup whose final table the report shows first is
+    filmed (recorded)."""
     import dataclasses
 
     setups = sorted((t for t in tasks if t.kind == SETUP), key=lambda t: (f"seed-{t.seed}", f"day-{t.index:02d}"))
     if setups:
         i = tasks.index(setups[0])
-        tasks[i] = dataclasses.replace(tasks[i], video=str(path.absolute()))
+        tasks[i] = dataclasses.replace(tasks[i], **{field: str(path.absolute())})
 
 
 def schedule_days(state, memory, seed: int, days: int, stm_every: int, k: int) -> list[dict]:

@@ -17,17 +17,20 @@ def day_seed(seed: int, day: int) -> int:
 
 
 def sim_executor(state, seed: int, captures: Path | None = None, detect=None, setup_options: dict | None = None,
-                 video: Path | None = None):
+                 video: Path | None = None, record: Path | None = None):
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
-    ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there)."""
+    ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there;
+    ``record``: an MCAP recording of it, breakfast_cli.recording)."""
     from breakfast_cli.episode import run_setup
+    from breakfast_cli.recording.setup import setup_outcome
 
     detect = detect or state.detector().detect  # the store's own model when it has one
     options = dict(state.setup_options if setup_options is None else setup_options)
 
     def execute(items, steps):
-        result = run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene, detect=detect, captures=captures,
-                           video=video, **options)
-        return result.to_json()
+        labels = {"items": ",".join(items), "seed": seed, **options}
+        return setup_outcome(lambda observers: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
+                                                         detect=detect, captures=captures, video=video,
+                                                         observers=observers, **options), record, labels)
 
     return execute

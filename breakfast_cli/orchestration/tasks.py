@@ -48,6 +48,8 @@ class Task:
     # a video of the setup (.gif/.mp4), filmed and written by the worker that runs it: an absolute
     # path, so on a cluster at an address it must be on a filesystem the workers share
     video: str | None = None
+    # an MCAP recording of the setup (.mcap, breakfast_cli.recording), likewise written by the worker
+    record: str | None = None
 
     @property
     def key(self) -> str:
@@ -83,20 +85,27 @@ def run_task(task: Task) -> dict:
 
 def _setup(task: Task) -> dict:
     from breakfast_cli.episode import run_setup
+    from breakfast_cli.recording.setup import setup_outcome
 
     world = task.world
     detect = cached_detector(world.catalog, world.model_dir).detect
     video = Path(task.video) if task.video else None
+    record = Path(task.record) if task.record else None
+    labels = {"items": ",".join(task.items), "seed": task.seed, "day": task.index, "kind": task.kind,
+              "world_seed": task.world_seed, **task.setup_options}
+
+    def run(captures):
+        return lambda observers: run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog,
+                                           scene=world.scene, detect=detect, captures=captures, video=video,
+                                           observers=observers, **task.setup_options)
+
     if task.capture is None:
-        result = run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog, scene=world.scene,
-                           detect=detect, video=video, **task.setup_options)
-        return {"outcome": result.to_json(), "captures": {}}
+        return {"outcome": setup_outcome(run(None), record, labels), "captures": {}}
     with tempfile.TemporaryDirectory(prefix="breakfast-task-") as tmp:
-        result = run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog, scene=world.scene,
-                           detect=detect, captures=Path(tmp), video=video, **task.setup_options)
+        outcome = setup_outcome(run(Path(tmp)), record, labels)
         pictures = {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir())
                     if p.is_file() and (task.capture == "all" or p.name == "dining-final.png")}
-    return {"outcome": result.to_json(), "captures": pictures}
+    return {"outcome": outcome, "captures": pictures}
 
 
 def _teach(task: Task) -> dict:

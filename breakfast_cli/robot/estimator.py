@@ -5,6 +5,10 @@
     loc.pose() -> (x, y, yaw) # the estimate, in the map frame
     loc.correct_now(hardware) # take a laser scan now (before a look or a place)
 
+After every laser correction the realistic localiser publishes its belief (pose, the odometry
+it corrected, the particles: Localiser.snapshot) through the hardware, for a recording; what
+it publishes goes one way and changes nothing.
+
 - ideal: reads the hardware's motion-capture pose (the comparison baseline only);
 - realistic: wheel odometry corrected by laser scans matched against the map (Monte Carlo
   localisation, breakfast_cli.robot.localisation), started from the known dock pose.
@@ -97,6 +101,7 @@ class LaserLocaliser:
             if self._loc.wants_scan():
                 self._loc.on_scan(hw.laser_scan())
                 self.scans += 1
+                hw.publish("localisation", self._loc.snapshot())
 
     def correct_now(self, hw) -> None:
         """Before a look or a place: one more scan if the filter wants it and the laser has one."""
@@ -105,6 +110,7 @@ class LaserLocaliser:
             self._next_scan = hw.sim_time + self._period
             self._loc.on_scan(hw.laser_scan())
             self.scans += 1
+            hw.publish("localisation", self._loc.snapshot())
 
     def pose(self):
         return self._loc.pose()

@@ -196,6 +196,7 @@ class Executor:
         """Record where the robot believed it was at this moment (scored against the truth later)."""
         self.checks.append({"tag": tag, "kind": kind, "base": tuple(self.robot.base_pose()),
                             "eye": tuple(eye) if eye is not None else None})
+        self.hw.publish("belief_check", dict(self.checks[-1]))  # one way: a recording's /base_pose
 
     # -- running ---------------------------------------------------------------------------
     def execute(self, steps: list[Step]) -> RobotReport:
@@ -358,6 +359,11 @@ class Executor:
         self.localiser.correct_now(self.robot.hw)
         return self.robot.frame(mode)
 
+    def _detect(self, frame) -> list:
+        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        self.hw.publish("detections", {"frame": frame.index, "detections": [d.as_dict() for d in dets]})  # one way
+        return dets
+
     def _seen(self, frame, dets, a: ObjectReport, exclude_self=True) -> None:
         """Everything seen on this table becomes a collision proxy for arm planning."""
         for d in dets:
@@ -368,6 +374,8 @@ class Executor:
         a.perceived = tuple(float(v) for v in d.position)
         a.perceived_yaw = self._estimate_yaw(frame, d, table_z, a.item)
         a.frame = frame.index
+        self.hw.publish("object_estimate", {"item": a.item, "position": a.perceived, "yaw": a.perceived_yaw,
+                                            "frame": frame.index})
         self._belief_check(f"frame:{frame.index}", "look", frame.pose.t)
 
     def _look(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
@@ -383,7 +391,7 @@ class Executor:
             self._check_budget(a)
             self.robot.point_head(pan, tilt)
             frame = self._frame(SCAN_MODE)
-            dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+            dets = self._detect(frame)
             self.last_view = LookView(st.table, frame, list(dets))
             if self.captures:
                 self._capture_look(frame, dets, a.item, k)
@@ -461,7 +469,7 @@ class Executor:
         """Docked, look again at the object from close by; keep the nearer view's estimate."""
         self.robot.look_at(a.perceived)
         frame = self._frame()
-        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        dets = self._detect(frame)
         if self.captures:
             self._capture_look(frame, dets, a.item, 99)
         mine = [d for d in dets if d.label == a.item and d.position is not None
@@ -521,7 +529,7 @@ class Executor:
         top = table.size[2]
         self.robot.look_at((slot_xy[0], slot_xy[1], top + obj.size[2] / 2))
         frame = self._frame()
-        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        dets = self._detect(frame)
         if self.captures:
             self._capture_look(frame, dets, a.item, 98)
         mine = [d for d in dets if d.label == a.item and d.position is not None]

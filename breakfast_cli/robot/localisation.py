@@ -9,6 +9,7 @@ odometry and its laser ranges.  It never imports the simulator.
         loc.on_scan(ranges)        # update, or standing still and not yet settled; then predict from
                                    # the odometry, weigh by the scan, resample
     x, y, yaw = loc.pose()
+    loc.snapshot()                 # {"pose", "odom", "particles"}: plain copies, for a recording
 
 The parts, usable on their own:
 
@@ -323,3 +324,9 @@ class Localiser:
 
     def pose(self) -> tuple[float, float, float]:
         return self._belief
+
+    def snapshot(self) -> dict:
+        """The belief as plain data (copies), for a recording: the pose, the odometry at the
+        last update (what the filter corrected) and the particles (n x 3: x, y, yaw)."""
+        return {"pose": tuple(self._belief), "odom": tuple(self._odom_at_update or self._belief),
+                "particles": self.pf.particles.copy()}

@@ -14,6 +14,7 @@
     robot.holding()                        # touch + finger encoders
     robot.drive(v, w)                      # base velocity command (navigation's controller)
     robot.frame(mode="vga") -> Frame       # a head-camera frame with the BELIEVED camera pose
+                                           # (also published: hw.publish("camera", ...))
 
 `client`, `body`, `links` and `joints` are the self-model's (breakfast_cli.robot.model), so
 collision checks written against them run in the robot's own client.  The model is synced
@@ -148,7 +149,10 @@ class Robot:
         from breakfast_cli.world.camera import CameraPose
 
         frame = self.hw.camera_frame(mode)
-        return dataclasses.replace(frame, pose=CameraPose.from_eye_forward_up(*self.camera_pose()))
+        frame = dataclasses.replace(frame, pose=CameraPose.from_eye_forward_up(*self.camera_pose()))
+        # one way, for a recording: the camera (and base) it believes this frame was taken from
+        self.hw.publish("camera", {"frame": frame.index, "base": self.base_pose(), **frame.camera_doc()})
+        return frame
 
     # -- motors ----------------------------------------------------------------------------------
     def set_targets(self, values: dict[str, float]) -> None:

@@ -1,0 +1,49 @@
+"""record info: what a recording (serve --sim --record run.mcap) holds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from breakfast_cli.cli_support import command, console, emit_json
+
+record_app = typer.Typer(help="Recordings of simulated runs (MCAP, for Foxglove): what they hold.",
+                         rich_markup_mode=None, pretty_exceptions_enable=False, no_args_is_help=True)
+
+
+def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
+    @command(record_app, "info")
+    def info(
+        path: Path = typer.Argument(..., help="A recording (.mcap) written with --record."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """The topics, their message counts and schemas, the duration, and the setup's outcome."""
+        from rich.table import Table
+
+        from breakfast_cli.recording.reader import recording_info
+
+        doc = recording_info(path)
+        if json_out:
+            emit_json(doc)
+            return
+        out = console()
+        table = Table(title=f"{doc['path']}: {doc['messages']} messages over {doc['duration_s']:.1f} simulated s "
+                            f"({doc['bytes'] / 1e6:.1f} MB)")
+        for col in ("topic", "schema", "messages"):
+            table.add_column(col, overflow="fold")
+        for t in doc["topics"]:
+            table.add_row(t["topic"], t["schema"] or "", str(t["messages"]))
+        out.print(table)
+        run = doc["run"]
+        if run:
+            out.print("run: " + ", ".join(f"{k} {v}" for k, v in sorted(run.items()) if k != "writer"))
+        outcome = doc["outcome"]
+        if outcome is None:
+            out.print("no outcome stored (the run did not finish scoring)")
+            return
+        from breakfast_cli.commands.serve_cmds import print_outcome
+
+        print_outcome(outcome)
+
+    app.add_typer(record_app, name="record")

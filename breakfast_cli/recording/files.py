@@ -1,0 +1,90 @@
+"""Recording files: the extension, checking a --record path, names, and the optional extra.
+
+    check_record_file(Path("run.mcap"))     # before any work: .mcap, writable, not a directory,
+                                            # the [record] extra installed
+    check_record_dir(Path("runs"))          # a directory for one recording per setup
+    record_name(seed, day) -> "seed-0-day-01.mcap"
+    partial_path(path)                      # the hidden name a recording is written under
+    require_record()                        # the one-line error naming the extra when missing
+
+A recording appears under its own name only when the run is done: messages go to a hidden
+partial file beside it, which is renamed into place at the end (an interrupted run leaves
+no file under the final name).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from breakfast_cli.errors import BreakfastError
+
+EXTENSION = ".mcap"
+RECORD_MISSING = "recordings need the Foxglove SDK and mcap: pip install 'breakfast-cli[record]'"
+
+
+def require_record() -> None:
+    """The Foxglove SDK (writer) and the mcap package (reader), or the one-line error naming the extra."""
+    try:
+        import foxglove  # noqa: F401
+        import mcap  # noqa: F401
+    except ImportError:
+        raise BreakfastError(RECORD_MISSING) from None
+
+
+def _check_extension(path: Path, name: str) -> None:
+    suffix = Path(path).suffix.lower()
+    if suffix != EXTENSION:
+        raise BreakfastError(f"{name} {path}: unknown recording format '{suffix or '(none)'}' "
+                             f"(give a file ending in {EXTENSION})")
+
+
+def check_record_file(path: Path, name: str = "--record") -> Path:
+    """A recording we can write: not a directory, ends in .mcap, a writable place, the extra installed."""
+    from breakfast_cli.cli_support import check_output_file
+
+    path = Path(path)
+    if path.is_dir():
+        check_output_file(path, name)  # "is a directory; give a file name"
+    _check_extension(path, name)
+    check_output_file(path, name)
+    require_record()
+    return path
+
+
+def check_record_dir(path: Path, name: str = "--record") -> Path:
+    """A directory for one recording per setup: it exists or can be created, and is writable."""
+    from breakfast_cli.cli_support import check_output_dir
+
+    path = Path(path)
+    if path.suffix.lower() == EXTENSION and not path.is_dir():
+        raise BreakfastError(f"{name} {path}: give a directory here (one recording per setup goes into it), not a file")
+    check_output_dir(path, name)
+    require_record()
+    return path
+
+
+def check_record_target(path: Path, kind: str, name: str = "--record") -> Path:
+    """cli_support's declared output kinds: "record" (a file) or "record-dir"."""
+    return (check_record_file if kind == "record" else check_record_dir)(path, name)
+
+
+def record_name(seed: int, day: int) -> str:
+    return f"seed-{seed}-day-{day:02d}{EXTENSION}"
+
+
+def partial_path(path: Path) -> Path:
+    """Hidden, beside the final file (so the rename stays on one filesystem), one per process."""
+    path = Path(path)
+    return path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
+
+
+def publish_file(tmp: Path, path: Path) -> int:
+    """fsync the finished partial file and rename it into place; its size in bytes."""
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.replace(tmp, path)
+    return Path(path).stat().st_size
