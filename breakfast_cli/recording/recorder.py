@@ -283,7 +283,7 @@ class McapRecorder:
             self._log("/tf", t, m.transforms([m.transform(t, "map", "odom", belief @ m.inverse(m.planar(data["odom"])))]))
         elif topic == "camera":
             base = m.planar(data["base"])
-            cam = m.rigid(data["R"], data["t"])
+            cam = m.rigid(data["camera_pose"]["R"], data["camera_pose"]["t"])
             tfs = [m.transform(t, "base_link", CAMERA_FRAME, m.inverse(base) @ cam)]
             if not self._odometry_seen:  # a robot without odometry (the ideal one): its belief is the base
                 tfs = [m.transform(t, "map", "odom", np.eye(4)), m.transform(t, "odom", "base_link", base)] + tfs
