@@ -230,6 +230,7 @@ BAD = [
     (["record", "info", "{tmp}/a-file"], "not a readable MCAP file"),
     (["record", "info", "{tmp}/missing.mcap"], "no such recording"),
     (["record", "info", "{tmp}"], "is a directory"),
+    (["record", "layout", "--out", "{tmp}"], "is a directory"),
 ]
 
 
@@ -258,6 +259,32 @@ def test_record_without_the_extra_names_it(run, milk_home, tmp_path, monkeypatch
     err = run("serve", "just-milk", "--sim", "--record", tmp_path / "run.mcap", code=2).stderr
     assert "pip install 'breakfast-cli[record]'" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "run.mcap").exists() and snapshot(milk_home) == before
+
+
+def test_layout_shows_the_recorded_topics(run, tmp_path):
+    out = tmp_path / "layout.json"
+    run("record", "layout", "--out", out)
+    doc = json.loads(out.read_text())
+    assert doc["version"] == 1
+    found = set()
+
+    def walk(node):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                if k in ("imageTopic", "calibrationTopic", "topicToRender", "value") and isinstance(v, str):
+                    found.add(v.split(".")[0])
+                if k in ("topics", "annotations") and isinstance(v, dict):
+                    found.update(v)
+                walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+
+    walk(doc["content"])
+    assert {"/head_camera/rgb/image_raw/compressed", "/head_camera/rgb/detections", "/base_scan", "/particlecloud",
+            "/base_pose", "/truth/base_pose", "/objects/estimated", "/truth/objects", "/narration"} <= found
+    assert found <= set(SCHEMAS)  # nothing the recorder does not write
+    assert not list(tmp_path.glob(".layout.json.*"))
 
 
 def test_rotations_go_out_as_the_quaternions_they_are():

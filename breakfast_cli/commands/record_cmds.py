@@ -1,4 +1,4 @@
-"""record info: what a recording (serve --sim --record run.mcap) holds."""
+"""record info: what a recording (serve --sim --record run.mcap) holds; record layout: a Foxglove layout for it."""
 
 from __future__ import annotations
 
@@ -46,4 +46,36 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
         print_outcome(outcome)
 
+    @command(record_app, "layout", outputs={"out": "file"})
+    def layout(
+        out: Path = typer.Option(..., "--out", help="The layout file to write (.json); import it in Foxglove."),
+    ) -> None:
+        """A Foxglove layout for the recordings: camera and detections, depth, the 3D scene with the
+        belief beside the truth, the narration, the believed and true base position over time."""
+        from breakfast_cli.recording.layout import layout_json
+
+        _write_atomic(out, layout_json() + "\n")
+        typer.echo(f"layout written to {out} (in Foxglove: Layouts > Import from file)")
+
     app.add_typer(record_app, name="record")
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    import os
+    import tempfile
+
+    from breakfast_cli.errors import BreakfastError
+
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.absolute().parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+    except OSError as exc:
+        raise BreakfastError(f"{path}: cannot write it ({exc.strerror or exc})") from None
