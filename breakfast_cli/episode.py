@@ -68,19 +68,20 @@ def check_robot(kind: str) -> str:
     return kind
 
 
-def build_hardware(world, robot: str, seed: int, robot_seed: int, on_frame=None):
-    """The robot's body in the world, and the Hardware its mind will get (``on_frame``: a
-    recorder handed each camera frame the robot takes)."""
+def build_hardware(world, robot: str, seed: int, robot_seed: int, observers=(), start=None):
+    """The robot's body in the world, and the Hardware its driver serves to the mind
+    (``observers``: a video, a GUI, a recording, handed what the robot senses and says)."""
     import numpy as np
 
     from breakfast_cli.world.body import RobotBody
     from breakfast_cli.world.flaws import RobotFlaws
     from breakfast_cli.world.hardware import Hardware
     from breakfast_cli.world.truth_log import TruthLog
+    from breakfast_cli.world.user import User
 
     realistic = robot == "realistic"
     flaws = RobotFlaws.from_seed(robot_seed) if realistic else RobotFlaws.none()
-    body = RobotBody(world.client, start=world.scene.robot_start, flaws=flaws)
+    body = RobotBody(world.client, start=world.scene.robot_start if start is None else start, flaws=flaws)
     body.sleeper = world.sleep_far_from(body.body)
     log = TruthLog(world, body)
     laser = odometry = None
@@ -93,35 +94,61 @@ def build_hardware(world, robot: str, seed: int, robot_seed: int, on_frame=None)
         odometry = WheelOdometry(body.true_base_pose(), FETCH_SLIP, np.random.default_rng([robot_seed, 0x0D0]),
                                  slip_rng=np.random.default_rng([seed, 0x0D0]))
     hw = Hardware(body, world.scene, seed=seed, laser=laser, odometry=odometry, mocap=not realistic, truth_log=log,
-                  on_frame=on_frame)
+                  observers=observers, user=User(world))
     return body, hw, log, flaws
 
 
-@contextlib.contextmanager
-def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0):
-    """(body, hardware, truth log, the robot's mind) in a built world; the mind's model is closed after."""
+def told_start(start, robot: str, seed: int):
+    """The start pose the robot is told: the ideal robot exactly; the realistic robot as a
+    person gives it by hand (breakfast_cli.world.user.pose_by_hand)."""
+    from breakfast_cli.world.user import pose_by_hand
+
+    return tuple(start) if robot == "ideal" else pose_by_hand(start, seed)
+
+
+def mind_localiser(world, robot: str, seed: int, start=None):
     from breakfast_cli.robot.estimator import make_localiser
+
+    start = world.scene.robot_start if start is None else start
+    return make_localiser(robot, world.scene, told_start(start, robot, seed), seed)
+
+
+@contextlib.contextmanager
+def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0, start=None,
+             camera_correction: dict | None = None):
+    """(body, hardware, truth log, the robot's mind) in a built world, the body at `start`
+    (default: the scene's dock): the mind (a Robot) gets only a port onto the hardware; the
+    world side (tests, benches) keeps the Hardware.  The mind's model and the port are closed
+    after."""
     from breakfast_cli.robot.robot import Robot
+    from breakfast_cli.world.driver import serve_hardware
 
     check_robot(robot)
-    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed)
-    mind = Robot(hw, world.scene, make_localiser(robot, world.scene, world.scene.robot_start, seed))
+    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed, start=start)
+    port = serve_hardware(hw)
+    try:
+        mind = Robot(port, world.scene, mind_localiser(world, robot, seed, start),
+                     camera_correction if robot == "realistic" else None)
+    except BaseException:
+        port.close()
+        raise
     try:
         yield body, hw, log, mind
     finally:
         mind.close()
+        port.close()
 
 
 def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
                 robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None,
-                recorder=None):
-    """The robot's mind on its Hardware in a built world: (executor, body, truth log, robot info
-    for the scorer).  A `recorder` (world/recorder.py) is fed the robot's frames, the body's
-    stepping and the executor's narration.  The caller closes the executor."""
+                observers=()):
+    """The robot's mind on a port onto its Hardware in a built world: (executor, body, truth
+    log, robot info for the scorer).  `observers` (world/recorder.py, a GUI, a recording) are
+    attached here and fed the robot's frames, sensor readings and what the mind publishes.
+    The caller closes the executor with `close_executor`."""
     from breakfast_cli.resources import household_label
-    from breakfast_cli.robot.estimator import make_localiser
     from breakfast_cli.robot.executor import Executor
-    from breakfast_cli.world.user import User
+    from breakfast_cli.world.driver import serve_hardware
 
     check_robot(robot)
     scene = world.scene
@@ -129,41 +156,59 @@ def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery
     info = {"kind": robot, "household": household_label(scene.source),
             "robot_seed": robot_seed if robot == "realistic" else None, "recovery": recovery,
             "calibrated": correction is not None}
-    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed,
-                                      on_frame=recorder.head_view if recorder else None)
-    localiser = make_localiser(robot, scene, scene.robot_start, seed)
-    if recorder is not None:
-        recorder.attach(world.client, scene, body)
-    ex = Executor(hw, scene, world.catalog, detect, localiser, User(world), seed=seed, recovery=recovery,
-                  captures=Path(captures) if captures else None, camera_correction=correction,
-                  narrate=recorder.caption if recorder else None)
+    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed, observers=observers)
+    for obs in observers:
+        if hasattr(obs, "attach"):
+            obs.attach(world, body)
+    port = serve_hardware(hw)
+    try:
+        ex = Executor(port, scene, world.catalog, detect, mind_localiser(world, robot, seed), seed=seed,
+                      recovery=recovery, captures=Path(captures) if captures else None,
+                      camera_correction=correction)
+    except BaseException:
+        port.close()
+        raise
     return ex, body, log, info
+
+
+def close_executor(ex) -> None:
+    """Close the mind's model and switch its port off."""
+    try:
+        ex.close()
+    finally:
+        ex.hw.close()
 
 
 def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
                robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None,
-               video: Path | None = None):
+               video: Path | None = None, observers=()):
     """Run the robot on `steps` in a built world and score it (the world stays open); with
-    `video`, a recorder films it into that file."""
+    `video`, a recorder films it into that file; `observers` watch (executor_in)."""
     from breakfast_cli.world.scoring import score
 
     recorder = None
+    observers = list(observers)
     if video is not None:
         from breakfast_cli.video import open_video
         from breakfast_cli.world.recorder import Recorder
 
         recorder = Recorder(open_video(Path(video)))
+        observers.append(recorder)
     ex, _, log, info = executor_in(world, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
-                                   captures=captures, camera_correction=camera_correction, recorder=recorder)
+                                   captures=captures, camera_correction=camera_correction, observers=observers)
     try:
         report = ex.execute(steps)
     except BaseException:
-        if recorder is not None:
-            recorder.discard()
+        for obs in observers:
+            if hasattr(obs, "discard"):
+                obs.discard()
         raise
     finally:
-        ex.close()
+        close_executor(ex)
     film = recorder.finish() if recorder is not None else None
+    for obs in observers:
+        if obs is not recorder and hasattr(obs, "finish"):
+            obs.finish()
     if captures:
         world.capture_dining(Path(captures) / "dining-final.png", seed)
     result = score(report, log, world, info)
@@ -173,7 +218,8 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
 
 def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene | None = None, detect=None,
               captures: Path | None = None, robot: str = "realistic", recovery: bool = True,
-              robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None):
+              robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None,
+              observers=()):
     """Plan, build the household (seeded), run the robot, score.  One DIRECT client per call."""
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.scene import load_scene
@@ -188,6 +234,7 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     detect = detect or default_detector(catalog)
     with open_world(scene, catalog, seed=seed) as world:
         result = execute_in(world, steps, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
-                            captures=captures, camera_correction=camera_correction, video=video)
+                            captures=captures, camera_correction=camera_correction, video=video,
+                            observers=observers)
     result.wall_seconds = time.monotonic() - w0
     return result

@@ -22,6 +22,7 @@ from breakfast_cli.robot.robot import Robot as Mind  # noqa: E402
 from breakfast_cli.robot.spec import ARM_JOINTS, GRIPPER_MAX, SIDE, TUCK, WORK_TORSO  # noqa: E402
 from breakfast_cli.scene import Scene, Table  # noqa: E402
 from breakfast_cli.world.body import RobotBody  # noqa: E402
+from breakfast_cli.world.driver import serve_hardware  # noqa: E402
 from breakfast_cli.world.hardware import Hardware  # noqa: E402
 
 TABLE_TOP = 0.75
@@ -32,7 +33,7 @@ MAP = Scene(room=(10.0, 10.0), robot_start=(0.0, 0.0, 0.0), objects={}, source="
 def Robot(c, start=(0.0, 0.0, 0.0), torso=WORK_TORSO, head=(0.0, 0.0)):
     body = RobotBody(c, start=start)
     body.reset(base=start, arm=TUCK, torso=torso, head=head)
-    robot = Mind(Hardware(body, MAP, mocap=True), MAP, MocapLocaliser(start))
+    robot = Mind(serve_hardware(Hardware(body, MAP, mocap=True)), MAP, MocapLocaliser(start))
     robot.world_body = body.body  # for the test's own checks of the world
     return robot
 
@@ -124,7 +125,7 @@ def test_closing_on_nothing_is_not_a_grasp(bare):
     obj = CatalogObject("milk", "food", True, "box", (0.07, 0.07, 0.2), (1, 1, 1), 0.4)
     ps = G.PlanningScene(robot.client, robot.model.static)
     res = G.pick(robot, ps, obj, (0.88, 0.0, TABLE_TOP + 0.1), None, TABLE_TOP, np.random.default_rng(0))
-    assert not res.ok and "no object" in res.reason
+    assert not res.ok and "closed on nothing" in res.reason
 
 
 def test_rrt_connect_finds_a_path_around_a_wall():

@@ -73,10 +73,9 @@ def test_recorder_films_every_half_second_of_stepping_and_moves_nothing(tmp_path
 
     def drive(recorder=None):
         with open_world(seed=1) as world:
-            body, hw, _, _ = build_hardware(world, "realistic", 1, 0,
-                                            on_frame=recorder.head_view if recorder else None)
+            body, hw, _, _ = build_hardware(world, "realistic", 1, 0, observers=[recorder] if recorder else ())
             if recorder:
-                recorder.attach(world.client, world.scene, body)
+                recorder.attach(world, body)
             body.command_base(0.4, 0.3)
             hw.step(round(1.0 / hw.dt))  # 1 s driving: merged steps cross the interval too
             frame = hw.camera_frame("qvga")

@@ -9,7 +9,7 @@
     env.unwrapped.plan   # the task planner's Steps for the request (what PlannerAgent replays)
 
 Like breakfast_cli.episode (whose executor_in it calls), the environment holds both sides:
-the World, and the robot's mind (the Executor) with only its Hardware.  Each action is one
+the World, and the robot's mind (the Executor) with only a port onto its Hardware.  Each action is one
 of the executor's own task-level methods (navigate, look, pick, place, ask_user), so the robot
 acts exactly as in `serve --sim`: same seed, same world, same sensor noise.  The observation
 is only what the robot's sensors and estimates give (breakfast_cli.env.layout); the head
@@ -18,9 +18,13 @@ so that watching does not change what the robot's own frames see.
 
 Reward: the change in the number of requested objects the scorer (breakfast_cli.world.
 scoring, ground truth, world side) finds delivered, so an episode's rewards sum to the
-objects correctly on the table at its end.  info["objects"] has every object's PE/ME/GE
-outcome so far; at the end info["outcome"] is the JSON that `serve --sim` prints (its
-"correct", "objects", "sim_seconds", "robot"; wall_seconds is the episode's wall time).
+objects correctly on the table at its end: computed from the world's truth, as rewards in
+simulators are.  info["objects"] at every step is only what the robot itself knows of each
+requested object (believed set, attempts, its note, what it noticed).  The scorer's outcome
+comes only when the episode terminates or is truncated: info["evaluation"] ({"correct",
+"objects": per-object PE/ME/GE, pose errors, delivered}) and info["outcome"], the JSON that
+`serve --sim` prints (its "correct", "objects", "sim_seconds", "robot"; wall_seconds is the
+episode's wall time).
 
 Episode: reset builds the seeded household and robot (world seed = the reset seed, as
 `serve --sim --seed`; without a seed one is drawn from the env's generator).  Terminated
@@ -50,7 +54,6 @@ import numpy as np
 from breakfast_cli.env.layout import MAX_DETECTIONS, Layout
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.planning.planner import Step
-from breakfast_cli.robot.executor import budget_clock
 
 CAMERAS = ("qvga", "vga")
 REQUEST_SIZES = (1, 5)  # a random request holds this many objects (the paper's breakfasts: 2-5)
@@ -95,7 +98,7 @@ class BreakfastEnv(gymnasium.Env):
 
     # -- episode ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        from breakfast_cli.episode import default_detector, executor_in
+        from breakfast_cli.episode import close_executor, default_detector, executor_in
         from breakfast_cli.planning.planner import plan
         from breakfast_cli.robot.executor import object_tasks
         from breakfast_cli.world.world import open_world
@@ -122,7 +125,7 @@ class BreakfastEnv(gymnasium.Env):
         self.ex, self._body, self._log, self._robot_info = executor_in(
             self.world, self._detect, seed=self.world_seed, robot=self.robot, recovery=self.recovery,
             robot_seed=self.robot_seed, camera_correction=self.camera_correction)
-        self._stack.callback(self.ex.close)
+        self._stack.callback(close_executor, self.ex)
         # the robot's own record of each requested object, with the slot and source table its
         # plan gives it (as Executor._run_object sets them), in the plan's order
         self._reports = {}
@@ -147,11 +150,10 @@ class BreakfastEnv(gymnasium.Env):
         self._dets: list = []
         self._steps, self._last_ok, self._over = 0, True, False
         self.result = None
-        outcomes = self._outcomes()
-        self._delivered = sum(o["delivered"] for o in outcomes)
+        self._delivered = sum(o["delivered"] for o in self._outcomes())
         self._obs = self._observe()
         return self._obs, {"breakfast": list(items), "plan": [s.to_json() for s in steps],
-                           "world_seed": self.world_seed, "objects": outcomes}
+                           "world_seed": self.world_seed, "objects": self._beliefs()}
 
     def step(self, action):
         if self._stack is None or self._over:
@@ -171,9 +173,10 @@ class BreakfastEnv(gymnasium.Env):
         self._delivered = delivered
         self._obs = self._observe()
         info = {"action": what, "ok": ok, "why": why, "noticed": noticed, "invalid": invalid,
-                "sim_time": round(self.ex.robot.sim_time - self._s0, 3), "objects": outcomes}
-        if self.result is not None:
+                "sim_time": round(self.ex.robot.sim_time - self._s0, 3), "objects": self._beliefs()}
+        if self.result is not None:  # the scorer's truth, once the episode is over
             info["outcome"] = self.result.to_json()
+            info["evaluation"] = {"correct": self.result.correct, "objects": outcomes}
         return self._obs, reward, terminated, truncated, info
 
     def render(self):
@@ -325,15 +328,16 @@ class BreakfastEnv(gymnasium.Env):
     def _run(self, st: Step, a, nxt: Step | None = None):
         """One executor step under the current task's budget; a failure ends the task."""
         # the object's budget counts the CPU time spent acting, not the agent's time between steps
-        self.ex.start_object(a, self._task_t0, budget_clock() - self._task_cpu)
-        w = budget_clock()
+        clock = self.ex.budget_clock
+        self.ex.start_object(a, self._task_t0, clock() - self._task_cpu)
+        w = clock()
         ok, why, noticed = self.ex.try_step(st, a, nxt)
         if not ok:
             self.ex.fail(a, st.action, why)
             if noticed is not None:
                 self.ex.forget_attempt(a, noticed.kind)
                 self._noticed[a.item] = noticed.kind
-        self._task_cpu += budget_clock() - w
+        self._task_cpu += clock() - w
         if not ok or (st.action in ("place", "ask_user")):
             if a.item in self._reports:
                 self._ended.add(a.item)
@@ -369,8 +373,15 @@ class BreakfastEnv(gymnasium.Env):
         self._over = True
 
     # -- scoring and sensing ---------------------------------------------------------------
+    def _beliefs(self) -> list[dict]:
+        """What the robot itself knows of each requested object (info["objects"] at every step)."""
+        return [{"item": a.item, "believed_set": a.item in self._set, "ended": a.item in self._ended,
+                 "attempts": a.attempts, "user_fetch": a.user_fetch, "note": a.failed,
+                 "noticed": self._noticed.get(a.item)} for a in self._reports.values()]
+
     def _outcomes(self) -> list[dict]:
-        """Every requested object's outcome as the scorer sees it now (world side: the reward)."""
+        """Every requested object's outcome as the scorer sees it now (world side: the reward;
+        an agent gets it only in info["evaluation"] at the end)."""
         if self.result is not None:
             return [o.to_json() for o in self.result.objects]
         from breakfast_cli.world.scoring import score_object

@@ -33,20 +33,17 @@ class Observation:
     views: list[tuple[Frame, list[Detection]]]
 
 
-def table_views(table, n_views: int = 3, torso: float = TORSO):
-    """Head poses (base_pose, pan, tilt, torso) sweeping a table from its approach pose.
-
-    The head looks at n_views points spread along the table's long (local y) axis.
-    """
-    base = table.approach
+def sweep_points(table, n_views: int = 3) -> list[tuple[float, float, float]]:
+    """The points on a table's top a head sweep looks at, spread along its long (local y) axis."""
     reach = table.size[1] / 2 * SWEEP_REACH
     ys = np.linspace(-reach, reach, n_views) if n_views > 1 else np.zeros(1)
-    out = []
-    for ly in ys:
-        x, y = table.to_world((0.0, float(ly)))
-        pan, tilt = look_at(base, (x, y, table.size[2]), torso)
-        out.append((base, pan, tilt, torso))
-    return out
+    return [(*table.to_world((0.0, float(ly))), table.size[2]) for ly in ys]
+
+
+def table_views(table, n_views: int = 3, torso: float = TORSO):
+    """Head poses (base_pose, pan, tilt, torso) sweeping a table from its approach pose."""
+    base = table.approach
+    return [(base, *look_at(base, pt, torso), torso) for pt in sweep_points(table, n_views)]
 
 
 def fuse(per_view: list[list[Detection]]) -> list[Detection]:

@@ -4,8 +4,9 @@
     seen = see_image(Path("rgb.png"), Path("depth.npy"), catalog)       # list of labels
 
 The user "places" the objects on the dining slots in the simulated household (physics
-settles them), the robot looks at the dining table from its approach pose (a head sweep,
-observe.py) and perception reports what it detected.  What was seen, not what was placed,
+settles them), the robot stands at the dining table's approach and looks with its own head
+camera (a head sweep; breakfast_cli.teaching_session), and perception reports what it
+detected, from the camera pose the robot believes.  What was seen, not what was placed,
 is what gets taught; a difference between the two is the paper's learning error (LE).
 """
 
@@ -51,17 +52,21 @@ def check_placement(items: list[str], scene, catalog) -> list[str]:
     return canon
 
 
-def see_sim_placement(scene, catalog, items, seed: int = 0, detector=None) -> SimTeach:
+def see_sim_placement(scene, catalog, items, seed: int = 0, detector=None, robot: str = "realistic",
+                      robot_seed: int = 0, camera_correction: dict | None = None) -> SimTeach:
+    """The user places `items` on the dining table; the robot looks with its own camera
+    (breakfast_cli.teaching_session: the pose it believes, its calibration error included)."""
     from breakfast_cli.perception.detector import load_detector
-    from breakfast_cli.perception.observe import observe_table
+    from breakfast_cli.teaching_session import look_at_placement
     from breakfast_cli.world.world import open_world
 
     items = check_placement(items, scene, catalog)
     det = detector if detector is not None else load_detector(None, catalog)
     with open_world(scene, catalog, seed=seed) as world:
         world.place_on_dining(items, np.random.default_rng(seed))
-        obs = observe_table(world, scene.dining.name, det, seed=seed)
-    return SimTeach(items, _unique_in_catalog_order([d.label for d in obs.objects], catalog), obs.objects)
+        seen = look_at_placement(world, det, robot=robot, seed=seed, robot_seed=robot_seed,
+                                 camera_correction=camera_correction)
+    return SimTeach(items, _unique_in_catalog_order([d.label for d in seen], catalog), seen)
 
 
 def read_rgb(path: Path) -> np.ndarray:

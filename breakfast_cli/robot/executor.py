@@ -1,8 +1,7 @@
 """Execute the task planner's Steps with the robot's own senses, and report what it believes.
 
-    ex = Executor(hardware, scene, catalog, detect, localiser, user, seed=0, recovery=True,
-                  camera_correction=None,   # a stored head-camera calibration (robot.calibration)
-                  narrate=None)             # told each step as it starts ("pick milk"): a caption
+    ex = Executor(port, scene, catalog, detect, localiser, seed=0, recovery=True,
+                  camera_correction=None)   # a stored head-camera calibration (robot.calibration)
     report = ex.execute(steps)       # steps = planner.plan(items, catalog, scene)
     ex.close()
 
@@ -13,10 +12,12 @@
     ex.last_view                     # the latest look's last frame, detections and its choice
     report = ex.finish(objects, s0, w0)
 
-The executor is handed the robot's Hardware (sensors and motors: breakfast_cli.world.hardware),
-the map (the scene file), the catalog, a detector, a localiser and the user (who fetches
-what the robot cannot grasp).  It never gets the World.  `narrate(text)` is an outlet only (a
-video's caption): the executor says what step it starts and ignores what comes back.  Its `RobotReport` says only what
+The executor is handed the robot's port (a Fetch's sensors and motors as plain data:
+breakfast_cli.port.FetchPort, served by the world's Hardware over a channel), the map (the
+scene file), the catalog, a detector and a localiser.  Nothing reachable from it is a world
+object: it asks the person for what it cannot grasp through the port, and it says what step
+it starts by publishing "narration" on the port (a video's caption, a GUI's step line), one
+way: nothing comes back.  Its `RobotReport` says only what
 the robot believed: what it perceived in which frame, where it thought it was, which moments
 it stamped (grasp closing, release) and why it gave up; the world scores that report against
 its own log of the truth afterwards (breakfast_cli.world.scoring).
@@ -36,14 +37,14 @@ table's centre; when the wanted object is not seen, pan left and right, then til
 and down, up to MAX_LOOKS views, in the camera's 320x240 mode; everything seen becomes a
 collision proxy), pick (drive sideways and dock so the object is in reach, look again from
 close by at 640x480, top-down grasp from
-that PERCEIVED pose, lift over the neighbours, verify by touch), place (dock at the dining
+that PERCEIVED pose, lift over the neighbours, verify by the gripper's feedback), place (dock at the dining
 slot, come in above what is set down there, lower onto the table, relax and open, retreat,
 look at what it set down, undock), ask_user (the user carries a non-graspable object to its
 slot).
 
 Recovery (on unless recovery=False), as the paper's own Fetch code retried failed picks,
 bounded by MAX_RETRIES and the object's budget, each retry after a fresh look:
-  - a pick that touch says came up empty: look again and pick again;
+  - a pick that the gripper says came up empty: look again and pick again;
   - a drop (the hand is empty when the robot comes to place): back to the table it came
     from, look, pick, carry again;
   - a set-down that its own camera sees as not upright or off its slot: pick it up from the
@@ -68,14 +69,15 @@ MAX_LOOKS = 6
 MAX_RETRIES = 2  # recovery attempts per object beyond the first
 REFINE_RADIUS = 0.10  # a second, closer look's detection is the same object within this
 OBJECT_SIM_BUDGET = 150.0  # simulated seconds per object attempt
-OBJECT_CPU_BUDGET = 60.0  # CPU seconds of this thread per object attempt (a guard against a hang)
+OBJECT_CPU_BUDGET = 60.0  # CPU seconds (mind and hardware) per object attempt (a guard against a hang)
 
 
-def budget_clock() -> float:
-    """The clock of the hang guard: this thread's CPU time.  A wall clock would let a busy machine
-    (or a worker sharing its process) spend an object's budget and change the outcome of a seed;
-    one attempt costs a few CPU seconds however loaded the machine is."""
-    return time.thread_time()
+def budget_clock(port) -> float:
+    """The clock of the hang guard: CPU time of this thread and of the hardware serving it.  A
+    wall clock would let a busy machine (or a worker sharing its process) spend an object's
+    budget and change the outcome of a seed; one attempt costs a few CPU seconds however
+    loaded the machine is."""
+    return time.thread_time() + port.compute_seconds()
 TIME_STEP = 1.0 / 120.0  # physics step while the robot works (grasps hold as at 240 Hz)
 LOOK_PANS = (0.0, -0.38, 0.38)  # head pan about the table centre first ...
 LOOK_TILTS = (0.2, -0.2)  # ... then up and down (the paper's robot nodded until it saw it)
@@ -149,8 +151,8 @@ class Retry(Exception):
 
 
 class Executor:
-    def __init__(self, hardware, scene: Scene, catalog: Catalog, detect, localiser, user, seed: int = 0,
-                 recovery: bool = True, captures=None, camera_correction: dict | None = None, narrate=None):
+    def __init__(self, hardware, scene: Scene, catalog: Catalog, detect, localiser, seed: int = 0,
+                 recovery: bool = True, captures=None, camera_correction: dict | None = None):
         from breakfast_cli.robot.grasping import PlanningScene
         from breakfast_cli.robot.navigation import Navigator
         from breakfast_cli.robot.robot import Robot
@@ -159,11 +161,9 @@ class Executor:
         self.scene = scene
         self.catalog = catalog
         self.detect = detect
-        self.user = user
         self.seed = seed
         self.recovery = recovery
         self.captures = captures
-        self._narrate_to = narrate
         self.rng = np.random.default_rng(seed)
         self.robot = Robot(hardware, scene, localiser, camera_correction)
         self.localiser = localiser
@@ -176,20 +176,25 @@ class Executor:
         self.last_view: LookView | None = None  # the latest look's last view (breakfast_cli.env shows it)
         self._dt0 = hardware.dt
         self.robot.set_time_step(TIME_STEP)
+        # where it was told it starts counts as a belief like any other (scored after the fact)
+        self.hw.stamp("start")
+        self._belief_check("start", "start")
 
     def close(self) -> None:
         self.robot.close()
+
+    def budget_clock(self) -> float:
+        return budget_clock(self.hw)
 
     # -- bookkeeping ---------------------------------------------------------------------
     def _say(self, msg: str) -> None:
         self.log.append(f"[{self.robot.sim_time:7.2f}s] {msg}")
 
     def _narrate(self, text: str) -> None:
-        if self._narrate_to is not None:
-            self._narrate_to(text)  # out only: nothing it returns is used
+        self.hw.publish("narration", {"text": text})  # out only: nothing comes back
 
     def _check_budget(self, a: ObjectReport) -> None:
-        if self.robot.sim_time - a._t0 > OBJECT_SIM_BUDGET or budget_clock() - a._w0 > OBJECT_CPU_BUDGET:
+        if self.robot.sim_time - a._t0 > OBJECT_SIM_BUDGET or budget_clock(self.hw) - a._w0 > OBJECT_CPU_BUDGET:
             raise OutOfBudget(f"time budget for the {a.item} spent")
 
     def _belief_check(self, tag: str, kind: str, eye=None) -> None:
@@ -216,7 +221,7 @@ class Executor:
     def start_object(self, a: ObjectReport, sim_t0: float | None = None, cpu_t0: float | None = None) -> None:
         """Start the object's time budget (now, or at the given readings of sim_time and budget_clock)."""
         a._t0 = self.robot.sim_time if sim_t0 is None else sim_t0
-        a._w0 = budget_clock() if cpu_t0 is None else cpu_t0
+        a._w0 = budget_clock(self.hw) if cpu_t0 is None else cpu_t0
 
     def _run_object(self, a: ObjectReport, task_steps: list[Step]) -> None:
         self.start_object(a)
@@ -540,7 +545,7 @@ class Executor:
     def ask_user(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
         """The user carries a non-graspable object to its slot (their hands, not the robot's)."""
         a.user_fetch = True
-        self.user.bring(a.item, st.slot)
+        self.hw.ask_user(a.item, st.slot)
         self._say(f"asked the user to bring the {a.item}")
         return True, ""
 

@@ -413,9 +413,9 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
         down = cartesian_path(robot, g.pregrasp, g.grasp, quat, rng=rng)
     if down is None:
         return PickResult(False, "no straight descent to the grasp", g, sim_seconds=robot.sim_time - t0)
-    # touch sensing on the way down: a pad that meets something (the object's top when the
-    # estimate is off, a neighbour) stops the descent there, as a wrist force limit would
-    touched = not robot.move_arm(down, speed=0.35, stop_if=lambda: any(robot.finger_contacts()))
+    # the gripper's feedback on the way down: an open finger pushed off its opening (by a
+    # neighbour, or the object itself when the estimate is off) stops the descent there
+    touched = not robot.move_arm(down, speed=0.35, stop_if=robot.pushed_open_fingers)
     width = robot.close_gripper()
     if on_closed is not None:
         on_closed()
@@ -433,7 +433,7 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     width = robot.gripper_width()
     if not robot.holding() or width < MIN_HELD_WIDTH:
         robot.open_gripper()
-        why = "grasp not verified: fingers feel no object"
+        why = "grasp not verified: the gripper closed on nothing"
         if touched:
             why += " (a finger touched something on the way down)"
         return PickResult(False, why, g, width, sim_seconds=robot.sim_time - t0)

@@ -10,8 +10,8 @@
     robot.nominal_camera_pose()            # the camera where the URDF mounts it (calibration)
     robot.ik(pos, quat, ...)               # on the self-model
     robot.move_arm(path), robot.move_torso(h), robot.point_head(pan, tilt), robot.look_at(xyz)
-    robot.open_gripper(), robot.close_gripper(), robot.gripper_width(), robot.finger_contacts(),
-    robot.holding()                        # touch + finger encoders
+    robot.open_gripper(), robot.close_gripper(), robot.gripper_width(), robot.gripper_state(),
+    robot.holding()                        # the gripper action's feedback: position, effort, stalled
     robot.drive(v, w)                      # base velocity command (navigation's controller)
     robot.frame(mode="vga") -> Frame       # a head-camera frame with the BELIEVED camera pose
 
@@ -32,6 +32,11 @@ from breakfast_cli.robot.model import KinematicModel
 from breakfast_cli.robot.spec import (ARM_JOINTS, ARM_MAX_VEL, FINGERS, GRIP_FORCE, GRIPPER_MAX, HEAD_JOINTS)
 
 SENSED_JOINTS = ARM_JOINTS + ("torso_lift",) + HEAD_JOINTS + FINGERS
+# "stalled" means pushing at the force limit (control_msgs/GripperCommand); the servo's
+# reported effort when blocked sits at about 0.7 of its limit, so half of it is the bar
+HELD_EFFORT = 0.5 * GRIP_FORCE
+# an open finger held at its opening by its servo, loaded by a push of this many newtons
+PUSHED_EFFORT = 5.0
 
 
 class Robot:
@@ -225,9 +230,9 @@ class Robot:
     def open_gripper(self, timeout: float = 1.0) -> float:
         """Relax the squeeze for a moment (the pads' stuck contacts let go), then open."""
         if self.gripper_width() < 2 * GRIPPER_MAX - 0.01:
-            self.hw.finger_relax()
+            self.hw.gripper_relax()
             self.step(steps=max(1, int(round(0.1 / self.dt))))
-        self.hw.finger_command(GRIPPER_MAX, GRIP_FORCE)
+        self.hw.gripper_command(GRIPPER_MAX, GRIP_FORCE)
         t = 0.0
         while t < timeout and self.gripper_width() < 2 * GRIPPER_MAX - 0.002:
             self.step(steps=4)
@@ -236,7 +241,7 @@ class Robot:
 
     def close_gripper(self, timeout: float = 1.5, force: float = GRIP_FORCE) -> float:
         """Squeeze until the fingers stop moving (on an object) or close fully; returns the width."""
-        self.hw.finger_command(0.0, force)
+        self.hw.gripper_command(0.0, force)
         t, last = 0.0, self.gripper_width()
         still = 0
         while t < timeout:
@@ -249,10 +254,17 @@ class Robot:
                 break
         return self.gripper_width()
 
-    def finger_contacts(self) -> tuple[int, int]:
-        return self.hw.finger_contacts()
+    def gripper_state(self) -> dict:
+        """The gripper action's feedback: {"position" (gap, m), "effort" (N), "stalled", "reached_goal"}."""
+        return self.hw.gripper_state()
 
     def holding(self) -> bool:
-        """Proprioception + touch: both pads touch something and the fingers are not shut."""
-        left, right = self.finger_contacts()
-        return left > 0 and right > 0 and self.gripper_width() > 0.006
+        """What a Fetch's grasp check reads: the closing fingers stalled at their force limit
+        on something (not at their goal) and not shut."""
+        g = self.hw.gripper_state()
+        return g["stalled"] and g["effort"] >= HELD_EFFORT and g["position"] > 0.006
+
+    def pushed_open_fingers(self) -> bool:
+        """The open fingers are pushed off their opening (a finger met something)."""
+        g = self.hw.gripper_state()
+        return g["effort"] >= PUSHED_EFFORT or g["position"] < 2 * GRIPPER_MAX - 0.004

@@ -244,6 +244,12 @@ class RobotBody:
     def gripper_width(self) -> float:
         return sum(self.p.getJointState(self.body, f, physicsClientId=self.client)[0] for f in self.fingers)
 
+    def gripper_reading(self) -> tuple[float, float, float]:
+        """(gap m, fastest finger's speed m/s, mean motor force N) of the two fingers."""
+        states = self.p.getJointStates(self.body, list(self.fingers), physicsClientId=self.client)
+        return (sum(s[0] for s in states), max(abs(s[1]) for s in states),
+                sum(abs(s[3]) for s in states) / len(states))
+
     def finger_contacts(self) -> tuple[int, int]:
         """Touch sensing: contact points on each finger pad with anything outside the robot."""
         out = []

@@ -3,9 +3,10 @@
     hw = Hardware(body, scene, seed, laser=LASER, odometry=odometry_model, mocap=False)
     hw.sim_time, hw.dt, hw.step(steps), hw.set_time_step(dt)       # the clock
     hw.set_joint_targets({...}), hw.command_base(v, w)              # motors
-    hw.finger_command(target, force), hw.finger_relax()
-    hw.encoders(names) -> {name: reading}                          # joint encoders
-    hw.gripper_width(), hw.finger_contacts()                        # finger encoders, touch
+    hw.gripper_command(target, force), hw.gripper_relax()          # the gripper action's goal
+    hw.encoders(names) -> {name: reading}                          # arm/torso/head/gripper only
+    hw.gripper_state() -> {"position", "effort", "stalled", "reached_goal"}   # as a Fetch's
+                                                                    # gripper action reports
     hw.odometry() -> (x, y, yaw) in the odometry frame              # wheel odometry
     hw.laser_scan() -> np.ndarray of ranges (m)                     # planar laser
     hw.camera_frame(mode="vga") -> Frame with pose=None             # head RGB-D (no pose!);
@@ -13,9 +14,13 @@
     hw.mocap_pose() -> (x, y, yaw)                                  # ideal robot only: a
                                                                     # motion-capture oracle
     hw.stamp(tag)                                                   # mark a moment (scoring)
+    hw.ask_user(item, slot)                                         # the person brings it
+    hw.publish(topic, data)                                         # the mind's one-way outlet
 
-`on_frame` (world side, for a video) is handed each frame's colour image as the robot takes
-it; it returns nothing to the robot.
+The mind never holds this object: breakfast_cli.world.driver serves it over a channel, and
+the mind gets a breakfast_cli.port.FetchPort.  `observers` (world side: a video, a GUI, a
+recording) are handed each frame (with its true pose), each scan and odometry reading, and
+whatever the mind publishes; they return nothing to the robot.
 
 A camera frame carries no pose: the mind works out where its camera was from its own
 estimate and kinematics.  `mocap_pose` exists only for the ideal robot (the comparison
@@ -28,18 +33,27 @@ from __future__ import annotations
 
 import dataclasses
 
+from breakfast_cli.port.fetch import SENSED, NoSuchSensor
 from breakfast_cli.world.body import RobotBody
 
+# The gripper action's stall rule, as ros_controllers' gripper_action_controller states it: a
+# gripper off its goal by more than goal_tolerance (0.01 m of the gap, its default) and not
+# moving is stalled.  Its default stall_velocity_threshold is 0.001 m/s; a held object's
+# simulated contacts creep at up to a few mm/s while the arm swings it, and a closing finger
+# moves at 0.1 m/s (the command's max_velocity), so "not moving" here is under 0.01 m/s.
+# "effort" is the fingers' mean motor force, N.
+STALL_VELOCITY, GOAL_TOLERANCE = 0.01, 0.01
 
-class NoSuchSensor(RuntimeError):
-    pass
+__all__ = ["Hardware", "NoSuchSensor"]
 
 
 class Hardware:
     def __init__(self, body: RobotBody, scene, seed: int = 0, laser=None, odometry=None, mocap: bool = False,
-                 truth_log=None, on_frame=None):
+                 truth_log=None, observers=(), user=None):
         self._body = body
-        self._on_frame = on_frame  # world side: a recorder given each frame's colour image (keeps a copy)
+        self._observers = tuple(observers)  # world side: each gets what the robot senses and says
+        self._user = user  # the person: brings what the robot asks for
+        self._gripper_goal = None  # the gap (m) the last gripper command asked for
         self._log = truth_log  # world-side recorder of ground truth at the robot's moments
         self._scene = scene
         self._seed = int(seed)
@@ -67,6 +81,15 @@ class Hardware:
         self._body.step(steps)
         if self._odometry is not None:
             self._odom = self._odometry.update(self._body.true_base_pose())
+            if self._observers:
+                self._tell("on_sensor", "odometry", {"pose": tuple(float(v) for v in self._odom)})
+
+    def _tell(self, method: str, *args) -> None:
+        t = self._body.sim_time
+        for obs in self._observers:
+            fn = getattr(obs, method, None)
+            if fn is not None:
+                fn(t, *args)
 
     # -- motors -----------------------------------------------------------------------
     def set_joint_targets(self, values: dict[str, float]) -> None:
@@ -75,21 +98,33 @@ class Hardware:
     def command_base(self, v: float, w: float) -> None:
         self._body.command_base(v, w)
 
-    def finger_command(self, target: float, force: float, max_velocity: float = 0.1) -> None:
+    def gripper_command(self, target: float, force: float, max_velocity: float = 0.1) -> None:
+        """A gripper action goal: each finger to `target` (m from the middle) with at most `force` N."""
+        self._gripper_goal = (2 * float(target), float(force))
         self._body.finger_command(target, force, max_velocity)
 
-    def finger_relax(self) -> None:
+    def gripper_relax(self) -> None:
+        self._gripper_goal = None
         self._body.finger_relax()
 
     # -- sensors ----------------------------------------------------------------------
     def encoders(self, names) -> dict[str, float]:
-        return dict(self._body.encoders(list(names)))
+        names = list(names)
+        unknown = [n for n in names if n not in SENSED]
+        if unknown:  # the base moves on planar joints in this simulation; a Fetch has no such encoders
+            raise NoSuchSensor(f"no encoder on {', '.join(unknown)}")
+        return {k: float(v) for k, v in self._body.encoders(names).items()}
 
-    def gripper_width(self) -> float:
-        return float(self._body.gripper_width())
-
-    def finger_contacts(self) -> tuple[int, int]:
-        return tuple(self._body.finger_contacts())
+    def gripper_state(self) -> dict:
+        """What a Fetch's gripper action reports (control_msgs/GripperCommand feedback):
+        the gap (m), the effort (N), stalled (pushing at its force limit and not moving),
+        reached_goal (within the goal tolerance)."""
+        width, speed, effort = self._body.gripper_reading()
+        goal = self._gripper_goal
+        off = abs(width - goal[0]) if goal is not None else 0.0
+        stalled = goal is not None and off > GOAL_TOLERANCE and speed < STALL_VELOCITY
+        return {"position": float(width), "effort": float(effort), "stalled": bool(stalled),
+                "reached_goal": bool(goal is not None and off <= GOAL_TOLERANCE)}
 
     def joint_limits(self, names) -> dict[str, tuple[float, float]]:
         return {n: tuple(self._body.limits[n]) for n in names}
@@ -106,7 +141,10 @@ class Hardware:
 
         spec, rng = self._laser
         self._scans += 1
-        return scan(self._body.client, self._body.true_base_pose(), spec, rng, ignore_body=self._body.body)
+        ranges = scan(self._body.client, self._body.true_base_pose(), spec, rng, ignore_body=self._body.body)
+        if self._observers:
+            self._tell("on_sensor", "scan", {"ranges": ranges.copy(), "spec": spec})
+        return ranges
 
     def camera_frame(self, mode: str = "vga"):
         """One RGB-D frame in one of the camera's output modes: "vga" 640x480, "qvga" 320x240."""
@@ -120,14 +158,25 @@ class Hardware:
                             intrinsics=CAMERA_MODES[mode])
         if self._log is not None:
             self._log.snapshot(f"frame:{self._renders}")
-        if self._on_frame is not None:
-            self._on_frame(frame.rgb)
-        return dataclasses.replace(frame, pose=None, label_mask=None, index=self._renders)
+        frame = dataclasses.replace(frame, label_mask=None, index=self._renders)
+        if self._observers:
+            self._tell("on_frame", frame)  # with its true pose: world side only
+            self._tell("on_sensor", "joints", self._body.encoders(list(SENSED)))
+        return dataclasses.replace(frame, pose=None)
 
     def stamp(self, tag: str) -> None:
         """Mark a moment (a grasp closing, a release): the world logs its truth; nothing returns."""
         if self._log is not None:
             self._log.snapshot(tag)
+
+    def ask_user(self, item: str, slot) -> None:
+        if self._user is None:
+            raise NoSuchSensor("nobody is here to ask")
+        self._user.bring(item, slot)
+
+    def publish(self, topic: str, data) -> None:
+        if self._observers:
+            self._tell("on_publish", topic, data)
 
     def mocap_pose(self) -> tuple[float, float, float]:
         if not self._mocap:

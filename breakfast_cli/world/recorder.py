@@ -1,9 +1,10 @@
 """A video of a run, recorded on the world's side: the room camera, the head view, the step.
 
     recorder = Recorder(open_video(path))                # breakfast_cli.video's writers
-    body, hw, ... = build_hardware(..., on_frame=recorder.head_view)   # the robot's latest frame
-    recorder.attach(world.client, world.scene, body)     # a frame now and every 0.5 simulated s
-    Executor(..., narrate=recorder.caption)              # what the robot is doing, as a caption
+    run_setup(..., observers=[recorder])                 # an observer (breakfast_cli.episode):
+      recorder.attach(world, body)                       # a frame now and every 0.5 simulated s
+      recorder.on_frame(t, frame)                        # the robot's latest head-camera frame
+      recorder.on_publish(t, "narration", {"text"})      # what the robot is doing, as a caption
     info = recorder.finish()   # {"path", "format", "frames", "bytes"}; recorder.discard() on failure
 
 Every frame is the fixed room camera (world/room_camera.py) at 320x240, with the robot's
@@ -99,8 +100,19 @@ class Recorder:
         t = self._body.sim_time if self._body is not None else 0.0
         self.captions.append((round(t, 3), self._caption))
 
+    # -- as an observer (breakfast_cli.episode) ------------------------------------------------
+    def attach(self, world, body) -> None:
+        self.attach_to(world.client, world.scene, body)
+
+    def on_frame(self, sim_time: float, frame) -> None:
+        self.head_view(frame.rgb)
+
+    def on_publish(self, sim_time: float, topic: str, data) -> None:
+        if topic == "narration":
+            self.caption(data["text"])
+
     # -- recording ---------------------------------------------------------------------------
-    def attach(self, client_id: int, scene, body) -> None:
+    def attach_to(self, client_id: int, scene, body) -> None:
         """Fix the room camera on this scene, take the first frame, then one every interval."""
         from breakfast_cli.world.room_camera import room_camera
 

@@ -1,0 +1,138 @@
+"""FetchPort: a Fetch's sensors and motors as the robot's mind may use them, and nothing else.
+
+    port = FetchPort(channel_end)            # made by breakfast_cli.world.driver.serve_hardware
+    port.sim_time, port.dt, port.step(n), port.set_time_step(dt), port.compute_seconds()  # clock
+    port.set_joint_targets({...}), port.command_base(v, w)          # arm/torso/head; base velocity
+    port.gripper_command(target, force), port.gripper_relax()       # the gripper action's goal
+    port.encoders(names)      # arm, torso, head and finger joints only (a Fetch has no base encoder)
+    port.gripper_state()      # {"position", "effort", "stalled", "reached_goal"}
+    port.joint_limits(names), port.odometry(), port.laser_scan(), port.camera_frame(mode)
+    port.mocap_pose()         # the ideal robot only (a motion-capture room); else NoSuchSensor
+    port.stamp(tag)           # mark a moment for the scorer; nothing comes back
+    port.ask_user(item, slot) # ask the person to bring what the robot cannot grasp
+    port.publish(topic, data) # plain data out to whoever records (a video, a GUI): one way
+
+Every value that comes back is plain data (floats, tuples, dicts, numpy arrays, a camera
+Frame with no pose).  The port holds only its end of the channel and a few cached readings,
+so nothing reachable from the mind is a world object.  Motor commands and one-way messages
+are queued and ride with the next request: the world applies them in order before it answers,
+so the physics sees exactly the calls a direct connection would make.
+"""
+
+from __future__ import annotations
+
+from breakfast_cli.port.channel import RemoteError
+
+# The joints a Fetch reports on /joint_states that its mind may read: arm, torso, head, gripper.
+ARM = ("shoulder_pan", "shoulder_lift", "upperarm_roll", "elbow_flex", "forearm_roll", "wrist_flex", "wrist_roll")
+SENSED = ARM + ("torso_lift", "head_pan", "head_tilt", "l_finger", "r_finger")
+
+
+class NoSuchSensor(RuntimeError):
+    pass
+
+
+_ERRORS = {"NoSuchSensor": NoSuchSensor, "ValueError": ValueError, "KeyError": KeyError}
+
+
+class FetchPort:
+    __slots__ = ("_ch", "_queue", "_time", "_dt", "_odom")
+
+    def __init__(self, channel_end):
+        self._ch = channel_end
+        self._queue: list = []
+        self._time, self._dt, self._odom = self._call("hello")
+
+    # -- the channel ---------------------------------------------------------------------
+    def _call(self, op: str, *args):
+        batch, self._queue = self._queue + [(op, args)], []
+        try:
+            return self._ch.call(batch)
+        except RemoteError as e:
+            raise _ERRORS.get(e.kind, RuntimeError)(str(e)) from None
+
+    def _send(self, op: str, *args) -> None:
+        self._queue.append((op, args))
+
+    def close(self) -> None:
+        if self._queue:
+            self._call("flush")
+        self._ch.close()
+
+    # -- clock ---------------------------------------------------------------------------
+    @property
+    def sim_time(self) -> float:
+        return self._time
+
+    @property
+    def dt(self) -> float:
+        return self._dt
+
+    def set_time_step(self, dt: float) -> None:
+        self._dt = self._call("set_time_step", float(dt))
+
+    def step(self, steps: int = 1) -> None:
+        self._time, self._odom = self._call("step", int(steps))
+
+    def compute_seconds(self) -> float:
+        """CPU seconds the hardware's side has spent (physics, rendering): the hang guard's clock."""
+        return self._call("compute_seconds")
+
+    # -- motors --------------------------------------------------------------------------
+    def set_joint_targets(self, values: dict) -> None:
+        self._send("set_joint_targets", {str(k): float(v) for k, v in values.items()})
+
+    def command_base(self, v: float, w: float) -> None:
+        self._send("command_base", float(v), float(w))
+
+    def gripper_command(self, target: float, force: float, max_velocity: float = 0.1) -> None:
+        self._send("gripper_command", float(target), float(force), float(max_velocity))
+
+    def gripper_relax(self) -> None:
+        self._send("gripper_relax")
+
+    # -- sensors -------------------------------------------------------------------------
+    def encoders(self, names) -> dict:
+        names = tuple(names)
+        unknown = [n for n in names if n not in SENSED]
+        if unknown:
+            raise NoSuchSensor(f"no encoder on {', '.join(unknown)} (a Fetch reports arm, torso, head and "
+                               "gripper joints)")
+        return self._call("encoders", names)
+
+    def gripper_state(self) -> dict:
+        return self._call("gripper_state")
+
+    def gripper_width(self) -> float:
+        return self._call("gripper_state")["position"]
+
+    def joint_limits(self, names) -> dict:
+        return self._call("joint_limits", tuple(names))
+
+    def odometry(self) -> tuple:
+        if self._odom is None:
+            raise NoSuchSensor("this robot has no wheel odometry model")
+        return self._odom
+
+    def laser_scan(self):
+        return self._call("laser_scan")
+
+    def camera_frame(self, mode: str = "vga"):
+        return self._call("camera_frame", str(mode))
+
+    def mocap_pose(self) -> tuple:
+        return self._call("mocap_pose")
+
+    # -- one-way ---------------------------------------------------------------------------
+    def stamp(self, tag: str) -> None:
+        self._send("stamp", str(tag))
+
+    def ask_user(self, item: str, slot) -> None:
+        self._call("ask_user", str(item), None if slot is None else int(slot))
+
+    def publish(self, topic: str, data) -> None:
+        self._send("publish", str(topic), data)
+
+    @property
+    def scans(self) -> int:
+        return self._call("scans")

@@ -1,0 +1,68 @@
+"""The robot's driver: serves a Hardware to the mind over a channel, as plain data.
+
+    port = serve_hardware(hw)     # a breakfast_cli.port.FetchPort; the Hardware stays here
+    ...                           # the mind uses the port
+    port.close()                  # stops the server thread
+
+The server thread's frame is the only place that holds the Hardware (and through it the
+body, the truth log, the user and the observers).  Each request names one operation of an
+explicit list; anything else is refused.  What goes back is copied into plain values.
+"""
+
+from __future__ import annotations
+
+import time
+
+from breakfast_cli.port.channel import open_channel
+from breakfast_cli.port.fetch import FetchPort
+
+# operations the port may ask for, and what the world does for each
+_ONE_WAY = {"set_joint_targets", "command_base", "gripper_command", "gripper_relax", "stamp", "publish", "flush"}
+
+
+def _handler(hw):
+    cpu0 = time.thread_time()
+
+    def odom():
+        try:
+            return hw.odometry()
+        except Exception:
+            return None
+
+    ops = {
+        "hello": lambda: (hw.sim_time, hw.dt, odom()),
+        "set_time_step": lambda dt: (hw.set_time_step(dt), hw.dt)[1],
+        "step": lambda n: (hw.step(n), (hw.sim_time, odom()))[1],
+        "compute_seconds": lambda: time.thread_time() - cpu0,
+        "set_joint_targets": hw.set_joint_targets,
+        "command_base": hw.command_base,
+        "gripper_command": hw.gripper_command,
+        "gripper_relax": hw.gripper_relax,
+        "encoders": hw.encoders,
+        "gripper_state": hw.gripper_state,
+        "joint_limits": hw.joint_limits,
+        "laser_scan": hw.laser_scan,
+        "camera_frame": hw.camera_frame,
+        "mocap_pose": hw.mocap_pose,
+        "stamp": hw.stamp,
+        "ask_user": hw.ask_user,
+        "publish": hw.publish,
+        "scans": lambda: hw.scans,
+        "flush": lambda: None,
+    }
+
+    def handle(batch):
+        value = None
+        for op, args in batch:
+            fn = ops.get(op)
+            if fn is None:
+                raise ValueError(f"the hardware has no operation '{op}'")
+            value = fn(*args)
+        return value
+
+    return handle
+
+
+def serve_hardware(hw, name: str = "hardware") -> FetchPort:
+    """The mind's port onto `hw`; the Hardware is held only by the server thread."""
+    return FetchPort(open_channel(_handler(hw), name=name))
