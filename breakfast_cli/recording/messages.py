@@ -127,13 +127,14 @@ def camera_calibration(t: float, frame_id: str, intrinsics: dict) -> fm.CameraCa
                                 P=[fx, 0.0, cx, 0.0, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0])
 
 
-def laser_scan(t: float, frame_id: str, scan: dict, mount) -> fm.LaserScan:
-    """A planar scan; ``mount``: (x, z) of the laser in ``frame_id`` (the base)."""
+def laser_scan(t: float, frame_id: str, ranges, spec) -> fm.LaserScan:
+    """A planar scan from a laser of that datasheet (sensors_spec.LaserSpec) mounted on ``frame_id``
+    (the base): its beams evenly from -fov/2 to +fov/2, counter-clockwise."""
+    half = math.radians(spec.fov_deg) / 2
     origin = np.eye(4)
-    origin[0, 3], origin[2, 3] = float(mount[0]), float(mount[1])
-    return fm.LaserScan(timestamp=stamp(t), frame_id=frame_id, pose=pose(origin),
-                        start_angle=float(scan["angle_min"]), end_angle=float(scan["angle_max"]),
-                        ranges=[float(r) for r in np.asarray(scan["ranges"], float)])
+    origin[0, 3], origin[2, 3] = float(spec.mount_x), float(spec.mount_z)
+    return fm.LaserScan(timestamp=stamp(t), frame_id=frame_id, pose=pose(origin), start_angle=-half, end_angle=half,
+                        ranges=[float(r) for r in np.asarray(ranges, float)])
 
 
 def odometry(t: float, odom_pose) -> fm.Odometry:

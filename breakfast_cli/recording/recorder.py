@@ -253,9 +253,7 @@ class McapRecorder:
         from breakfast_cli.recording import messages as m
 
         if topic == "scan":
-            from breakfast_cli.sensors_spec import FETCH_LASER
-
-            self._log("/base_scan", t, m.laser_scan(t, "base_link", data, (FETCH_LASER.mount_x, FETCH_LASER.mount_z)))
+            self._log("/base_scan", t, m.laser_scan(t, "base_link", data["ranges"], data["spec"]))
         elif topic == "odometry":
             self._odometry_seen = True
             if t + 1e-9 < self._next_odom:
