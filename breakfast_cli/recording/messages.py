@@ -97,7 +97,13 @@ def pose_in_frame(t: float, frame_id: str, m: np.ndarray) -> fm.PoseInFrame:
 
 
 def poses_in_frame(t: float, frame_id: str, planar_poses) -> fm.PosesInFrame:
-    return fm.PosesInFrame(timestamp=stamp(t), frame_id=frame_id, poses=[pose(planar(p)) for p in planar_poses])
+    """Floor poses (n x 3: x, y, yaw), e.g. a particle cloud; yaw about z straight to a quaternion."""
+    p = np.asarray(planar_poses, float).reshape(-1, 3)
+    sz, cw = np.sin(p[:, 2] / 2).tolist(), np.cos(p[:, 2] / 2).tolist()
+    Pose, Vec, Quat = fm.Pose, fm.Vector3, fm.Quaternion
+    poses = [Pose(position=Vec(x=x, y=y, z=0.0), orientation=Quat(x=0.0, y=0.0, z=z, w=w))
+             for x, y, z, w in zip(p[:, 0].tolist(), p[:, 1].tolist(), sz, cw)]
+    return fm.PosesInFrame(timestamp=stamp(t), frame_id=frame_id, poses=poses)
 
 
 # -- sensors --------------------------------------------------------------------------------

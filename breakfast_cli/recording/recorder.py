@@ -32,6 +32,7 @@ Topics (Fetch's names where Fetch has them), all stamped in simulated time:
                                                                      look and place (what
                                                                      localisation_error_m scores)
     /objects/estimated                      SceneUpdate              the object poses it estimated
+                                                                     (all so far, in each update)
     /map                                    SceneUpdate              its map: tables and walls
     /narration                              Log                      the executor's current step
     /truth/tf                               FrameTransforms          map->truth/base_link,
@@ -100,6 +101,7 @@ class McapRecorder:
         self._channels: dict = {}
         self._last: dict[str, int] = {}
         self._frame_t: dict[int, float] = {}
+        self._estimates: dict = {}  # item -> its latest estimated entity
         self._odometry_seen = False
         self._next_odom = 0.0
         self._next_objects = 0.0
@@ -296,9 +298,10 @@ class McapRecorder:
             yaw = data.get("yaw")
             mat = m.planar((data["position"][0], data["position"][1], 0.0 if yaw is None else yaw))
             mat[2, 3] = float(data["position"][2])
-            self._log("/objects/estimated", t, m.scene_update([
-                m.object_entity(t, data["item"], obj.shape, obj.size, mat, (*obj.colour, ESTIMATE_ALPHA),
-                                f"{data['item']} (estimated)")]))
+            self._estimates[data["item"]] = m.object_entity(t, data["item"], obj.shape, obj.size, mat,
+                                                             (*obj.colour, ESTIMATE_ALPHA), f"{data['item']} (estimated)")
+            # every estimate so far in each update: a viewer that seeks shows the latest message only
+            self._log("/objects/estimated", t, m.scene_update(self._estimates.values()))
         elif topic == "belief_check":
             self._log("/base_pose", t, m.pose_in_frame(t, "map", m.planar(data["base"])))
             self._truth_base(t)
