@@ -5,7 +5,7 @@ import subprocess
 import sys
 import textwrap
 
-HEAVY = ["scipy.stats", "pybullet", "cv2", "matplotlib", "dask", "distributed", "gymnasium"]
+HEAVY = ["scipy.stats", "pybullet", "cv2", "matplotlib", "dask", "distributed", "gymnasium", "foxglove", "mcap"]
 
 
 def modules_after(args, home):

@@ -214,6 +214,32 @@ def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path
     assert not path.exists() and not list(tmp_path.glob(".*partial*"))
 
 
+def test_a_failing_recorder_leaves_the_run_alone_and_says_so_after(tmp_path, monkeypatch):
+    """A full disk mid-run: the robot finishes its setup untouched; then the recording's error, and no file."""
+    from breakfast_cli.episode import run_setup
+    from breakfast_cli.errors import BreakfastError
+    from breakfast_cli.recording import messages
+    from breakfast_cli.recording.setup import setup_outcome
+
+    def full_disk(*a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(messages, "compressed_image", full_disk)
+    finished = []
+
+    def run(observers):
+        result = run_setup(["milk"], seed=2, robot="ideal", observers=observers)
+        finished.append(result.to_json())
+        return result
+
+    with pytest.raises(BreakfastError, match="recording failed .*No space left on device"):
+        setup_outcome(run, tmp_path / "run.mcap")
+    assert finished and finished[0]["objects"][0]["item"] == "milk"
+    plain = run_setup(["milk"], seed=2, robot="ideal").to_json()
+    assert json.dumps(_strip(finished[0]), sort_keys=True) == json.dumps(_strip(plain), sort_keys=True)
+    assert list(tmp_path.iterdir()) == []
+
+
 BAD = [
     (["serve", "just-milk", "--sim", "--record", "/proc/run.mcap"], "cannot write"),
     (["serve", "just-milk", "--sim", "--record", "{tmp}/run.bag"], "unknown recording format '.bag'"),

@@ -135,12 +135,15 @@ def camera_calibration(t: float, frame_id: str, intrinsics: dict) -> fm.CameraCa
 
 def laser_scan(t: float, frame_id: str, ranges, spec) -> fm.LaserScan:
     """A planar scan from a laser of that datasheet (sensors_spec.LaserSpec) mounted on ``frame_id``
-    (the base): its beams evenly from -fov/2 to +fov/2, counter-clockwise."""
+    (the base): its beams evenly from -fov/2 to +fov/2, counter-clockwise.  "No return" (the
+    laser reports its max range) goes out as +inf, as ROS's REP 117 has it."""
     half = math.radians(spec.fov_deg) / 2
     origin = np.eye(4)
     origin[0, 3], origin[2, 3] = float(spec.mount_x), float(spec.mount_z)
+    r = np.asarray(ranges, float)
+    r = np.where(r >= spec.max_range, np.inf, r)
     return fm.LaserScan(timestamp=stamp(t), frame_id=frame_id, pose=pose(origin), start_angle=-half, end_angle=half,
-                        ranges=[float(r) for r in np.asarray(ranges, float)])
+                        ranges=r.tolist())
 
 
 def odometry(t: float, odom_pose) -> fm.Odometry:

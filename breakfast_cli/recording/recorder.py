@@ -91,11 +91,12 @@ class McapRecorder:
         require_record()
         self.path = Path(path)
         self.tmp = partial_path(self.path)
-        self.labels = {k: str(v) for k, v in (labels or {}).items()}
+        self.labels = {k: v if isinstance(v, str) else json.dumps(v, sort_keys=True) for k, v in (labels or {}).items()}
         self.error: Exception | None = None
         self.counts: dict[str, int] = {}
         self._outcome: dict | None = None
         self._done = False
+        self._attached = False
         self._writer = None
         self._ctx = None
         self._channels: dict = {}
@@ -112,9 +113,14 @@ class McapRecorder:
 
         self._world, self._body = world, body
         self._catalog, self._scene = world.catalog, world.scene
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._ctx = foxglove.Context()
-        self._writer = foxglove.open_mcap(self.tmp, allow_overwrite=True, context=self._ctx)
+        self._attached = True
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._ctx = foxglove.Context()
+            self._writer = foxglove.open_mcap(self.tmp, allow_overwrite=True, context=self._ctx)
+        except Exception as exc:  # noqa: BLE001 - the run goes on; close() reports it
+            self.error = exc
+            return
         self._guard(self._start, body.sim_time)
 
     def on_frame(self, t: float, frame) -> None:
@@ -134,7 +140,7 @@ class McapRecorder:
         """Store the scored outcome in the file's metadata, close the file and rename it into
         place; its facts for the outcome's "record" key (recording/setup.py calls it)."""
         self._outcome = None if outcome is None else dict(outcome)
-        if self._writer is None:
+        if not self._attached:
             raise BreakfastError(f"--record {self.path}: the recorder was never attached to a run")
         if self.error is None:
             self._done = False
@@ -193,7 +199,7 @@ class McapRecorder:
     def _unlink_tmp(self) -> None:
         try:
             os.unlink(self.tmp)
-        except FileNotFoundError:
+        except OSError:  # not there (never opened, or renamed into place)
             pass
 
     def _write_metadata(self) -> None:
