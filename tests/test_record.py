@@ -193,6 +193,23 @@ def test_simulate_days_records_one_file_per_seed_and_day(run, milk_home, tmp_pat
     assert info["outcome"]["robot"]["kind"] == "ideal"
 
 
+def test_reproduce_all_record_marks_the_report_setup_of_each_run(tmp_path):
+    """reproduce all --record: the setup whose final table the report shows first is recorded, it alone
+    (the report links OUT[/ROBOT-HOUSEHOLD]/recordings/seed-S-day-01.mcap)."""
+    from breakfast_cli.cli_support import AppState
+    from breakfast_cli.commands.reproduce_cmds import _config, _recordings
+    from breakfast_cli.experiments.robot_runs import build_plan
+
+    state = AppState(tmp_path / "home").detached()
+    config = _config("all", state, [3, 4], 2, teach=True, surprise_seeds=[3], report_pictures=True)
+    target = tmp_path / "out" / "recordings" / "seed-3-day-01.mcap"
+    plan = build_plan(config, state, report_record=target)
+    assert [(t.kind, t.seed, t.index, t.record) for t in plan.tasks if t.record] == [("setup", 3, 1, str(target))]
+    target.parent.mkdir(parents=True)
+    target.write_bytes(b"")
+    assert "[seed-3-day-01.mcap](recordings/seed-3-day-01.mcap)" in _recordings(tmp_path / "out", tmp_path / "out")
+
+
 def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path):
     path = tmp_path / "run.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(milk_home), "serve", "just-milk",
