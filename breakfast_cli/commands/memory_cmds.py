@@ -37,8 +37,12 @@ def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed
     episodic.check_name(name)
     if sim_place is not None:
         placed = teaching.check_placement(split_items(sim_place), state.scene, state.catalog)
+        from breakfast_cli.calibration_file import load_correction
+
         det = state.detector(detector, label_map)
-        result = teaching.see_sim_placement(state.scene, state.catalog, placed, seed, det)
+        # the realistic robot 0 (as `serve --sim`'s default), with its stored calibration if any
+        result = teaching.see_sim_placement(state.scene, state.catalog, placed, seed, det,
+                                            camera_correction=load_correction(state.store, 0))
         seen = result.seen
         doc = {"name": name, "placed": result.placed, "seen": seen, "learning_error": result.learning_error}
         note = (f"learning error: placed {', '.join(result.placed)}; missed {', '.join(result.missed) or 'nothing'}, "

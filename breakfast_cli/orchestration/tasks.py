@@ -103,8 +103,9 @@ def _teach(task: Task) -> dict:
     from breakfast_cli.perception.teaching import see_sim_placement
 
     world = task.world
+    robot = {k: v for k, v in task.setup_options.items() if k in ("robot", "robot_seed", "camera_correction")}
     seen = see_sim_placement(world.scene, world.catalog, list(task.items), seed=task.world_seed,
-                             detector=cached_detector(world.catalog, world.model_dir))
+                             detector=cached_detector(world.catalog, world.model_dir), **robot)
     return {"learning_error": bool(seen.learning_error), "seen": list(seen.seen)}
 
 
