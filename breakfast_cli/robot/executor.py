@@ -366,7 +366,9 @@ class Executor:
 
     def _detect(self, frame) -> list:
         dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
-        self.hw.publish("detections", {"frame": frame.index, "detections": [d.as_dict() for d in dets]})  # one way
+        self.hw.publish("detections", {"frame": frame.index, "detections": [  # one way, plain copies
+            {"label": d.label, "score": float(d.score), "box": [int(v) for v in d.box],
+             "position": None if d.position is None else [float(v) for v in d.position]} for d in dets]})
         return dets
 
     def _seen(self, frame, dets, a: ObjectReport, exclude_self=True) -> None:
