@@ -271,6 +271,7 @@ BAD = [
     (["reproduce", "all", "--record", "--shard", "1/2", "--out", "{tmp}/s.json", "--robot", "ideal",
       "--household", "tidy"], "--record goes without --shard"),
     (["record", "info", "{tmp}/a-file"], "not a readable MCAP file"),
+    (["record", "info", "{tmp}/a-fifo"], "not a regular file"),
     (["record", "info", "{tmp}/missing.mcap"], "no such recording"),
     (["record", "info", "{tmp}"], "is a directory"),
     (["record", "layout", "--out", "{tmp}"], "is a directory"),
@@ -284,6 +285,7 @@ def test_bad_record_input_is_one_line_before_any_run(run, milk_home, tmp_path, m
     out = tmp_path / "out"
     out.mkdir()
     (out / "a-file").write_text("not a directory, not a recording")
+    os.mkfifo(out / "a-fifo")  # opened, it would block
     monkeypatch.chdir(out)
     started = []
     monkeypatch.setattr(episode, "run_setup", lambda *a, **k: started.append(1))

@@ -49,12 +49,16 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(record_app, "layout", outputs={"out": "file"})
     def layout(
         out: Path = typer.Option(..., "--out", help="The layout file to write (.json); import it in Foxglove."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """A Foxglove layout for the recordings: camera and detections, depth, the 3D scene with the
         belief beside the truth, the narration, the believed and true base position over time."""
         from breakfast_cli.recording.layout import layout_json
 
         _write_atomic(out, layout_json() + "\n")
+        if json_out:
+            emit_json({"out": str(out)})
+            return
         typer.echo(f"layout written to {out} (in Foxglove: Layouts > Import from file)")
 
     app.add_typer(record_app, name="record")

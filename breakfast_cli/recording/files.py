@@ -41,9 +41,10 @@ def _check_extension(path: Path, name: str) -> None:
 
 def check_record_file(path: Path, name: str = "--record") -> Path:
     """A recording we can write: not a directory, ends in .mcap, a writable place, the extra installed."""
-    from breakfast_cli.cli_support import check_output_file
+    from breakfast_cli.cli_support import check_output_file, check_path_names
 
     path = Path(path)
+    check_path_names(path, name)  # before any stat: a name over 255 bytes is an OSError there
     if path.is_dir():
         check_output_file(path, name)  # "is a directory; give a file name"
     _check_extension(path, name)
@@ -54,9 +55,10 @@ def check_record_file(path: Path, name: str = "--record") -> Path:
 
 def check_record_dir(path: Path, name: str = "--record") -> Path:
     """A directory for one recording per setup: it exists or can be created, and is writable."""
-    from breakfast_cli.cli_support import check_output_dir
+    from breakfast_cli.cli_support import check_output_dir, check_path_names
 
     path = Path(path)
+    check_path_names(path, name)
     if path.suffix.lower() == EXTENSION and not path.is_dir():
         raise BreakfastError(f"{name} {path}: give a directory here (one recording per setup goes into it), not a file")
     check_output_dir(path, name)

@@ -10,8 +10,11 @@
 from __future__ import annotations
 
 import json
+import os
+import stat
 from pathlib import Path
 
+from breakfast_cli.cli_support import check_path_names
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.recording.files import require_record
 
@@ -24,10 +27,15 @@ def recording_info(path: Path) -> dict:
     from mcap.reader import make_reader
 
     path = Path(path)
+    check_path_names(path, "record info")
     if path.is_dir():
         raise BreakfastError(f"{path} is a directory; give a recording (.mcap) file")
-    if not path.is_file():
-        raise BreakfastError(f"{path}: no such recording")
+    try:
+        st = os.stat(path)
+    except OSError:
+        raise BreakfastError(f"{path}: no such recording") from None
+    if not stat.S_ISREG(st.st_mode):  # a FIFO or a device would block or never end
+        raise BreakfastError(f"{path}: not a regular file; give a recording (.mcap) file")
     try:
         with open(path, "rb") as f:
             reader = make_reader(f)
@@ -42,9 +50,11 @@ def recording_info(path: Path) -> dict:
                 topics.append({"topic": ch.topic, "schema": schema.name if schema else None,
                                "encoding": ch.message_encoding, "messages": int(counts.get(cid, 0))})
             metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    except BreakfastError:
+        raise
     except McapError as exc:
         raise BreakfastError(f"{path}: not a readable MCAP file ({exc})") from None
-    except (ValueError, EOFError, OSError) as exc:  # a truncated or foreign file
+    except Exception as exc:  # noqa: BLE001 - a truncated or foreign file fails in the parser in many ways
         raise BreakfastError(f"{path}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
     outcome = None
     if "outcome" in metadata:
