@@ -11,7 +11,7 @@ is what gets taught; a difference between the two is the paper's learning error 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +24,7 @@ class SimTeach:
     placed: list[str]
     seen: list[str]  # catalog order, each label once
     detections: list  # fused Detections
+    views: list = field(default_factory=list, repr=False)  # [(Frame, [Detection])]: what the robot looked at
 
     @property
     def learning_error(self) -> bool:
@@ -61,7 +62,7 @@ def see_sim_placement(scene, catalog, items, seed: int = 0, detector=None) -> Si
     with open_world(scene, catalog, seed=seed) as world:
         world.place_on_dining(items, np.random.default_rng(seed))
         obs = observe_table(world, scene.dining.name, det, seed=seed)
-    return SimTeach(items, _unique_in_catalog_order([d.label for d in obs.objects], catalog), obs.objects)
+    return SimTeach(items, _unique_in_catalog_order([d.label for d in obs.objects], catalog), obs.objects, obs.views)
 
 
 def read_rgb(path: Path) -> np.ndarray:
