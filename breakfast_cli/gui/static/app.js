@@ -4,7 +4,7 @@
 
 const $ = (id) => document.getElementById(id);
 const token = document.querySelector('meta[name="breakfast-token"]').content;
-const live = { frames: 0, latencies: [], lastFrame: null };  // read by tests and bench/bench_gui.py
+const live = { frames: 0, latencies: [], lastFrame: null, steps: [], progress: [], labels: [], rooms: 0 };  // read by tests and bench/bench_gui.py
 window.breakfastLive = live;
 let catalog = { objects: [], sim: false };
 let pending = null;  // the surprise on show
@@ -303,15 +303,25 @@ function connect() {
     live.lastFrame = d.index;
     showFrame(d.jpeg, d);
   });
-  es.addEventListener("detections", (e) => drawBoxes(JSON.parse(e.data)));
+  es.addEventListener("detections", (e) => {
+    const d = JSON.parse(e.data);
+    for (const b of d.boxes) if (!live.labels.includes(b.label)) live.labels.push(b.label);
+    drawBoxes(d);
+  });
   es.addEventListener("room", (e) => {
     const d = JSON.parse(e.data);
+    live.rooms += 1;
     $("room").src = "data:image/jpeg;base64," + d.jpeg;
     $("room").alt = "The room" + (d.sim_time !== null ? " at " + d.sim_time.toFixed(1) + " s" : "");
   });
-  es.addEventListener("step", (e) => { $("step").textContent = JSON.parse(e.data).text; });
+  es.addEventListener("step", (e) => {
+    const text = JSON.parse(e.data).text;
+    live.steps.push(text);
+    $("step").textContent = text;
+  });
   es.addEventListener("progress", (e) => {
     const d = JSON.parse(e.data);
+    live.progress.push([d.done, d.of]);
     $("progress").max = Math.max(1, d.of); $("progress").value = d.done;
     $("progress-text").textContent = d.done + " of " + d.of + (d.object ? ": " + d.object : "");
   });

@@ -1,0 +1,234 @@
+"""`breakfast gui` in a real headless Chromium against a real server process on 127.0.0.1."""
+
+from __future__ import annotations
+
+import json
+import urllib.error
+import urllib.request
+
+import pytest
+
+from gui_support import browser_or_skip, chromium, gui_server
+
+WAIT = 60
+
+
+def _wait(driver, condition, timeout=WAIT):
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    return WebDriverWait(driver, timeout, poll_frequency=0.1).until(condition)
+
+
+def _message(driver, contains: str):
+    from selenium.webdriver.common.by import By
+
+    _wait(driver, lambda d: contains in d.find_element(By.ID, "message").text)
+    return driver.find_element(By.ID, "message").text
+
+
+def _open(driver, url):
+    driver.get(url)
+    _wait(driver, lambda d: d.execute_script("return document.body.dataset.ready") == "1")
+
+
+def _log(home) -> list[dict]:
+    return [json.loads(line) for line in (home / "gui_log.jsonl").read_text().splitlines()]
+
+
+def _request(url, method="GET", body=None, headers=None):
+    req = urllib.request.Request(url, method=method, data=None if body is None else json.dumps(body).encode(),
+                                 headers=headers or {})
+    try:
+        with urllib.request.urlopen(req, timeout=30) as r:
+            return r.status, r.read(), dict(r.headers)
+    except urllib.error.HTTPError as exc:
+        return exc.code, exc.read(), dict(exc.headers)
+
+
+def test_gui_without_the_simulation(run, home, tmp_path):
+    """Teach with pictures, Bring by name and least eaten, a misspelt item, Surprise -> Accept,
+    Surprise -> Reject (never offered again), a confirmed Forget; the study log holds them all."""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    browser_or_skip()
+    run("teach", "--from-file", "paper-7")
+    with gui_server(home, "--no-sim", "--seed", "0") as (url, _), chromium(tmp_path) as d:
+        _open(d, url)
+        assert d.find_element(By.CSS_SELECTOR, "label[for=name]").text == "Breakfast name"
+        # Teach: the name, three pictures (one by keyboard), the button by keyboard
+        d.find_element(By.ID, "name").send_keys("toast")
+        for item in ("bread", "butter"):
+            d.find_element(By.CSS_SELECTOR, f"#items input[value={item}]").click()
+        d.find_element(By.CSS_SELECTOR, "#items input[value=knife]").send_keys(Keys.SPACE)
+        img = d.find_element(By.CSS_SELECTOR, "label.item img[src*='bread']")
+        _wait(d, lambda _: d.execute_script("return arguments[0].naturalWidth", img) > 0)
+        d.find_element(By.ID, "teach").send_keys(Keys.ENTER)
+        assert "Taught 'toast': bread, butter, knife" in _message(d, "Taught")
+        _wait(d, lambda _: "toast" in d.find_element(By.ID, "memory").text)
+        assert run.json("memory", "show", "toast")["items"] == ["bread", "butter", "knife"]
+
+        # a misspelt item: the CLI's own message, in the page
+        d.find_element(By.ID, "name").clear()
+        d.find_element(By.ID, "name").send_keys("typo")
+        d.find_element(By.ID, "typed").send_keys("bread, mlik")
+        d.find_element(By.ID, "teach").click()
+        assert "unknown object 'mlik' (did you mean 'milk'?)" in _message(d, "did you mean")
+        assert "typo" not in [b["name"] for b in run.json("memory", "list")]
+
+        # Bring by name: no simulation, the task plan at once
+        d.find_element(By.ID, "name").clear()
+        d.find_element(By.ID, "name").send_keys("toast")
+        d.find_element(By.ID, "bring").click()
+        _message(d, "Planned 'toast'")
+        plan = d.find_element(By.ID, "plan").text
+        assert "bread" in plan and "knife" in plan
+        # Bring with an empty name: the least eaten of the last k days
+        d.find_element(By.ID, "name").clear()
+        d.find_element(By.ID, "bring").click()
+        _message(d, "for day 2")
+        assert "least often" in d.find_element(By.ID, "result").text
+        _wait(d, lambda _: "toast" in d.find_element(By.ID, "stm").text)
+        stm = run.json("stm", "show")
+        assert [x["reason"] for x in stm["window"]] == ["requested", "least-eaten"]
+        assert stm["window"][1]["breakfast"] != "toast"  # toast was just eaten; others were not
+
+        # Surprise me, then Accept with a name
+        d.find_element(By.ID, "surprise").click()
+        _wait(d, lambda _: d.find_element(By.ID, "surprise-panel").is_displayed())
+        first = d.find_element(By.ID, "surprise-items").text.split(", ")
+        assert d.find_elements(By.CSS_SELECTOR, "#surprise-why li")
+        d.find_element(By.ID, "surprise-name").send_keys("robot-idea")
+        d.find_element(By.ID, "surprise-accept").click()
+        _message(d, "Kept as 'robot-idea'")
+        kept = run.json("memory", "show", "robot-idea")
+        assert kept["items"] == first and kept["origin"] == "surprise"
+
+        # Surprise me, then Reject: with the same seed, the same set would come back if it could
+        d.find_element(By.ID, "surprise").click()
+        _wait(d, lambda _: d.find_element(By.ID, "surprise-items").text.split(", ") != first)
+        second = d.find_element(By.ID, "surprise-items").text.split(", ")
+        d.find_element(By.ID, "surprise-reject").click()
+        _message(d, "will not be proposed again")
+        assert run.json("memory", "rejected")[0]["items"] == second
+        d.find_element(By.ID, "surprise").click()
+        _message(d, "Here is a new breakfast")
+        third = d.find_element(By.ID, "surprise-items").text.split(", ")
+        assert third != second and third != first
+
+        # Forget, confirmed in a dialog
+        row = [r for r in d.find_elements(By.CSS_SELECTOR, "#memory tbody tr") if r.text.startswith("toast")][0]
+        row.find_element(By.TAG_NAME, "button").click()
+        _wait(d, lambda _: d.find_element(By.ID, "confirm").is_displayed())
+        d.find_element(By.ID, "confirm-yes").click()
+        _message(d, "Forgot 'toast'")
+        assert "toast" not in [b["name"] for b in run.json("memory", "list")]
+
+    log = _log(home)
+    assert [(e["action"], e["outcome"]["ok"]) for e in log] == [
+        ("teach", True), ("teach", False), ("bring", True), ("bring", True), ("surprise", True), ("accept", True),
+        ("surprise", True), ("reject", True), ("surprise", True), ("forget", True)]
+    assert log[0]["inputs"] == {"name": "toast", "items": ["bread", "butter", "knife"]}
+    assert "did you mean 'milk'" in log[1]["outcome"]["error"]
+    assert log[3]["outcome"]["reason"] == "least-eaten" and log[5]["outcome"]["name"] == "robot-idea"
+    assert log[7]["outcome"]["items"] == second
+    for e in log:
+        assert set(e) == {"time", "finished", "action", "inputs", "outcome"} and e["time"] <= e["finished"]
+
+
+def test_gui_with_the_robot(run, home, tmp_path):
+    """--sim: Teach by placing (the robot looks), Bring one object live (frames, boxes, step,
+    progress, outcome, the dining table), and a second Bring meanwhile gets 'busy'."""
+    from selenium.webdriver.common.by import By
+
+    browser_or_skip()
+    with gui_server(home, "--sim") as (url, _), chromium(tmp_path) as d:
+        _open(d, url)
+        d.find_element(By.ID, "name").send_keys("fruit")
+        d.find_element(By.CSS_SELECTOR, "#items input[value=apple]").click()
+        d.find_element(By.ID, "teach").click()
+        text = _message(d, "Taught 'fruit'")
+        taught = run.json("memory", "show", "fruit")
+        assert taught["source"] == "sim" and f"the robot saw {', '.join(taught['items'])}" in text
+        assert d.find_element(By.ID, "head").get_attribute("src").startswith("data:image/jpeg")
+
+        d.find_element(By.ID, "bring").click()  # the empty name: the least eaten, the only one
+        _wait(d, lambda _: d.execute_script("return document.body.dataset.job") == "running")
+        # a second Bring from another page while the robot works
+        first = d.current_window_handle
+        d.switch_to.new_window("tab")
+        _open(d, url)
+        assert "working" in d.find_element(By.ID, "robot-state").text
+        d.find_element(By.ID, "bring").click()
+        assert "the robot is busy" in _message(d, "busy")
+        d.close()
+        d.switch_to.window(first)
+
+        _message(d, "The robot is done")
+        live = d.execute_script("return window.breakfastLive")
+        assert live["frames"] >= 1 and live["rooms"] >= 2 and live["steps"]
+        assert any(p[0] < p[1] for p in live["progress"]) and live["progress"][-1] == [len(taught["items"])] * 2
+        assert set(live["labels"]) & set(taught["items"])  # the robot's detector boxed what it fetched
+        outcome = d.find_element(By.ID, "outcome").text
+        for item in taught["items"]:
+            assert item in outcome
+        assert "PE" in outcome and "GE" in outcome
+        _wait(d, lambda _: d.find_element(By.ID, "table-figure").is_displayed())
+        day = run.json("stm", "show")["window"][0]
+        assert day["breakfast"] == "fruit" and day["reason"] == "least-eaten"
+
+    log = _log(home)
+    assert [(e["action"], e["outcome"]["status"]) for e in log] == [("teach", 200), ("bring", 409), ("bring", 200)]
+    assert "the robot is busy" in log[1]["outcome"]["error"]
+    assert {o["item"] for o in log[2]["outcome"]["objects"]} == set(taught["items"])
+
+
+def test_gui_token_and_origin(run, home):
+    """With a token every request needs it; a change needs it in the header and the page's Origin."""
+    run("teach", "--from-file", "paper-7")
+    token = "t0k3n-for-the-study-0123456789"
+    with gui_server(home, "--token", token) as (url, _):
+        assert url.endswith(f"?token={token}")
+        base = url.split("?")[0]
+        origin = base.rstrip("/")
+        status, _, _ = _request(base)
+        assert status == 401
+        status, body, headers = _request(url)
+        assert status == 200 and f'content="{token}"' in body.decode()
+        assert "SameSite=Strict" in headers.get("set-cookie", "") and "default-src 'self'" in headers["content-security-policy"]
+        assert _request(base + "api/memory")[0] == 401
+        assert _request(base + f"api/memory?token={token}x")[0] == 401
+        teach = {"name": "toast", "items": ["bread", "butter"]}
+        json_h = {"Content-Type": "application/json", "Origin": origin}
+        # the token in the query or a cookie is not enough for a change; a foreign Origin never is
+        assert _request(base + f"api/teach?token={token}", "POST", teach, json_h)[0] == 401
+        assert _request(base + "api/teach", "POST", teach, {**json_h, "Cookie": f"breakfast_token={token}"})[0] == 401
+        assert _request(base + "api/teach", "POST", teach,
+                        {**json_h, "X-Breakfast-Token": token, "Origin": "http://evil.example"})[0] == 403
+        assert _request(base + "api/teach", "POST", teach,
+                        {"Content-Type": "text/plain", "Origin": origin, "X-Breakfast-Token": token})[0] == 415
+        big = {"name": "x" * 20000, "items": []}
+        assert _request(base + "api/teach", "POST", big, {**json_h, "X-Breakfast-Token": token})[0] == 413
+        assert "toast" not in [b["name"] for b in run.json("memory", "list")]
+        status, body, _ = _request(base + "api/teach", "POST", teach, {**json_h, "X-Breakfast-Token": token})
+        assert status == 200 and json.loads(body)["items"] == ["bread", "butter"]
+    assert [e["action"] for e in _log(home)] == ["teach"]  # refused requests never reached an action
+
+
+def test_gui_loopback_host_check(run, home):
+    """On 127.0.0.1 without a token, a Host naming another site is refused (DNS rebinding)."""
+    with gui_server(home) as (url, _):
+        assert _request(url)[0] == 200
+        assert _request(url + "api/status", headers={"Host": "evil.example:80"})[0] == 421
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--host", "not-an-address"], "--host must be an IP address"),
+    (["--port", "70000"], "--port must be from 0"),
+    (["--token", "short"], "--token must be 16 to 256 characters"),
+    (["--robot", "android"], "unknown robot 'android'"),
+    (["--household", "castle"], "castle"),
+])
+def test_gui_bad_options(run, args, message):
+    result = run("gui", *args, code=2)
+    assert message in result.stderr
