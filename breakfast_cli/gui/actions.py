@@ -138,8 +138,11 @@ def teach(checked) -> dict:
     from breakfast_cli.gui.live import boxes_doc, jpeg_b64
     from breakfast_cli.perception import teaching
 
-    result = teaching.see_sim_placement(state.scene, state.catalog, what, 0, state.detector())
-    views = [{"jpeg": jpeg_b64(f.rgb), **boxes_doc(dets, f.rgb.shape[1], f.rgb.shape[0])} for f, dets in result.views]
+    looked = LookedAt(state.detector())
+    opts = state.setup_options
+    result = teaching.see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts["robot"],
+                                        robot_seed=opts["robot_seed"], camera_correction=opts.get("camera_correction"))
+    views = [{"jpeg": jpeg_b64(rgb), **boxes_doc(dets, rgb.shape[1], rgb.shape[0])} for rgb, dets in looked.views]
     doc = {"name": name, "placed": result.placed, "seen": result.seen, "learning_error": result.learning_error,
            "missed": result.missed, "extra": result.extra, "source": "sim", "views": views}
     if not result.seen:
@@ -148,6 +151,23 @@ def teach(checked) -> dict:
     episodic.teach(state.store, state.catalog, [b])
     doc["items"] = list(b.items)
     return doc
+
+
+class LookedAt:
+    """The robot's detector, unchanged, keeping each image it was shown with its detections
+    (what the robot looked at while being taught, for the page)."""
+
+    def __init__(self, detector):
+        self._detector = detector
+        self.views: list = []
+
+    def detect(self, rgb, depth, intrinsics, pose):
+        dets = self._detector.detect(rgb, depth, intrinsics, pose)
+        self.views.append((rgb.copy(), list(dets)))
+        return dets
+
+    def __getattr__(self, name):
+        return getattr(self._detector, name)
 
 
 # -- bring --------------------------------------------------------------------------------------

@@ -23,6 +23,7 @@ import threading
 import time
 
 ROOM_EVERY_S = 0.5  # wall seconds between room views (each is a 320x240 render)
+ROOM_TICK_S = 0.1  # simulated seconds between looks at the wall clock (the body's timer)
 FRAME_EVERY_S = 0.1  # at most this often a head-camera frame goes to the page
 QUEUE = 32  # events queued per page before old frames are dropped
 KEPT = ("job", "frame", "detections", "room", "step", "progress", "table", "done")  # replayed to a late page
@@ -106,7 +107,11 @@ def item_in(text: str, items) -> str | None:
 
 
 class LiveView:
-    """An episode observer on the world's side: head frames, room view, step and progress."""
+    """An episode observer on the world's side: head frames, room view, step and progress.
+
+    The room view is rendered from the body's timer (every ROOM_TICK_S simulated seconds it
+    looks at the wall clock and renders at most once per ``room_every`` wall seconds), so its
+    cost follows wall time, not how fast the simulation runs."""
 
     def __init__(self, channel: Channel, items, room_every: float = ROOM_EVERY_S, frame_every: float = FRAME_EVERY_S):
         self.channel = channel
@@ -116,6 +121,7 @@ class LiveView:
         self.done: list[str] = []  # objects whose place (or hand-over) step has begun
         self.frames = 0
         self._world = None
+        self._body = None
         self._camera = None
         self._last_room = 0.0
         self._last_frame = 0.0
@@ -125,10 +131,15 @@ class LiveView:
     def attach(self, world, body) -> None:
         from breakfast_cli.world.room_camera import room_camera
 
-        self._world = world
+        self._world, self._body = world, body
         self._camera = room_camera(world.scene)
         self._progress(None, "starting")
         self._room(0.0)
+        body.every(ROOM_TICK_S, self._tick)  # the body's one timer: a GUI run records no video
+
+    def _tick(self, sim_time: float) -> None:
+        if time.monotonic() - self._last_room >= self.room_every:
+            self._room(sim_time)
 
     def on_frame(self, sim_time: float, frame) -> None:
         taken = time.time()
@@ -139,11 +150,6 @@ class LiveView:
         h, w = frame.rgb.shape[:2]
         self.channel.publish("frame", {"jpeg": jpeg_b64(frame.rgb), "w": w, "h": h, "index": int(frame.index),
                                        "sim_time": round(float(sim_time), 2), "taken": taken})
-
-    def on_sensor(self, sim_time: float, topic: str, data) -> None:
-        # odometry comes every physics step: the clock for the room view, throttled by wall time
-        if topic == "odometry" and time.monotonic() - self._last_room >= self.room_every:
-            self._room(sim_time)
 
     def on_publish(self, sim_time: float, topic: str, data) -> None:
         if topic != "narration":
@@ -156,12 +162,15 @@ class LiveView:
         self._progress(item, text)
 
     def finish(self):
+        self._body.every(None, None)
         self._progress(None, "done", final=True)
         self._room(None)
         self.channel.publish("table", {"jpeg": jpeg_b64(dining_picture(self._world))})
         return None  # the run's JSON gets no key from the page
 
     def discard(self) -> None:
+        if self._body is not None:
+            self._body.every(None, None)
         self._progress(None, "stopped", final=True)
 
     # -- what the page is sent ----------------------------------------------------------------
