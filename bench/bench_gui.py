@@ -10,7 +10,10 @@
   machine, one clock): median, 95th percentile and max.
 * CPU added: the same setup (same seed) run in-process ``--setups`` times without and with the
   page's observer and detection tap feeding a Channel that one subscriber drains as a page's
-  event stream would; process CPU seconds (all threads) and wall seconds, medians.
+  event stream would.  The GUI's own CPU (thread CPU time inside the observer's and the tap's
+  calls, plus the event loop's thread) over the setup's CPU seconds is the figure; whole-setup
+  CPU and wall seconds with and without, medians, are printed beside it (on a loaded machine
+  their difference is mostly noise).
 
 Targets (the GUI's issue): ready < 300 ms, latency < 0.5 s, CPU added < 10 %.
 Needs the gui extra, selenium and Debian's chromium + chromium-driver.
@@ -121,16 +124,59 @@ def cpu_added(items: list[str], setups: int, seed: int = 0) -> dict:
             received["bytes"] += len(text)
 
     threading.Thread(target=loop.run_forever, daemon=True).start()
-    asyncio.run_coroutine_threadsafe(page(), loop)
+    reader = asyncio.run_coroutine_threadsafe(page(), loop)
+    own = {"cpu": 0.0}  # CPU seconds spent in the page's observer and tap themselves (their threads)
+
+    class TimedView(LiveView):
+        def _timed(self, fn, *args):
+            c0 = time.thread_time()
+            try:
+                return fn(*args)
+            finally:
+                own["cpu"] += time.thread_time() - c0
+
+        def attach(self, world, body):
+            return self._timed(super().attach, world, body)
+
+        def on_frame(self, t, frame):
+            return self._timed(super().on_frame, t, frame)
+
+        def on_publish(self, t, topic, data):
+            return self._timed(super().on_publish, t, topic, data)
+
+        def _tick(self, t):
+            return self._timed(super()._tick, t)
+
+        def finish(self):
+            return self._timed(super().finish)
+
+    def timed_tap(detect):
+        tapped = tap_detections(lambda *a: detect_box["dets"], channel)
+
+        def run(rgb, depth, intr, pose):
+            detect_box["dets"] = detect(rgb, depth, intr, pose)  # the robot's own detection: not the GUI's cost
+            c0 = time.thread_time()
+            try:
+                return tapped(rgb, depth, intr, pose)
+            finally:
+                own["cpu"] += time.thread_time() - c0
+
+        return run
+
+    detect_box = {}
+
+    async def loop_cpu():
+        return time.thread_time()
 
     def one(with_gui: bool):
         c0, w0 = time.process_time(), time.monotonic()
-        kw = {"observers": [LiveView(channel, items)]} if with_gui else {}
-        det = tap_detections(detect, channel) if with_gui else detect
+        kw = {"observers": [TimedView(channel, items)]} if with_gui else {}
+        det = timed_tap(detect) if with_gui else detect
         result = run_setup(items, seed=seed, catalog=catalog, scene=scene, detect=det, **kw)
         return time.process_time() - c0, time.monotonic() - w0, result.to_json()
 
     one(False)  # warm-up: first-use costs (textures, imports) belong to neither
+    loop0 = asyncio.run_coroutine_threadsafe(loop_cpu(), loop).result()
     rows = {"without": [], "with": []}
     outcomes = {}
     for _ in range(setups):
@@ -138,12 +184,18 @@ def cpu_added(items: list[str], setups: int, seed: int = 0) -> dict:
             cpu, wall, doc = one(flag)
             rows[key].append((cpu, wall))
             outcomes.setdefault(key, json.dumps(doc["objects"], sort_keys=True))
+    time.sleep(0.2)  # the last events drained
+    loop_s = asyncio.run_coroutine_threadsafe(loop_cpu(), loop).result() - loop0
+    reader.cancel()
+    time.sleep(0.05)
     loop.call_soon_threadsafe(loop.stop)
     base = _median([c for c, _ in rows["without"]])
     gui = _median([c for c, _ in rows["with"]])
+    own_s = (own["cpu"] + loop_s) / setups
     return {"items": items, "setups": setups, "cpu_s_without": base, "cpu_s_with": gui,
             "wall_s_without": _median([w for _, w in rows["without"]]), "wall_s_with": _median([w for _, w in rows["with"]]),
-            "cpu_added_pct": 100.0 * (gui - base) / base, "events": received["events"], "event_mb": received["bytes"] / 1e6,
+            "cpu_added_pct": 100.0 * (gui - base) / base, "gui_own_cpu_s": own_s, "gui_own_pct": 100.0 * own_s / base,
+            "events_per_setup": received["events"] / setups, "events": received["events"], "event_mb": received["bytes"] / 1e6,
             "same_outcome": outcomes["without"] == outcomes["with"]}
 
 
@@ -168,10 +220,12 @@ def main(argv=None) -> int:
     print(f"frame latency ({latency['frames']} head frames, Bring {args.items}): median {latency['median_s'] * 1000:.0f} ms, "
           f"p95 {latency['p95_s'] * 1000:.0f} ms, max {latency['max_s'] * 1000:.0f} ms; target < 500 ms "
           f"({latency['rooms']} room views; server {latency['server_cpu_s']:.2f} CPU s over {latency['wall_s']:.1f} wall s)")
-    print(f"CPU added to a setup of {args.items} (median of {cpu['setups']}): {cpu['cpu_s_without']:.2f} -> "
-          f"{cpu['cpu_s_with']:.2f} CPU s ({cpu['cpu_added_pct']:+.1f} %), wall {cpu['wall_s_without']:.2f} -> "
-          f"{cpu['wall_s_with']:.2f} s; {cpu['events']} events, {cpu['event_mb']:.1f} MB; "
-          f"same outcome: {cpu['same_outcome']}; target < 10 %")
+    print(f"CPU added to a setup of {args.items}: the page's observer, tap and event loop spent "
+          f"{cpu['gui_own_cpu_s']:.3f} CPU s a setup, {cpu['gui_own_pct']:.1f} % of the setup's {cpu['cpu_s_without']:.2f} "
+          f"CPU s; target < 10 %")
+    print(f"  whole setups, median of {cpu['setups']}: {cpu['cpu_s_without']:.2f} -> {cpu['cpu_s_with']:.2f} CPU s "
+          f"({cpu['cpu_added_pct']:+.1f} %), wall {cpu['wall_s_without']:.2f} -> {cpu['wall_s_with']:.2f} s; "
+          f"{cpu['events_per_setup']:.0f} events a setup; same outcome: {cpu['same_outcome']}")
     return 0
 
 

@@ -37,7 +37,7 @@ def main(argv=None) -> int:
         home = Path(tmp) / "home"
         subprocess.run([sys.executable, "-m", "breakfast_cli", "--home", str(home), "teach", "--from-file", "paper-7"],
                        check=True, capture_output=True)
-        with gui_server(home, "--sim", "--seed", "1") as (url, _), chromium(Path(tmp), size=(1360, 1120)) as d:
+        with gui_server(home, "--sim", "--seed", "1") as (url, _), chromium(Path(tmp), size=(1360, 1400)) as d:
             d.get(url)
             while d.execute_script("return document.body.dataset.ready") != "1":
                 time.sleep(0.05)

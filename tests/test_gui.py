@@ -152,6 +152,7 @@ def test_gui_with_the_robot(run, home, tmp_path):
         assert taught["source"] == "sim" and f"the robot saw {', '.join(taught['items'])}" in text
         assert d.find_element(By.ID, "head").get_attribute("src").startswith("data:image/jpeg")
 
+        d.find_element(By.ID, "name").clear()
         d.find_element(By.ID, "bring").click()  # the empty name: the least eaten, the only one
         _wait(d, lambda _: d.execute_script("return document.body.dataset.job") == "running")
         # a second Bring from another page while the robot works

@@ -19,11 +19,11 @@ from __future__ import annotations
 import asyncio
 import base64
 import json
-import threading
 import time
 
 ROOM_EVERY_S = 0.5  # wall seconds between room views (each is a 320x240 render)
 ROOM_TICK_S = 0.1  # simulated seconds between looks at the wall clock (the body's timer)
+ROOM_CPU_SHARE = 0.05  # the room view waits while the page's work has cost more than this share of the run's CPU
 FRAME_EVERY_S = 0.1  # at most this often a head-camera frame goes to the page
 QUEUE = 32  # events queued per page before old frames are dropped
 KEPT = ("job", "frame", "detections", "room", "step", "progress", "table", "done")  # replayed to a late page
@@ -109,9 +109,11 @@ def item_in(text: str, items) -> str | None:
 class LiveView:
     """An episode observer on the world's side: head frames, room view, step and progress.
 
-    The room view is rendered from the body's timer (every ROOM_TICK_S simulated seconds it
-    looks at the wall clock and renders at most once per ``room_every`` wall seconds), so its
-    cost follows wall time, not how fast the simulation runs."""
+    The room view is rendered from the body's timer: every ROOM_TICK_S simulated seconds it
+    looks at the clocks, and renders at most once per ``room_every`` wall seconds and only
+    while everything this view has done so far cost under ROOM_CPU_SHARE of the process's CPU
+    since the run began.  On a loaded machine, where a run's wall time stretches, the room
+    view slows down with it instead of taking a larger share of the CPU."""
 
     def __init__(self, channel: Channel, items, room_every: float = ROOM_EVERY_S, frame_every: float = FRAME_EVERY_S):
         self.channel = channel
@@ -125,31 +127,42 @@ class LiveView:
         self._camera = None
         self._last_room = 0.0
         self._last_frame = 0.0
-        self._lock = threading.Lock()
+        self.cpu_spent = 0.0  # thread CPU seconds this view's own work took
+        self._cpu0 = 0.0
 
     # -- the observer interface (episode.py) -------------------------------------------------
     def attach(self, world, body) -> None:
         from breakfast_cli.world.room_camera import room_camera
 
+        self._cpu0 = time.process_time()
+        c0 = time.thread_time()
         self._world, self._body = world, body
         self._camera = room_camera(world.scene)
         self._progress(None, "starting")
         self._room(0.0)
         body.every(ROOM_TICK_S, self._tick)  # the body's one timer: a GUI run records no video
+        self.cpu_spent += time.thread_time() - c0
 
     def _tick(self, sim_time: float) -> None:
-        if time.monotonic() - self._last_room >= self.room_every:
-            self._room(sim_time)
+        if time.monotonic() - self._last_room < self.room_every:
+            return
+        if self.cpu_spent > ROOM_CPU_SHARE * (time.process_time() - self._cpu0):
+            return
+        c0 = time.thread_time()
+        self._room(sim_time)
+        self.cpu_spent += time.thread_time() - c0
 
     def on_frame(self, sim_time: float, frame) -> None:
         taken = time.time()
         if taken - self._last_frame < self.frame_every:
             return
+        c0 = time.thread_time()
         self._last_frame = taken
         self.frames += 1
         h, w = frame.rgb.shape[:2]
         self.channel.publish("frame", {"jpeg": jpeg_b64(frame.rgb), "w": w, "h": h, "index": int(frame.index),
                                        "sim_time": round(float(sim_time), 2), "taken": taken})
+        self.cpu_spent += time.thread_time() - c0
 
     def on_publish(self, sim_time: float, topic: str, data) -> None:
         if topic != "narration":

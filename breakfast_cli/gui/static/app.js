@@ -345,7 +345,12 @@ async function start() {
   $("surprise-accept").addEventListener("click", surpriseAccept);
   $("surprise-reject").addEventListener("click", surpriseReject);
   try {
-    const [cat, status] = await Promise.all([getJSON("/api/catalog"), getJSON("/api/status"), refreshMemory(), refreshSTM()]);
+    const [cat, status, waiting] = await Promise.all([getJSON("/api/catalog"), getJSON("/api/status"),
+                                                       getJSON("/api/surprise"), refreshMemory(), refreshSTM()]);
+    if (waiting.pending.length) {  // a surprise proposed before this page was opened still awaits its answer
+      showSurprise({ items: waiting.pending[0].items, explain: [] });
+      $("name").focus();
+    }
     catalog = cat;
     renderItems();
     $("robot-state").textContent = (status.busy ? "The robot is working: " + status.job.action : "The robot is free") +
