@@ -106,8 +106,9 @@ def test_gui_without_the_simulation(run, home, tmp_path):
 
         # Surprise me, then Reject: with the same seed, the same set would come back if it could
         d.find_element(By.ID, "surprise").click()
-        _wait(d, lambda _: d.find_element(By.ID, "surprise-items").text.split(", ") != first)
+        _wait(d, lambda _: d.find_element(By.ID, "surprise-panel").is_displayed())
         second = d.find_element(By.ID, "surprise-items").text.split(", ")
+        assert second != first  # accepted: in memory now, so no surprise
         d.find_element(By.ID, "surprise-reject").click()
         _message(d, "will not be proposed again")
         assert run.json("memory", "rejected")[0]["items"] == second
@@ -233,3 +234,12 @@ def test_gui_loopback_host_check(run, home):
 def test_gui_bad_options(run, args, message):
     result = run("gui", *args, code=2)
     assert message in result.stderr
+
+
+def test_gui_without_its_extra(run, monkeypatch):
+    """Without Starlette and uvicorn: one line naming the extra, before anything is bound."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "starlette", None)  # `import starlette` raises ImportError
+    result = run("gui", code=2)
+    assert "pip install 'breakfast-cli[gui]'" in result.stderr

@@ -176,6 +176,7 @@ class LiveView:
 
     def finish(self):
         self._body.every(None, None)
+        self.channel.publish("step", {"text": "done", "sim_time": round(float(self._body.sim_time), 2)})
         self._progress(None, "done", final=True)
         self._room(None)
         self.channel.publish("table", {"jpeg": jpeg_b64(dining_picture(self._world))})
@@ -208,7 +209,7 @@ def dining_picture(world):
     import cv2
 
     with tempfile.TemporaryDirectory(prefix="breakfast-gui-") as tmp:
-        path = Path(tmp) / "dining.png"
+        path = Path(tmp) / "dining.bmp"  # uncompressed: the round trip through a file costs nothing
         world.capture_dining(path)
         return cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB)
 
