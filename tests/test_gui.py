@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import urllib.error
 import urllib.request
 
@@ -165,6 +167,9 @@ def test_gui_with_the_robot(run, home, tmp_path):
         assert "the robot is busy" in _message(d, "busy")
         d.close()
         d.switch_to.window(first)
+        # a CLI command on the same store meanwhile waits for the store's lock, then works
+        cli = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(home), "teach", "toast",
+                                "--items", "bread,butter"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
         _message(d, "The robot is done")
         live = d.execute_script("return window.breakfastLive")
@@ -178,6 +183,9 @@ def test_gui_with_the_robot(run, home, tmp_path):
         _wait(d, lambda _: d.find_element(By.ID, "table-figure").is_displayed())
         day = run.json("stm", "show")["window"][0]
         assert day["breakfast"] == "fruit" and day["reason"] == "least-eaten"
+        out, err = cli.communicate(timeout=120)
+        assert cli.returncode == 0, err
+        assert [b["name"] for b in run.json("memory", "list")] == ["fruit", "toast"]
 
     log = _log(home)
     assert [(e["action"], e["outcome"]["status"]) for e in log] == [("teach", 200), ("bring", 409), ("bring", 200)]
@@ -217,6 +225,23 @@ def test_gui_token_and_origin(run, home):
     assert [e["action"] for e in _log(home)] == ["teach"]  # refused requests never reached an action
 
 
+def test_gui_page_with_a_token(run, home, tmp_path):
+    """The page opened from the printed URL works with its token: the cookie for reading and
+    events, the header for changes."""
+    from selenium.webdriver.common.by import By
+
+    browser_or_skip()
+    token = "another-study-token-0123456789"
+    with gui_server(home, "--token", token) as (url, _), chromium(tmp_path) as d:
+        _open(d, url)
+        d.find_element(By.ID, "name").send_keys("toast")
+        d.find_element(By.CSS_SELECTOR, "#items input[value=bread]").click()
+        d.find_element(By.ID, "teach").click()
+        _message(d, "Taught 'toast': bread")
+        _wait(d, lambda _: "toast" in d.find_element(By.ID, "memory").text)
+    assert run.json("memory", "show", "toast")["items"] == ["bread"]
+
+
 def test_gui_loopback_host_check(run, home):
     """On 127.0.0.1 without a token, a Host naming another site is refused (DNS rebinding)."""
     with gui_server(home) as (url, _):
@@ -243,3 +268,51 @@ def test_gui_without_its_extra(run, monkeypatch):
     monkeypatch.setitem(sys.modules, "starlette", None)  # `import starlette` raises ImportError
     result = run("gui", code=2)
     assert "pip install 'breakfast-cli[gui]'" in result.stderr
+
+
+def test_the_page_changes_no_run():
+    """The page's observer and detection tap watch a run; the same seed ends the same with them."""
+    import asyncio
+    import threading
+    import time
+
+    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.episode import default_detector, run_setup
+    from breakfast_cli.gui.live import Channel, LiveView, tap_detections
+    from breakfast_cli.scene import load_scene
+
+    catalog = load_catalog()
+    scene = load_scene(catalog=catalog)
+    detect = default_detector(catalog)
+    loop = asyncio.new_event_loop()
+    channel = Channel()
+    channel.bind(loop)
+    events: list[str] = []
+
+    async def page():
+        async for text in channel.subscribe():
+            events.append(text.split("\n", 1)[0])
+
+    thread = threading.Thread(target=loop.run_forever, daemon=True)
+    thread.start()
+    reader = asyncio.run_coroutine_threadsafe(page(), loop)
+    try:
+        plain = run_setup(["apple"], seed=3, catalog=catalog, scene=scene, detect=detect).to_json()
+        view = LiveView(channel, ["apple"])
+        watched = run_setup(["apple"], seed=3, catalog=catalog, scene=scene, detect=tap_detections(detect, channel),
+                            observers=[view]).to_json()
+        for _ in range(100):  # the page's loop drains what the run published
+            if "event: table" in events:
+                break
+            time.sleep(0.05)
+    finally:
+        loop.call_soon_threadsafe(reader.cancel)
+        time.sleep(0.1)
+        loop.call_soon_threadsafe(loop.stop)
+        thread.join(5)
+    for doc in (plain, watched):
+        doc.pop("wall_seconds")
+    assert watched == plain
+    assert view.frames >= 1 and view.done == ["apple"]
+    for kind in ("frame", "detections", "room", "step", "progress", "table"):
+        assert f"event: {kind}" in events

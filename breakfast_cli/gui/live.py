@@ -10,7 +10,7 @@
 
 Frames travel as JPEG, base64 in the event's JSON, stamped with the wall time the robot took
 them (``taken``, Unix seconds) so the page (and bench/bench_gui.py) can tell the latency.
-A page that cannot keep up loses old frames, never the newest one; a page that connects
+A page that cannot keep up loses its oldest events, never the newest; a page that connects
 late gets the last event of each kind first.  Nothing here feeds back into the run.
 """
 
@@ -24,7 +24,6 @@ import time
 ROOM_EVERY_S = 0.5  # wall seconds between room views (each is a 320x240 render)
 ROOM_TICK_S = 0.1  # simulated seconds between looks at the wall clock (the body's timer)
 ROOM_CPU_SHARE = 0.05  # the room view waits while the page's work has cost more than this share of the run's CPU
-FRAME_EVERY_S = 0.1  # at most this often a head-camera frame goes to the page
 QUEUE = 32  # events queued per page before old frames are dropped
 KEPT = ("job", "frame", "detections", "room", "step", "progress", "table", "done")  # replayed to a late page
 
@@ -115,18 +114,16 @@ class LiveView:
     since the run began.  On a loaded machine, where a run's wall time stretches, the room
     view slows down with it instead of taking a larger share of the CPU."""
 
-    def __init__(self, channel: Channel, items, room_every: float = ROOM_EVERY_S, frame_every: float = FRAME_EVERY_S):
+    def __init__(self, channel: Channel, items, room_every: float = ROOM_EVERY_S):
         self.channel = channel
         self.items = list(items)
         self.room_every = room_every
-        self.frame_every = frame_every
         self.done: list[str] = []  # objects whose place (or hand-over) step has begun
         self.frames = 0
         self._world = None
         self._body = None
         self._camera = None
         self._last_room = 0.0
-        self._last_frame = 0.0
         self.cpu_spent = 0.0  # thread CPU seconds this view's own work took
         self._cpu0 = 0.0
 
@@ -153,11 +150,10 @@ class LiveView:
         self.cpu_spent += time.thread_time() - c0
 
     def on_frame(self, sim_time: float, frame) -> None:
+        # every frame goes (the robot takes one per look, a few a second at most), so the
+        # detections the tap sends next are always drawn over the frame they came from
         taken = time.time()
-        if taken - self._last_frame < self.frame_every:
-            return
         c0 = time.thread_time()
-        self._last_frame = taken
         self.frames += 1
         h, w = frame.rgb.shape[:2]
         self.channel.publish("frame", {"jpeg": jpeg_b64(frame.rgb), "w": w, "h": h, "index": int(frame.index),
