@@ -6,8 +6,9 @@
   the page ``--loads`` times; ready is the page's own mark (catalog, memory and STM shown,
   events connected) in ms since the navigation began (performance.now()), first load apart.
 * frame latency: `breakfast gui --sim`, one Bring of ``--items`` from the page; for every
-  head-camera frame, the page's receive time minus the wall time the robot took it (one
-  machine, one clock): median, 95th percentile and max.
+  head-camera frame, the page's receive time minus the wall time the robot's hardware
+  handed the rendered frame to its observers (one machine, one clock): median, 95th
+  percentile and max.
 * CPU added: the same setup (same seed) run in-process ``--setups`` times without and with the
   page's observer and detection tap feeding a Channel that one subscriber drains as a page's
   event stream would.  The GUI's own CPU (thread CPU time inside the observer's and the tap's

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import queue
 import shutil
@@ -55,7 +56,8 @@ def chromium(tmp_path, size=(1400, 1800)):
 
 @contextlib.contextmanager
 def gui_server(home, *args, timeout: float = 90.0):
-    """`breakfast --home HOME gui --port 0 ARGS` on 127.0.0.1; yields (url, process); stopped by pid."""
+    """`breakfast --home HOME gui --port 0 ARGS` on 127.0.0.1; yields (url, process); stopped by pid.
+    With --json among ARGS, ``process.started`` is the line it printed, parsed."""
     cmd = [sys.executable, "-m", "breakfast_cli", "--home", str(home), "gui", "--port", "0", *map(str, args)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
     lines: queue.Queue = queue.Queue()
@@ -69,7 +71,10 @@ def gui_server(home, *args, timeout: float = 90.0):
                 line = lines.get(timeout=timeout)
             except queue.Empty:
                 raise AssertionError(f"no URL from breakfast gui; stderr: {''.join(err)}") from None
-            if "http://" in line:
+            if line.lstrip().startswith("{"):  # --json
+                proc.started = json.loads(line)
+                url = proc.started["url"]
+            elif "http://" in line:
                 url = line[line.index("http://"):].strip()
         proc.stderr_lines = err
         yield url, proc

@@ -244,7 +244,9 @@ def test_gui_page_with_a_token(run, home, tmp_path):
 
 def test_gui_loopback_host_check(run, home):
     """On 127.0.0.1 without a token, a Host naming another site is refused (DNS rebinding)."""
-    with gui_server(home) as (url, _):
+    with gui_server(home, "--json") as (url, proc):
+        doc = proc.started
+        assert doc["host"] == "127.0.0.1" and url == f"http://127.0.0.1:{doc['port']}/" and doc["sim"] is False
         assert _request(url)[0] == 200
         assert _request(url + "api/status", headers={"Host": "evil.example:80"})[0] == 421
 

@@ -23,6 +23,8 @@ REPRODUCERS = [
     (["reproduce", "creativity", "--seeds", "0..99999999999"], "each seed of --seeds"),
     (["reproduce", "creativity", "--seeds", "0..999999"], "holds 1000000 seeds; at most 10000"),
     (["graph", "--out", LONG], "longer than 255 bytes"),
+    (["serve", "fruit-plate", "--sim", "--video", "é" * 200], "longer than 255 bytes"),  # 400 bytes, not OSError
+    (["simulate-days", "--sim", "--video", "é" * 200], "longer than 255 bytes"),
     (["serve", "fruit-plate", "--sim", "--captures", "/proc/breakfast-x"], "--captures /proc/breakfast-x: cannot write"),
     (["serve", "fruit-plate", "--sim", "--captures", "/dev/null/x"], "/dev/null is not a directory"),
     (["simulate-days", "--days", "99999999999999999999"], "--days must be at most 365"),

@@ -57,6 +57,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                                             "none on 127.0.0.1, one generated and printed for any other address)."),
         seed: Optional[int] = typer.Option(None, "--seed", help="Seed of ties, surprises and the simulated household "
                                            "(default: fresh surprises and ties, household seed 0), as serve/surprise."),
+        json_out: bool = typer.Option(False, "--json", help="Print where it listens as one JSON line "
+                                      "({\"url\", \"host\", \"port\", \"home\", \"sim\"}) for a script."),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
         robot_seed: int = ROBOT_SEED_OPTION,
@@ -93,10 +95,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             sock.close()
             raise BreakfastError(f"cannot listen on {bind}:{port}: {exc.strerror or exc}") from None
         sock.listen(64)
-        run_server(settings, sock, bind, token, generated, loopback)
+        run_server(settings, sock, bind, token, generated, loopback, json_out)
 
 
-def run_server(settings, sock, bind: str, token: str | None, generated: bool, loopback: bool) -> None:
+def run_server(settings, sock, bind: str, token: str | None, generated: bool, loopback: bool,
+               json_out: bool = False) -> None:
     import uvicorn
 
     from breakfast_cli.gui.guard import allowed_hosts
@@ -108,8 +111,12 @@ def run_server(settings, sock, bind: str, token: str | None, generated: bool, lo
     url = f"http://{shown}:{port}/" + (f"?token={token}" if token else "")
     pictures = Thumbnails(settings.state(sim=False).catalog)
     app = make_app(settings, token, allowed_hosts(bind, port) if loopback else None, pictures)
-    typer.echo(f"breakfast gui on {settings.home} ({'simulated robot' if settings.sim else 'no simulation'}): {url}",
-               nl=True)
+    if json_out:
+        import json
+
+        typer.echo(json.dumps({"url": url, "host": bind, "port": port, "home": str(settings.home), "sim": settings.sim}))
+    else:
+        typer.echo(f"breakfast gui on {settings.home} ({'simulated robot' if settings.sim else 'no simulation'}): {url}")
     if generated:
         typer.echo("the token above was generated for this run; it is not shown again", err=True)
     import sys
