@@ -32,9 +32,6 @@ from breakfast_cli.robot.model import KinematicModel
 from breakfast_cli.robot.spec import (ARM_JOINTS, ARM_MAX_VEL, FINGERS, GRIP_FORCE, GRIPPER_MAX, HEAD_JOINTS)
 
 SENSED_JOINTS = ARM_JOINTS + ("torso_lift",) + HEAD_JOINTS + FINGERS
-# "stalled" means pushing at the force limit (control_msgs/GripperCommand); the servo's
-# reported effort when blocked sits at about 0.7 of its limit, so half of it is the bar
-HELD_EFFORT = 0.5 * GRIP_FORCE
 # an open finger held at its opening by its servo, loaded by a push of this many newtons
 PUSHED_EFFORT = 5.0
 
@@ -259,10 +256,13 @@ class Robot:
         return self.hw.gripper_state()
 
     def holding(self) -> bool:
-        """What a Fetch's grasp check reads: the closing fingers stalled at their force limit
-        on something (not at their goal) and not shut."""
+        """What a Fetch's grasp check reads: the closing fingers held off their goal by
+        something (the gap wider than the goal's tolerance and than a shut hand).  Not the
+        `stalled` flag or the effort: a held object's fingers creep for a moment when the arm
+        or the base swings it, and the simulated servo's effort reading swings with the
+        contact solver from step to step; one reading taken then must not read as a drop."""
         g = self.hw.gripper_state()
-        return g["stalled"] and g["effort"] >= HELD_EFFORT and g["position"] > 0.006
+        return not g["reached_goal"] and g["position"] > 0.006
 
     def pushed_open_fingers(self) -> bool:
         """The open fingers are pushed off their opening (a finger met something)."""
