@@ -16,7 +16,7 @@
   CPU and wall seconds with and without, medians, are printed beside it (on a loaded machine
   their difference is mostly noise).
 
-Targets (the GUI's issue): ready < 300 ms, latency < 0.5 s, CPU added < 10 %.
+Targets: ready < 300 ms, latency < 0.5 s, CPU added < 10 %.
 Needs the gui extra, selenium and Debian's chromium + chromium-driver.
 """
 
