@@ -48,7 +48,7 @@ def check_video_file(path: Path, name: str = "--video") -> Path:
     """A video file we can write: a known extension, a writable place, .mp4's extra installed."""
     from breakfast_cli.cli_support import check_output_file, check_path_names
 
-    check_path_names(Path(path), name)  # before any stat: a name over 255 bytes is an OSError there
+    check_path_names(Path(path), name)  # a name over 255 bytes: one line, not OSError from is_dir()
     if Path(path).is_dir():
         check_output_file(Path(path), name)  # "is a directory; give a file name"
     fmt = video_format(path, name)
