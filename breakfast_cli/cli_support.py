@@ -15,7 +15,8 @@ Each raises BreakfastError (one line, exit 2) naming the option and the bound:
   (probed with a temporary entry that is removed at once: os.access is no answer for root
   under /proc), never an existing file, every name at most 255 bytes;
 * ``check_output_file(path, name)``: a file whose directory exists and is writable, not a
-  directory, its name at most 255 bytes.
+  directory, not a device, FIFO or socket (but /dev/null, which discards: outputs.py), its
+  name at most 255 bytes.
 
 ``command()`` applies them before the body runs: every numeric option by its parameter name
 (``OPTION_BOUNDS``: a new option named ``robot_seed``, ``shard`` or ``images`` is covered by
@@ -406,10 +407,11 @@ def check_output_dir(path: Path, name: str) -> Path:
 
 def check_output_file(path: Path, name: str) -> Path:
     """A file in an existing, writable directory; not a directory itself."""
+    from breakfast_cli.outputs import check_target
+
     path = Path(path)
     check_path_names(path, name)
-    if path.is_dir():
-        raise BreakfastError(f"{name} {path} is a directory; give a file name")
+    check_target(path, name)  # a device, FIFO, socket (but /dev/null), directory or dangling link: refused
     parent = path.absolute().parent
     if not parent.is_dir():
         raise BreakfastError(f"{name} {path}: directory {parent} does not exist")
@@ -418,7 +420,11 @@ def check_output_file(path: Path, name: str) -> Path:
             os.close(os.open(path, os.O_WRONLY | os.O_APPEND | getattr(os, "O_NONBLOCK", 0)))
         except OSError as exc:
             raise BreakfastError(f"{name} {path}: cannot write it ({exc.strerror or exc})") from None
-        return path
+        from breakfast_cli.outputs import is_devnull
+
+        if is_devnull(path):
+            return path
+        parent = Path(os.path.realpath(path)).parent  # the file is replaced by a rename in its directory
     _probe_dir(parent, name, path)
     return path
 

@@ -33,25 +33,42 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Merge shard files into the report and JSON that one run over all their tasks gives."""
-        from breakfast_cli.commands.reproduce_cmds import (check_report_dir, emit_robot_doc, make_report_dir, robot_doc,
-                                                           write_results)
+        from breakfast_cli.commands.reproduce_cmds import emit_robot_doc, robot_doc, write_results
         from breakfast_cli.experiments.robot_runs import RunConfig, build_plan
-        from breakfast_cli.orchestration.shards import check_same_config, merged_results, read_shard
+        from breakfast_cli.orchestration.shards import check_same_config, merged_results, read_shard, schedule_keys
         from breakfast_cli.orchestration.tasks import write_captures
+        from breakfast_cli.outputs import staged_dir
 
         state = get_state(ctx)
-        docs = [read_shard(p) for p in shards]
+        docs = [read_shard(p) for p in shards]  # each validated against the shard schema (shard_schema.py)
+        config_doc = check_same_config(docs)
         try:
-            config = RunConfig.from_json(check_same_config(docs))
+            config = RunConfig.from_json(config_doc)
         except TypeError as exc:
             raise BreakfastError(f"{docs[0]['path']}: a configuration this breakfast-cli does not know ({exc})") from None
         _check_household(config, state, docs[0]["path"])
-        check_report_dir(out)
+        keys = schedule_keys(config_doc)
+        results = merged_results(docs, keys)  # every task exactly once, before the schedule is planned
         plan = build_plan(config, state)
-        results = merged_results(docs, plan.tasks)  # every task exactly once, before anything is written
-        make_report_dir(out)
-        for task in plan.tasks:
-            write_captures(out / "captures", task, results[task.key])
-        doc = robot_doc(plan, results, state, out)
-        write_results(out, doc)
+        if [t.key for t in plan.tasks] != keys:
+            raise BreakfastError(f"{docs[0]['path']}: its configuration plans other tasks than the shards hold")
+        _check_items(plan.tasks, results, docs)
+        with staged_dir(out) as stage:  # built beside --out, moved into place only when complete
+            for task in plan.tasks:
+                write_captures(stage / "captures", task, results[task.key])
+            doc = robot_doc(plan, results, state, out, stage=stage)
+            write_results(stage, doc)
         emit_robot_doc(config, doc, json_out)
+
+
+def _check_items(tasks, results, docs) -> None:
+    """A setup's scored objects are among what it was asked to set up (each once)."""
+    owner = {key: d["path"] for d in docs for key in d["tasks"]}
+    for task in tasks:
+        outcome = results[task.key].get("outcome")
+        if outcome is None:
+            continue
+        items = [o["item"] for o in outcome["objects"]]
+        if len(set(items)) != len(items) or not set(items) <= set(task.items):
+            raise BreakfastError(f"{owner[task.key]}: results[{task.key!r}].outcome.objects: items {items[:8]} are "
+                                 f"not the task's ({', '.join(task.items)})")

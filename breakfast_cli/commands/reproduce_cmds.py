@@ -13,6 +13,7 @@ from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY
                                        ROBOT_SEED_OPTION, apply_sim_options, check_output_dir, command, console,
                                        emit_json, get_state, parse_seed_range)
 from breakfast_cli.errors import BreakfastError
+from breakfast_cli.outputs import write_file
 from breakfast_cli.text import plural
 
 SEEDS_HELP = "Seeds, A..B: each seed is one 15-day household history."
@@ -47,9 +48,10 @@ def _run_table(state, config, scheduler, workers, shard, out, json_out) -> None:
     emit_robot_doc(config, robot_doc(plan, results, state), json_out)
 
 
-def robot_doc(plan, results, state, out: Path | None = None) -> dict:
+def robot_doc(plan, results, state, out: Path | None = None, stage: Path | None = None) -> dict:
     """The JSON of the command the plan was made for (``plan.config.command``), from its tasks' results;
-    the same for one run and for merged shards.  ``all`` also writes OUT/report.md."""
+    the same for one run and for merged shards.  ``all`` also writes OUT/report.md (into ``stage``
+    when the report is built in a staging directory that becomes OUT: reproduce merge)."""
     from breakfast_cli.commands.serve_cmds import sim_protocol_doc
     from breakfast_cli.experiments import paper_tables as pt
     from breakfast_cli.experiments.robot_runs import learning_errors, protocol_runs, surprise_rows
@@ -70,7 +72,7 @@ def robot_doc(plan, results, state, out: Path | None = None) -> dict:
           "accuracy": accuracy, "timing": timing}
     if config.command == "table1":
         return {**t1, **labels}
-    return {**_all_doc(config, state, t1, pt.table2(runs, state.catalog), t3, out), **labels}
+    return {**_all_doc(config, state, t1, pt.table2(runs, state.catalog), t3, out, stage or out), **labels}
 
 
 def robot_labels(state, config=None) -> dict:
@@ -82,7 +84,7 @@ def robot_labels(state, config=None) -> dict:
     return {"robot": options["robot"], "household": household_label(state.scene.source), "recovery": options["recovery"]}
 
 
-def _all_doc(config, state, t1, t2, t3, out: Path) -> dict:
+def _all_doc(config, state, t1, t2, t3, out: Path, stage: Path) -> dict:
     from breakfast_cli.experiments import creativity as cx
     from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.resources import preset_path
@@ -92,14 +94,14 @@ def _all_doc(config, state, t1, t2, t3, out: Path) -> dict:
         mem = load_preset(preset_path(preset), state.catalog)
         creativity.append({"preset": preset, **cx.reproduce(mem, state.catalog, n, list(config.creativity_seeds))})
     report = _report(t1, t2, t3, creativity, list(config.seeds), config.days, list(config.creativity_seeds),
-                     out, out / "captures", cx)
-    (out / "report.md").write_text(report, encoding="utf-8")
+                     stage, stage / "captures", cx)
+    write_file(stage / "report.md", report)
     return {"table1": t1, "table2": {"rows": t2}, "table3": t3, "creativity": creativity, "report": str(out / "report.md")}
 
 
 def write_results(out: Path, doc: dict) -> None:
     """OUT/results.json: the command's JSON beside its report."""
-    (out / "results.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    write_file(out / "results.json", json.dumps(doc, indent=2) + "\n")
 
 
 def emit_robot_doc(config, doc, json_out: bool) -> None:
@@ -334,7 +336,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                                          "recovery": d["recovery"], "table1": d["table1"], "table2": d["table2"],
                                          "table3": d["table3"], "report": d["report"]} for label, d in docs]}
         doc["report"] = str(out / "report.md")
-        (out / "report.md").write_text(_robots_report(docs, seeds_, days, out), encoding="utf-8")
+        write_file(out / "report.md", _robots_report(docs, seeds_, days, out))
         write_results(out, doc)
         if json_out:
             emit_json(doc)

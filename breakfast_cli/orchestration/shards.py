@@ -14,7 +14,6 @@ from __future__ import annotations
 import base64
 import json
 import os
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 
@@ -87,20 +86,15 @@ def write_shard(path: Path, config, k: int, n: int, tasks: list, results: dict) 
         "tasks": [t.key for t in tasks],
         "results": {t.key: _encode(t, results[t.key]) for t in tasks},
     }
+    from breakfast_cli.outputs import os_error, write_file
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    umask = os.umask(0)
-    os.umask(umask)
     try:
-        os.fchmod(fd, 0o666 & ~umask)  # mkstemp's 0600 would keep a CI artifact from its readers
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(doc, fh)
-            fh.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise os_error(path, exc) from None
+    # a temporary file beside it, renamed when complete; /dev/null discards; ENOSPC is one line
+    write_file(path, json.dumps(doc) + "\n", "--out")
 
 
 def _shard_limits():
@@ -123,8 +117,9 @@ def read_shard(path: Path) -> dict:
     for key, kind in (("config", dict), ("tasks", list), ("results", dict), ("shard", str)):
         if not isinstance(doc.get(key), kind):
             raise BreakfastError(f"{path}: shard file lacks '{key}'")
-    if sorted(doc["tasks"]) != sorted(doc["results"]):
-        raise BreakfastError(f"{path}: the shard's task list and its results disagree")
+    from breakfast_cli.orchestration.shard_schema import validate_shard
+
+    validate_shard(doc, path)  # shards come from other machines: every field checked (shard_schema.py)
     doc["path"] = str(path)
     return doc
 
@@ -190,17 +185,25 @@ def _ranges(xs: list[int]) -> str:
     return ", ".join(str(a) if a == b else f"{a}-{b}" for a, b in spans)
 
 
-def merged_results(shards: list[dict], tasks: list) -> dict:
-    """Every task's result from the shards: each task exactly once, or an error naming the gaps."""
+def schedule_keys(config: dict) -> list[str]:
+    """The task keys a configuration's schedule has, in plan order (build_plan's), without planning it."""
+    keys = [f"setup/{s}/{d}" for s in config["seeds"] for d in range(1, config["days"] + 1)]
+    keys += [f"teach/{s}/{i}" for s in config["teach_seeds"] for i in range(len(config["breakfasts"]))]
+    keys += [f"surprise/{s}/{i}" for s in config["surprise_seeds"] for i in range(1, config["surprise_count"] + 1)]
+    return keys
+
+
+def merged_results(shards: list[dict], wanted: list[str]) -> dict:
+    """Every task's result from the shards: each task exactly once, or an error naming the gaps.
+    ``wanted``: the schedule's task keys (schedule_keys: known before the schedule is planned)."""
     owner: dict[str, list[str]] = defaultdict(list)
     for shard in shards:
         for key in shard["tasks"]:
             owner[key].append(shard["path"])
-    wanted = [t.key for t in tasks]
     unknown = sorted(set(owner) - set(wanted))
     if unknown:
         raise BreakfastError(f"shards hold tasks this configuration does not have: {describe_keys(unknown)}")
-    twice = [k for k in wanted if len(owner.get(k, ())) > 1]
+    twice = [k for k in wanted if len(owner.get(k, ())) > 1]  # (a dict lookup per key: linear)
     if twice:
         where = sorted({p for k in twice for p in owner[k]})
         raise BreakfastError(f"duplicated shard: {describe_keys(twice)} are in more than one of {', '.join(where)}")

@@ -17,6 +17,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from breakfast_cli.errors import BreakfastError
 from breakfast_cli.orchestration.blas import pin_blas_threads
 
 SETUP, TEACH, SURPRISE = "setup", "teach", "surprise"
@@ -113,7 +114,17 @@ def write_captures(root: Path, task: Task, result: dict) -> None:
     pictures = result.get("captures") or {}
     if not pictures or task.capture_dir is None:
         return
+    from breakfast_cli.orchestration.shard_schema import Fault, check_picture_name
+    from breakfast_cli.outputs import os_error, write_file
+
     where = Path(root) / task.capture_dir
-    where.mkdir(parents=True, exist_ok=True)
+    try:
+        where.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise os_error(where, exc) from None
     for name, data in pictures.items():
-        (where / name).write_bytes(data)
+        try:  # a picture's name is a plain file name, or it is not written (merge checks shards first)
+            check_picture_name(name, "picture")
+        except Fault as exc:
+            raise BreakfastError(f"{task.label}: {exc}") from None
+        write_file(where / name, data, "--captures", durable=False)  # never a partial picture under its name
