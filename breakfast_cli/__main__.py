@@ -1,3 +1,3 @@
-from breakfast_cli.cli import main
+from breakfast_cli.entry import main
 
 main()

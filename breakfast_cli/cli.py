@@ -75,4 +75,7 @@ app.add_typer(reproduce_app, name="reproduce")
 
 
 def main() -> None:
-    app(prog_name="breakfast")
+    """The executable's entry (entry.py: Ctrl-C, a broken stdout and odd bytes handled there)."""
+    from breakfast_cli.entry import main as entry_main
+
+    entry_main()

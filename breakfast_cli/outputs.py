@@ -196,3 +196,33 @@ def _publish(tmp: Path, out: Path) -> None:
             os.rename(dest, old / entry.name)  # a directory cannot be replaced in one rename: move it aside
         os.replace(entry, dest)
     _fsync_dir(real)
+
+
+def save_figure(fig, path, name: str = "--out", dpi: int = 110, fmt: str | None = None) -> Path:
+    """A matplotlib figure written to exactly ``path`` (in ``fmt``, else the suffix's format, else
+    PNG: no '.png' appended behind the user's back), through a staged file."""
+    path = Path(path)
+    fmt = fmt or path.suffix.lower().lstrip(".")
+    if fmt not in fig.canvas.get_supported_filetypes():
+        fmt = "png"
+    with staged_file(path, name, suffix="." + fmt) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=fmt)
+    return path
+
+
+def publish_files(src: Path, dest: Path, name: str = "--captures") -> list[Path]:
+    """Copy every file under ``src`` into ``dest`` (same relative paths), each one atomically: a
+    full disk is one line and no picture is ever half written under its name."""
+    dest = Path(dest)
+    written = []
+    try:
+        dest.mkdir(parents=True, exist_ok=True)
+        for p in sorted(Path(src).rglob("*")):
+            target = dest / p.relative_to(src)
+            if p.is_dir():
+                target.mkdir(parents=True, exist_ok=True)
+            elif p.is_file():
+                written.append(write_file(target, p.read_bytes(), name, durable=False))
+    except OSError as exc:
+        raise os_error(dest, exc) from None
+    return written

@@ -21,9 +21,19 @@ ENV_HOME = "BREAKFAST_HOME"
 LOCK_TIMEOUT_S = 60
 
 
+_COMMITS = [0]  # store files replaced by this process (the CLI says so when stdout fails afterwards)
+
+
+def committed_writes() -> int:
+    return _COMMITS[0]
+
+
 def default_home() -> Path:
     env = os.environ.get(ENV_HOME)
     if env:
+        from breakfast_cli.cli_support import check_path_names
+
+        check_path_names(Path(env), f"${ENV_HOME}")  # as --home is: a NUL or a name over 255 bytes is one line
         return Path(env)
     import platformdirs
 
@@ -43,15 +53,31 @@ class Store:
     def path(self, name: str) -> Path:
         return self.home / name
 
-    def _ensure_home(self) -> None:
+    def _ensure_home(self) -> list[Path]:
+        """Create the home if need be; returns the directories this call created (outermost first)."""
         if self.home.exists() and not self.home.is_dir():
             raise BreakfastError(f"home {self.home} exists and is not a directory")
+        created = []
+        p = self.home.absolute()
+        while not os.path.lexists(p) and p != p.parent:
+            created.insert(0, p)
+            p = p.parent
         try:
             self.home.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise BreakfastError(f"cannot create home {self.home}: {exc.strerror or exc}") from None
         if not os.access(self.home, os.W_OK | os.X_OK):
             raise BreakfastError(f"home {self.home} is not writable")
+        return created
+
+    def _remove_new_home(self, created: list[Path]) -> None:
+        """A home made by a command whose writes all failed is taken away again (its lock file too,
+        while the lock is still held): a failed first write leaves no empty home behind."""
+        with contextlib.suppress(OSError):
+            if {p.name for p in self.home.iterdir()} <= {".lock"}:
+                (self.home / ".lock").unlink(missing_ok=True)
+                for d in reversed(created):
+                    d.rmdir()
 
     @contextlib.contextmanager
     def locked(self):
@@ -65,7 +91,7 @@ class Store:
             finally:
                 self._depth -= 1
             return
-        self._ensure_home()
+        created = self._ensure_home()
         lock = FileLock(str(self.home / ".lock"))
         try:
             lock.acquire(timeout=LOCK_TIMEOUT_S)
@@ -75,10 +101,13 @@ class Store:
             raise BreakfastError(f"cannot lock home {self.home}: {exc.strerror or exc}") from None
         self._depth = 1
         self._sweep_dead_temps()
+        commits = _COMMITS[0]
         try:
             yield self
         finally:
             self._depth = 0
+            if created and _COMMITS[0] == commits:
+                self._remove_new_home(created)
             lock.release()
 
     def _sweep_dead_temps(self) -> None:
@@ -121,6 +150,7 @@ class Store:
                 if self.durable:
                     os.fsync(fh.fileno())
             os.replace(tmp, target)
+            _COMMITS[0] += 1
         except BaseException as exc:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)

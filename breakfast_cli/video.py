@@ -68,7 +68,9 @@ def check_video_dir(path: Path, name: str = "--video") -> Path:
 
 def _partial(path: Path) -> Path:
     # the real suffix last: ffmpeg picks its container from it
-    return path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
+    # the stem cut short: a name near 255 bytes must leave room for the marker (ENAMETOOLONG otherwise)
+    stem = os.fsencode(path.stem)[:120].decode("utf-8", "ignore") if isinstance(path.stem, str) else path.stem
+    return path.with_name(f".{stem}.partial-{os.getpid()}{path.suffix}")
 
 
 class GifSink:
@@ -93,6 +95,10 @@ class GifSink:
             self.frames[0].save(tmp, format="GIF", save_all=True, append_images=self.frames[1:],
                                 duration=round(1000 / PLAYBACK_FPS), loop=0, optimize=False)
             os.replace(tmp, self.path)
+        except OSError as exc:  # a full disk: one line, and no partial video left
+            from breakfast_cli.outputs import os_error
+
+            raise os_error(self.path, exc) from None
         finally:
             if tmp.exists():
                 tmp.unlink()
@@ -129,6 +135,10 @@ class Mp4Sink:
         try:
             self.writer.close()
             os.replace(self.tmp, self.path)
+        except OSError as exc:
+            from breakfast_cli.outputs import os_error
+
+            raise os_error(self.path, exc) from None
         finally:
             self.writer = None
             if self.tmp.exists():

@@ -111,8 +111,8 @@ def test_output_validators(tmp_path):
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
     t0 = time.perf_counter()
-    with pytest.raises(BreakfastError, match="cannot write"):
-        cs.check_output_file(fifo, "--out")  # no reader: refused at once, never blocks
+    with pytest.raises(BreakfastError, match="is a FIFO, not a regular file"):
+        cs.check_output_file(fifo, "--out")  # never opened (it could block), never replaced
     assert time.perf_counter() - t0 < 1
 
 

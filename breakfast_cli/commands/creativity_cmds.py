@@ -39,10 +39,9 @@ def _experiment_inputs(ctx, preset, seeds, samples, jitter):
 
 
 def _write(path: Path, text: str) -> None:
-    try:
-        path.write_text(text)
-    except OSError as exc:
-        raise BreakfastError(f"cannot write {path}: {exc.strerror or exc}") from None
+    from breakfast_cli.outputs import write_file
+
+    write_file(path, text)  # atomic; /dev/null written through; ENOSPC one line, no partial file
 
 
 def _check_out_dir(path: Path) -> None:

@@ -200,10 +200,9 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if out is None:
             typer.echo(text, nl=False)
             return
-        try:
-            out.write_text(text, encoding="utf-8")
-        except OSError as exc:
-            raise BreakfastError(f"cannot write {out}: {exc.strerror or exc}") from None
+        from breakfast_cli.outputs import write_file
+
+        write_file(out, text)  # atomic: a full disk leaves the old file, never a truncated one
         if json_out:
             emit_json({"out": str(out), "breakfasts": len(doc["breakfasts"])})
         else:

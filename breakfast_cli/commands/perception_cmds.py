@@ -200,23 +200,28 @@ def write_capture(out: Path, obs) -> dict:
     import cv2
     import numpy as np
 
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise BreakfastError(f"cannot create --out {out} ({exc.strerror})") from None
+    from breakfast_cli.outputs import staged_dir
     from breakfast_cli.perception.observe import annotate
 
+    def png(path: Path, image) -> None:
+        ok, data = cv2.imencode(".png", image)
+        if not ok:
+            raise BreakfastError(f"cannot encode {path.name}")
+        path.write_bytes(data.tobytes())
+
     doc = {"table": obs.table, "objects": [d.as_dict() for d in obs.objects], "views": []}
-    for i, (frame, dets) in enumerate(obs.views):
-        stem = f"view{i}"
-        cv2.imwrite(str(out / f"{stem}_rgb.png"), cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
-        cv2.imwrite(str(out / f"{stem}_annotated.png"), annotate(frame.rgb, dets))
-        cv2.imwrite(str(out / f"{stem}_depth.png"), frame.depth_mm())
-        np.save(out / f"{stem}_depth.npy", frame.depth)
-        doc["views"].append({
-            "rgb": f"{stem}_rgb.png", "annotated": f"{stem}_annotated.png", "depth_png_mm": f"{stem}_depth.png",
-            "depth_npy_m": f"{stem}_depth.npy", **frame.camera_doc(),
-            "detections": [d.as_dict() for d in dets],
-        })
-    (out / "detections.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    # built beside OUT and moved in when complete: a full disk leaves OUT as it was, never half a capture
+    with staged_dir(out, "--out") as stage:
+        for i, (frame, dets) in enumerate(obs.views):
+            stem = f"view{i}"
+            png(stage / f"{stem}_rgb.png", cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
+            png(stage / f"{stem}_annotated.png", annotate(frame.rgb, dets))
+            png(stage / f"{stem}_depth.png", frame.depth_mm())
+            np.save(stage / f"{stem}_depth.npy", frame.depth)
+            doc["views"].append({
+                "rgb": f"{stem}_rgb.png", "annotated": f"{stem}_annotated.png", "depth_png_mm": f"{stem}_depth.png",
+                "depth_npy_m": f"{stem}_depth.npy", **frame.camera_doc(),
+                "detections": [d.as_dict() for d in dets],
+            })
+        (stage / "detections.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     return doc

@@ -118,5 +118,9 @@ def to_png(graph: KnowledgeGraph, path) -> None:
         fontsize=9,
     )
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    from breakfast_cli.outputs import save_figure
+
+    try:
+        save_figure(fig, path, "--out", dpi=110, fmt="png")  # staged beside it, renamed when complete; exactly this name
+    finally:
+        plt.close(fig)

@@ -239,8 +239,12 @@ def plot_sweep(sweeps: dict[str, list[dict]], path) -> None:
     axes[0].legend(fontsize=8)
     fig.suptitle("Effect of the covariance jitter (mean ± sd over seeds; dotted: default)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    from breakfast_cli.outputs import save_figure
+
+    try:
+        save_figure(fig, path, "--plot", dpi=110)  # staged beside it, renamed when complete; exactly this name
+    finally:
+        plt.close(fig)
 
 
 def cell(result: dict, key: str):

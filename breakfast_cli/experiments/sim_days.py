@@ -26,8 +26,19 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
     options = dict(state.setup_options if setup_options is None else setup_options)
 
     def execute(items, steps):
-        result = run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene, detect=detect, captures=captures,
-                           video=video, **options)
+        if captures is None:
+            return run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene, detect=detect,
+                             video=video, **options).to_json()
+        import tempfile
+
+        from breakfast_cli.outputs import publish_files
+
+        # the pictures are taken in a scratch directory, then copied one file at a time (atomically) into
+        # --captures: a full disk there is one line (ENOSPC), never an empty DIR after libpng's warnings
+        with tempfile.TemporaryDirectory(prefix="breakfast-captures-") as tmp:
+            result = run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene, detect=detect,
+                               captures=Path(tmp), video=video, **options)
+            publish_files(Path(tmp), captures, "--captures")
         return result.to_json()
 
     return execute

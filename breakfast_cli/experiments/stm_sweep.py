@@ -297,5 +297,9 @@ def plot(result: SweepResult, path, recommended: int, title: str) -> None:
                   ha="center", transform=flat[-1].transAxes, fontsize=9)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    from breakfast_cli.outputs import save_figure
+
+    try:
+        save_figure(fig, path, "--plot", dpi=100)  # staged beside it, renamed when complete; exactly this name
+    finally:
+        plt.close(fig)

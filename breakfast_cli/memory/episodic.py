@@ -39,13 +39,23 @@ class Breakfast:
         return {"name": self.name, "items": list(self.items)}
 
 
+def _invisible(name: str) -> bool:
+    """Characters a name must not hold: control (Cc: DEL, NEL), format (Cf: an RTL override, a
+    zero-width joiner), line and paragraph separators (Zl, Zp), and surrogates (Cs: the bytes of an
+    argument that was not UTF-8, as Python hands them over)."""
+    import unicodedata
+
+    return any(unicodedata.category(c) in ("Cc", "Cf", "Cs", "Zl", "Zp") for c in name)
+
+
 def check_name(name) -> str:
     if not isinstance(name, str) or not name.strip():
         raise BreakfastError("a breakfast name must not be empty")
     if name != name.strip():
         raise BreakfastError(f"breakfast name {name!r} has leading or trailing spaces")
-    if _BAD_NAME.search(name) or name in (".", ".."):
-        raise BreakfastError(f"breakfast name {name!r} must not contain path separators or control characters")
+    if _BAD_NAME.search(name) or name in (".", "..") or _invisible(name):
+        raise BreakfastError(f"breakfast name {ascii(name)} must not contain path separators, control or format "
+                             "characters, or bytes that are not UTF-8")
     if len(name) > MAX_NAME:
         raise BreakfastError(f"breakfast name is longer than {MAX_NAME} characters")
     return name

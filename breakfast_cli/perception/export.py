@@ -120,9 +120,14 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
     names = list(world.catalog.names)
     cls_of = {n: k for k, n in enumerate(names)}
     body_to_name = {b: n for n, b in world.bodies.items()}
-    parent = out.absolute().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))
+    parent = Path(os.path.realpath(out)).parent  # beside where OUT (or the directory it links to) ends up
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name[:200]}.partial-", dir=parent))
+    except OSError as exc:
+        from breakfast_cli.outputs import os_error
+
+        raise os_error(out, exc) from None
     os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; OUT gets a directory's usual mode
     t0 = time.perf_counter()
     try:
@@ -175,16 +180,30 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
                               "u = fx * x / z + cx",
                     "captures": manifest_images}
         (tmp / "export.json").write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")
-        if out.exists():
-            out.rmdir()  # checked empty above
-        os.replace(tmp, out)
-    except BaseException:
+        _publish(tmp, out)
+    except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
+        if isinstance(exc, OSError):  # ENOSPC and the like: one line, nothing left behind
+            from breakfast_cli.outputs import os_error
+
+            raise os_error(out, exc) from None
         raise
     seconds = time.perf_counter() - t0
     return {"out": str(out), "format": fmt, "household": household, "images": images, "boxes": boxes,
             "truncated_boxes": truncated, "classes": len(names), "seconds": round(seconds, 2), "render_seconds": round(render_ms / 1000.0, 2),
             "images_per_second": round(images / seconds, 2) if seconds > 0 else None}
+
+
+def _publish(tmp: Path, out: Path) -> None:
+    """Move the finished export onto OUT (or where OUT links to), which is missing or empty."""
+    real = Path(os.path.realpath(out)) if out.is_symlink() else out
+    try:
+        if real.is_dir():
+            real.rmdir()  # checked empty before the work; fails if another export filled it since
+        os.rename(tmp, real)
+    except OSError as exc:
+        raise BreakfastError(f"--out {out}: cannot put the export there ({exc.strerror}): did another "
+                             "export write it meanwhile? give a new or empty directory") from None
 
 
 def _umask() -> int:
