@@ -16,6 +16,9 @@ import uuid
 from breakfast_cli.errors import BreakfastError
 
 CONNECT_TIMEOUT_S = 5  # the scheduler must answer within this; the whole error comes well inside 10 s
+CLIENT_START_S = 15  # connect + handshake + the client's registration, however Dask spends it
+WORKER_CHECK_S = 60  # every worker reports its software versions (a cold worker imports numpy, pybullet)
+INFO_S = 10  # one question to the scheduler (how many workers)
 MISSING = "--scheduler needs Dask: pip install 'breakfast-cli[cluster]'"
 
 
@@ -32,6 +35,29 @@ def _quiet_dask_logs():
     finally:
         for lg, level in zip(loggers, levels):
             lg.setLevel(level)
+
+
+def bounded(fn, seconds: float, what: str):
+    """``fn()``, or a one-line error when it has not returned within ``seconds`` (it runs on a
+    daemon thread, so a call stuck on a silent peer cannot keep the process alive)."""
+    import threading
+
+    box: dict = {}
+
+    def call() -> None:
+        try:
+            box["value"] = fn()
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller below
+            box["error"] = exc
+
+    thread = threading.Thread(target=call, name="breakfast-bounded", daemon=True)
+    thread.start()
+    thread.join(seconds)
+    if thread.is_alive():
+        raise BreakfastError(f"{what}: no answer within {seconds:g} s")
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
 
 
 def _import_distributed():
@@ -56,9 +82,13 @@ class DaskEngine:
             self.client = distributed.Client(self.cluster)
             self.name = f"a Dask LocalCluster of {n} processes"
         else:
+            from breakfast_cli.orchestration.scheduler_address import probe_scheduler
+
+            probe_scheduler(address)  # bounded: a silent or garbage-sending peer is one line here
             with _quiet_dask_logs():
                 try:
-                    self.client = distributed.Client(address, timeout=CONNECT_TIMEOUT_S)
+                    self.client = bounded(lambda: distributed.Client(address, timeout=CONNECT_TIMEOUT_S),
+                                          CLIENT_START_S, f"connecting to the Dask scheduler at {address}")
                 except (OSError, TimeoutError) as exc:
                     raise BreakfastError(
                         f"cannot reach the Dask scheduler at {address} within {CONNECT_TIMEOUT_S} s "
@@ -72,7 +102,11 @@ class DaskEngine:
 
         here = software_versions()
         try:
-            theirs = self.client.run(software_versions)
+            theirs = bounded(lambda: self.client.run(software_versions), WORKER_CHECK_S,
+                             "asking the Dask workers for their software versions")
+        except BreakfastError:
+            self.close()
+            raise
         except Exception as exc:  # noqa: BLE001 - e.g. breakfast_cli not installed on a worker
             self.close()
             raise BreakfastError(f"a Dask worker cannot run breakfast-cli's tasks ({type(exc).__name__}: {exc}): "
@@ -85,7 +119,8 @@ class DaskEngine:
 
     @property
     def workers(self) -> int:
-        return len(self.client.scheduler_info().get("workers", {}))
+        info = bounded(self.client.scheduler_info, INFO_S, "asking the Dask scheduler for its workers")
+        return len(info.get("workers", {}))
 
     def run(self, tasks, fn, on_done) -> None:
         distributed = _import_distributed()

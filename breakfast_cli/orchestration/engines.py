@@ -18,9 +18,6 @@ import contextlib
 
 from breakfast_cli.errors import BreakfastError
 
-SCHEMES = ("tcp://", "tls://", "ucx://", "ws://", "wss://", "inproc://")
-
-
 def check_engine_options(scheduler: str | None, workers: int | None, shard: str | None) -> str | None:
     """Validate --scheduler/--workers/--shard together; returns the scheduler address (or None)."""
     if workers is not None and workers < 1:
@@ -29,19 +26,11 @@ def check_engine_options(scheduler: str | None, workers: int | None, shard: str 
         return None
     if shard is not None:
         raise BreakfastError("--scheduler and --shard do not go together: a shard runs its part here, a cluster runs it all")
-    address = scheduler.strip()
-    if address == "local":
-        return address
-    if workers is not None:
+    from breakfast_cli.orchestration.scheduler_address import parse_scheduler
+
+    address = parse_scheduler(scheduler)  # scheme, host and port checked before anything starts
+    if address != "local" and workers is not None:
         raise BreakfastError("--workers applies to the local pool and --scheduler local; a cluster at an address has its own workers")
-    if not address.startswith(SCHEMES):
-        if ":" in address and "/" not in address:
-            address = "tcp://" + address  # HOST:PORT, as `dask scheduler` prints it without the scheme
-        else:
-            raise BreakfastError(f"--scheduler must be 'local' or an address like tcp://HOST:8786 (got '{scheduler}')")
-    host_port = address.split("://", 1)[1]
-    if not host_port or host_port.startswith(":"):
-        raise BreakfastError(f"--scheduler {scheduler}: no host in the address")
     return address
 
 
