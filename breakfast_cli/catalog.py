@@ -6,8 +6,9 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError, closest
-from breakfast_cli.yamlio import check_schema, read_yaml
+from breakfast_cli.errors import BreakfastError, closest, twice
+from breakfast_cli.limits import MAX_OBJECTS
+from breakfast_cli.yamlio import CATALOG_LIMITS, check_schema, read_yaml
 
 KINDS = ("food", "utensil")
 SHAPES = ("box", "cylinder", "sphere", "capsule", "hollow_cylinder")
@@ -184,16 +185,18 @@ def load_catalog(path: Path | str | None = None) -> Catalog:
     from breakfast_cli.resources import DEFAULT_CATALOG
 
     path = Path(path) if path else DEFAULT_CATALOG
-    doc = check_schema(read_yaml(path), str(path), "objects")
+    doc = check_schema(read_yaml(path, CATALOG_LIMITS), str(path), "objects")
     extra = doc.keys() - {"schema_version", "objects"}
     if extra:
         raise BreakfastError(f"{path}: unknown top-level key(s) {', '.join(sorted(map(str, extra)))}")
     raw_objects = doc.get("objects")
     if not isinstance(raw_objects, list) or not raw_objects:
         raise BreakfastError(f"{path}: 'objects' must be a non-empty list")
+    if len(raw_objects) > MAX_OBJECTS:
+        raise BreakfastError(f"{path}: at most {MAX_OBJECTS} objects (found {len(raw_objects)})")
     objects = [_parse_object(raw, f"{path}: object {i + 1}") for i, raw in enumerate(raw_objects)]
     names = [o.name for o in objects]
-    dupes = sorted({n for n in names if names.count(n) > 1})
+    dupes = twice(names)
     if dupes:
         raise BreakfastError(f"{path}: object(s) listed twice: {', '.join(dupes)}")
     if not any(o.kind == "food" for o in objects):

@@ -368,9 +368,11 @@ def parse_seed_range(text: str, name: str = "--seeds", cap: int = MAX_SEEDS) -> 
         raise BreakfastError(f"{name} holds {n} seeds; at most {cap}")
     if ".." in text:
         return list(range(bounds[0], bounds[1] + 1))
-    twice = sorted({s for s in seeds if seeds.count(s) > 1})
-    if twice:
-        raise BreakfastError(f"{name}: seed {twice[0]} is listed twice")
+    from breakfast_cli.errors import twice
+
+    doubled = twice(seeds)
+    if doubled:
+        raise BreakfastError(f"{name}: seed {doubled[0]} is listed twice")
     return seeds
 
 

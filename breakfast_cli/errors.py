@@ -24,6 +24,14 @@ class TasksFailed(Exception):
         self.lines = lines
 
 
+def twice(values) -> list:
+    """The values that occur more than once, sorted: one pass (``names.count(n)`` per name was
+    quadratic: a 60,000-object catalog took minutes)."""
+    from collections import Counter
+
+    return sorted(v for v, n in Counter(values).items() if n > 1)
+
+
 def closest(name: str, choices) -> str:
     """A ' (did you mean X?)' hint for a misspelt name, or ''."""
     import difflib

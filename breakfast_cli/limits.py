@@ -17,5 +17,7 @@ MAX_JITTER = 100.0  # a variance of 100 on a 0/1 dimension is already noise: eve
 MAX_IMAGES = 10_000  # synthetic captures rendered for perception train/eval (about 0.2 s each)
 MAX_VIEWS = 16  # head poses of one capture
 MAX_WORKERS = 64  # parallel processes
+MAX_OBJECTS = 4_096  # objects in a catalog (an LV dimension each; the shipped one has 27)
+MAX_BREAKFASTS = 10_000  # breakfasts in a memory, a preset or a shard's run (the paper's largest: 20)
 NAME_MAX = 255  # bytes in one file name (ext4, APFS, NTFS)
 PATH_MAX = 4096  # bytes in a path (Linux)

@@ -22,7 +22,7 @@ from pathlib import Path
 from breakfast_cli.catalog import SHAPES, Catalog, CatalogObject, Label, parse_label
 from breakfast_cli.errors import BreakfastError, closest
 from breakfast_cli.footprint import footprint, overhang, separation
-from breakfast_cli.yamlio import check_schema, read_yaml
+from breakfast_cli.yamlio import SCENE_LIMITS, check_schema, read_yaml
 
 ROLES = ("kitchen", "dining")
 TOP_LEVEL = {"schema_version", "room", "robot", "tables", "objects", "distractors"}
@@ -101,6 +101,7 @@ class Scene:
 MAX_ROOM_M = 30.0
 MAX_TABLES = 32
 MAX_SLOTS = 64
+MAX_ON_TABLE = 64  # catalog objects and distractors standing on one table (a kitchen table holds ~16)
 
 
 def _nums(value, n, what, where, bound: float = MAX_ROOM_M) -> tuple[float, ...]:
@@ -191,6 +192,9 @@ def _check_layout(scene: "Scene", catalog: Catalog) -> None:
         per_table.setdefault(d.table, []).append((d.name, footprint(d.shape, d.size, d.at[0], d.at[1], d.yaw)))
     for tname, items in per_table.items():
         t = scene.tables[tname]
+        if len(items) > MAX_ON_TABLE:  # the pairwise check below stays at most 2,016 pairs a table
+            raise BreakfastError(f"{src}: at most {MAX_ON_TABLE} objects and distractors on one table "
+                                 f"('{tname}' has {len(items)})")
         for i, (name, fp) in enumerate(items):
             out = overhang(fp, t.size[0] / 2, t.size[1] / 2)
             if out > 0:
@@ -244,7 +248,7 @@ def load_scene(path: Path | str | None = None, catalog: Catalog | None = None) -
 
     path = Path(path) if path else DEFAULT_SCENE
     src = str(path)
-    doc = check_schema(read_yaml(path), src, "tables and objects")
+    doc = check_schema(read_yaml(path, SCENE_LIMITS), src, "tables and objects")
     _unknown(doc, TOP_LEVEL, src)
     room = _nums(_mapping(doc, "room", src).get("size"), 2, "room.size", src)
     if not all(1.0 <= r <= MAX_ROOM_M for r in room):

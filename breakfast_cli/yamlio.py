@@ -58,6 +58,11 @@ class Limits:
 DEFAULT_LIMITS = Limits()
 # The STM log grows by a day per breakfast and is parsed by the C JSON decoder: room for more.
 STORE_LOG_LIMITS = Limits(max_bytes=64 * 2**20)
+# YAML the tool reads per kind: PyYAML builds a document at about 1-2 us a byte, so each kind gets
+# the size its largest sensible file needs (bench/bench_load.py times the largest of each):
+CATALOG_LIMITS = Limits(max_bytes=2**20)  # 4,096 objects of ~150 bytes fit (the shipped catalog: 6 kB)
+SCENE_LIMITS = Limits(max_bytes=2**20)  # 32 tables of 64 slots and their distractors (shipped: 6 kB)
+BREAKFASTS_LIMITS = Limits(max_bytes=4 * 2**20)  # memory.yaml and presets: 10,000 breakfasts (paper-7: 1 kB)
 
 
 def _size_text(n: int) -> str:

@@ -91,7 +91,9 @@ def check_users(text: str) -> list[str]:
     for n in names:
         if n not in MODELS:
             raise BreakfastError(f"unknown user model '{n}' (choose from {', '.join(MODELS)})")
-    twice = sorted({n for n in names if names.count(n) > 1})
+    from breakfast_cli.errors import twice as doubled_names
+
+    twice = doubled_names(names)
     if twice:
         raise BreakfastError(f"user model(s) given twice: {', '.join(twice)}")
     return names

@@ -16,9 +16,10 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
 from breakfast_cli.catalog import Catalog
-from breakfast_cli.errors import BreakfastError, closest
+from breakfast_cli.errors import BreakfastError, closest, twice
 from breakfast_cli.store import Store
-from breakfast_cli.yamlio import SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
+from breakfast_cli.limits import MAX_BREAKFASTS
+from breakfast_cli.yamlio import BREAKFASTS_LIMITS, SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
 
 FILE = "memory.yaml"
 SOURCES = ("items", "preset", "sim", "image", "surprise")
@@ -80,10 +81,12 @@ def check_origin(origin) -> str:
 def parse_memory(text: str | None, source: str, catalog: Catalog) -> list[Breakfast]:
     if text is None:
         return []
-    doc = check_schema(parse_yaml(text, source), source, "breakfasts")
+    doc = check_schema(parse_yaml(text, source, BREAKFASTS_LIMITS), source, "breakfasts")
     raw = doc.get("breakfasts", [])
     if not isinstance(raw, list):
         raise BreakfastError(f"{source}: 'breakfasts' must be a list")
+    if len(raw) > MAX_BREAKFASTS:
+        raise BreakfastError(f"{source}: at most {MAX_BREAKFASTS} breakfasts (found {len(raw)})")
     out, names = [], set()
     for i, entry in enumerate(raw):
         where = f"{source}: breakfast {i + 1}"
@@ -104,7 +107,9 @@ def parse_memory(text: str | None, source: str, catalog: Catalog) -> list[Breakf
 
 
 def load(store: Store, catalog: Catalog) -> list[Breakfast]:
-    return parse_memory(store.read_text(FILE), str(store.path(FILE)), catalog)
+    from breakfast_cli.yamlio import BREAKFASTS_LIMITS
+
+    return parse_memory(store.read_text(FILE, BREAKFASTS_LIMITS), str(store.path(FILE)), catalog)
 
 
 def _save(store: Store, breakfasts: list[Breakfast]) -> None:
@@ -129,9 +134,9 @@ def find(breakfasts: list[Breakfast], name: str) -> Breakfast:
 def teach(store: Store, catalog: Catalog, new: list[Breakfast], replace: bool = False) -> list[Breakfast]:
     """Add breakfasts to memory, all or none.  Returns the memory after."""
     names = [b.name for b in new]
-    twice = sorted({n for n in names if names.count(n) > 1})
-    if twice:
-        raise BreakfastError(f"name(s) given twice: {', '.join(twice)}")
+    doubled = twice(names)
+    if doubled:
+        raise BreakfastError(f"name(s) given twice: {', '.join(doubled[:10])}")
     with store.locked():
         memory = load(store, catalog)
         by_name = {b.name: i for i, b in enumerate(memory)}
@@ -143,6 +148,8 @@ def teach(store: Store, catalog: Catalog, new: list[Breakfast], replace: bool = 
             else:
                 by_name[b.name] = len(memory)
                 memory.append(b)
+        if len(memory) > MAX_BREAKFASTS:
+            raise BreakfastError(f"memory would hold {len(memory)} breakfasts; at most {MAX_BREAKFASTS}")
         seen: dict[tuple[str, ...], str] = {}
         for b in memory:
             if b.items in seen:
@@ -164,10 +171,12 @@ def load_preset(path, catalog: Catalog) -> list[Breakfast]:
     """Breakfasts from a preset file (same format as memory.yaml)."""
     from breakfast_cli.yamlio import read_yaml
 
-    doc = check_schema(read_yaml(path), str(path), "breakfasts")
+    doc = check_schema(read_yaml(path, BREAKFASTS_LIMITS), str(path), "breakfasts")
     raw = doc.get("breakfasts")
     if not isinstance(raw, list) or not raw:
         raise BreakfastError(f"{path}: 'breakfasts' must be a non-empty list")
+    if len(raw) > MAX_BREAKFASTS:
+        raise BreakfastError(f"{path}: at most {MAX_BREAKFASTS} breakfasts (found {len(raw)})")
     out = []
     for i, entry in enumerate(raw):
         if not isinstance(entry, dict) or not isinstance(entry.get("items"), list):

@@ -118,7 +118,10 @@ def train(world, images: int, seed: int = 0, progress=None, model_dir=MODEL_DIR,
         res = [to_view_offset(c, l, t) for lab, l, t, c in zip(y, lifted, truth, cams) if lab == name]
         if res:
             offsets[name] = np.median(np.asarray(res), axis=0).tolist()
-    counts = {c: y.count(c) for c in classes if y.count(c)}
+    from collections import Counter
+
+    tally = Counter(y)
+    counts = {c: tally[c] for c in classes if tally[c]}
     meta = {"trained_on": {"images": images, "seed": seed, "seeds": "even", "crowded": "every 2nd",
                            "decoy_designs": len(pool), "segments": len(y), "per_class": counts}}
     if save:
