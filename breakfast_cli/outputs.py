@@ -175,6 +175,8 @@ def staged_dir(out, name: str = "--out"):
         _publish(tmp, out)
     except OSError as exc:
         raise os_error(out, exc) from None
+    except BreakfastError as exc:  # a write inside: name the file where it was going, not the staging copy
+        raise BreakfastError(str(exc).replace(str(tmp), str(out))) from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -215,6 +217,7 @@ def publish_files(src: Path, dest: Path, name: str = "--captures") -> list[Path]
     full disk is one line and no picture is ever half written under its name."""
     dest = Path(dest)
     written = []
+    made = not os.path.lexists(dest)
     try:
         dest.mkdir(parents=True, exist_ok=True)
         for p in sorted(Path(src).rglob("*")):
@@ -223,6 +226,11 @@ def publish_files(src: Path, dest: Path, name: str = "--captures") -> list[Path]
                 target.mkdir(parents=True, exist_ok=True)
             elif p.is_file():
                 written.append(write_file(target, p.read_bytes(), name, durable=False))
-    except OSError as exc:
+    except (OSError, BreakfastError) as exc:
+        if made and not written:  # nothing got in: take away the directory this call made
+            with contextlib.suppress(OSError):
+                shutil.rmtree(dest) if not any(dest.rglob("*.*")) else None
+        if isinstance(exc, BreakfastError):
+            raise
         raise os_error(dest, exc) from None
     return written

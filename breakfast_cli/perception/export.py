@@ -90,8 +90,10 @@ def yolo_line(cls: int, box, w: int, h: int) -> str:
 def _write_png(path: Path, image) -> None:
     import cv2
 
-    if not cv2.imwrite(str(path), image):
-        raise BreakfastError(f"cannot write {path}")
+    ok, data = cv2.imencode(".png", image)  # encoded in memory: a full disk is Python's OSError, not libpng's
+    if not ok:
+        raise BreakfastError(f"cannot encode {path.name}")
+    path.write_bytes(data.tobytes())
 
 
 def captures(world, images: int, seed: int, protocol: str):
