@@ -228,6 +228,9 @@ def command(app: typer.Typer, name: str | None = None, outputs: dict[str, str] |
                     typer.echo(f"  {line}", err=True)
                 typer.echo(f"error: {exc}", err=True)
                 raise typer.Exit(exc.exit_code) from None
+            except OSError as exc:  # the last net: a file fault no check above foresaw is one line, not a traceback
+                where = f"{exc.filename}: " if exc.filename else ""
+                fail(f"{where}{exc.strerror or type(exc).__name__}")
 
         return app.command(name, **kwargs)(wrapper)
 

@@ -46,8 +46,9 @@ def require_mp4_writer():
 
 def check_video_file(path: Path, name: str = "--video") -> Path:
     """A video file we can write: a known extension, a writable place, .mp4's extra installed."""
-    from breakfast_cli.cli_support import check_output_file
+    from breakfast_cli.cli_support import check_output_file, check_path_names
 
+    check_path_names(Path(path), name)  # a name over 255 bytes: one line, before any stat of it
     if Path(path).is_dir():
         check_output_file(Path(path), name)  # "is a directory; give a file name"
     fmt = video_format(path, name)
@@ -59,8 +60,9 @@ def check_video_file(path: Path, name: str = "--video") -> Path:
 
 def check_video_dir(path: Path, name: str = "--video") -> Path:
     """A directory for one video per setup (GIFs): it exists or can be created, and is writable."""
-    from breakfast_cli.cli_support import check_output_dir
+    from breakfast_cli.cli_support import check_output_dir, check_path_names
 
+    check_path_names(Path(path), name)
     if Path(path).suffix.lower() in FORMATS and not Path(path).is_dir():
         raise BreakfastError(f"{name} {path}: give a directory here (one video per setup goes into it), not a file")
     return check_output_dir(Path(path), name)

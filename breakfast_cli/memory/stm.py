@@ -66,6 +66,9 @@ def check_k(k) -> int:
     return k
 
 
+MAX_DAY_NUMBER = 10**9  # a breakfast a day for 2.7 million years; a 4,300-digit day cannot be printed
+
+
 def least_eaten(counts: dict[str, int], seed: int | None, day: int) -> str:
     """argmin of times eaten; a tie is broken by an RNG seeded with (seed, day)."""
     if not counts:
@@ -92,8 +95,9 @@ def parse_stm(doc, source: str) -> ShortTermMemory:
         if not isinstance(d, dict):
             raise BreakfastError(f"{where}: must be an object")
         n = d.get("day")
-        if isinstance(n, bool) or not isinstance(n, int) or n <= last:
-            raise BreakfastError(f"{where}: 'day' must be an integer above the previous day")
+        if isinstance(n, bool) or not isinstance(n, int) or n <= last or n > MAX_DAY_NUMBER:
+            raise BreakfastError(f"{where}: 'day' must be an integer above the previous day, at most "
+                                 f"{MAX_DAY_NUMBER:,}")
         if not isinstance(d.get("breakfast"), str) or not isinstance(d.get("items", []), list):
             raise BreakfastError(f"{where}: needs a breakfast name and a list of items")
         if d.get("reason") not in REASONS:

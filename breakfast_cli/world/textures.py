@@ -364,13 +364,22 @@ def texture_file(obj: CatalogObject) -> Path:
         try:
             folder.mkdir(parents=True, exist_ok=True)
             tmp = folder / f".{name}.{os.getpid()}.tmp.png"
-            if not cv2.imwrite(str(tmp), cv2.cvtColor(texture_image(obj), cv2.COLOR_RGB2BGR)):
-                raise OSError("cv2 could not write the texture")
-            os.replace(tmp, path)  # another process writing the same file writes the same bytes
+            ok, data = cv2.imencode(".png", cv2.cvtColor(texture_image(obj), cv2.COLOR_RGB2BGR))
+            if not ok:
+                raise OSError("cv2 could not encode the texture")
+            try:
+                tmp.write_bytes(data.tobytes())  # in Python: a full or read-only cache is an OSError, no libpng noise
+                os.replace(tmp, path)  # another process writing the same file writes the same bytes
+            finally:
+                tmp.unlink(missing_ok=True)
             return path
         except OSError:
             continue  # an unwritable cache: try the temporary directory
-    raise OSError(f"cannot write the texture of '{obj.name}' to any cache directory")
+    from breakfast_cli.errors import BreakfastError
+
+    raise BreakfastError(f"cannot write the label texture of '{obj.name}' in {cache_dir()} or in "
+                         f"{Path(tempfile.gettempdir()) / 'breakfast-cli-textures'}: set BREAKFAST_CACHE to a "
+                         "writable directory")
 
 
 def textured_visual(obj: CatalogObject, client_id: int) -> tuple[int, int]:
