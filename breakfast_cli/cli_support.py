@@ -189,23 +189,10 @@ def get_state(ctx: typer.Context) -> AppState:
     return root.obj
 
 
-def one_line(text: str) -> str:
-    """``text`` as one printable line: control and line-breaking characters (a name's newline, an
-    undecodable byte carried as a surrogate) shown as escapes, so an error is always one line."""
-    import unicodedata
-
-    def shown(ch: str) -> str:
-        if 0xDC80 <= ord(ch) <= 0xDCFF:  # a byte that was not UTF-8 (os.fsdecode's surrogateescape)
-            return f"\\x{ord(ch) - 0xDC00:02x}"
-        if unicodedata.category(ch) in ("Cc", "Cs", "Zl", "Zp"):
-            return ch.encode("unicode_escape").decode("ascii")
-        return ch
-
-    return "".join(shown(c) for c in text) if any(not c.isprintable() for c in text) else text
-
-
 def fail(message: str) -> None:
     """Print a one-line error and exit 2."""
+    from breakfast_cli.text import one_line
+
     typer.echo(f"error: {one_line(message)}", err=True)
     raise typer.Exit(2)
 
@@ -228,6 +215,9 @@ def command(app: typer.Typer, name: str | None = None, outputs: dict[str, str] |
                     typer.echo(f"  {line}", err=True)
                 typer.echo(f"error: {exc}", err=True)
                 raise typer.Exit(exc.exit_code) from None
+            except KeyboardInterrupt:  # Ctrl-C: work unwound (atomic writes removed their temporaries)
+                typer.echo("interrupted", err=True)
+                raise typer.Exit(130) from None
             except OSError as exc:  # the last net: a file fault no check above foresaw is one line, not a traceback
                 where = f"{exc.filename}: " if exc.filename else ""
                 fail(f"{where}{exc.strerror or type(exc).__name__}")

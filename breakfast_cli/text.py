@@ -5,6 +5,22 @@ from __future__ import annotations
 _IRREGULAR = {"day": "days", "seed": "seeds", "breakfast": "breakfasts", "view": "views", "food": "foods"}
 
 
+def one_line(text: str) -> str:
+    """``text`` as one printable line: control, format and line-breaking characters (a name's
+    newline, an RTL override, a zero-width joiner) shown as escapes, and a byte that was not UTF-8
+    (carried as a surrogate, os.fsdecode's way) as \\xNN, so an error is always one honest line."""
+    import unicodedata
+
+    def shown(ch: str) -> str:
+        if 0xDC80 <= ord(ch) <= 0xDCFF:
+            return f"\\x{ord(ch) - 0xDC00:02x}"
+        if unicodedata.category(ch) in ("Cc", "Cf", "Cs", "Zl", "Zp"):
+            return ch.encode("unicode_escape").decode("ascii")
+        return ch
+
+    return "".join(shown(c) for c in text)
+
+
 def plural(n: int, word: str, many: str | None = None) -> str:
     """'1 breakfast', '0 breakfasts', '2 breakfasts' (``many`` for a word that is not word + s)."""
     return f"{n} {word if n == 1 else (many or _IRREGULAR.get(word, word + 's'))}"

@@ -55,8 +55,10 @@ def check_name(name) -> str:
     if name != name.strip():
         raise BreakfastError(f"breakfast name {name!r} has leading or trailing spaces")
     if _BAD_NAME.search(name) or name in (".", "..") or _invisible(name):
-        raise BreakfastError(f"breakfast name {ascii(name)} must not contain path separators, control or format "
-                             "characters, or bytes that are not UTF-8")
+        from breakfast_cli.text import one_line
+
+        raise BreakfastError(f"breakfast name '{one_line(name)}' must not contain path separators, control or "
+                             "format characters, or bytes that are not UTF-8")
     if len(name) > MAX_NAME:
         raise BreakfastError(f"breakfast name is longer than {MAX_NAME} characters")
     return name
