@@ -1,10 +1,13 @@
-"""Fuzz the CLI at scale (issue 8): hostile command lines over every command and option, and
-corrupted files of every kind the tool reads.  Prints "N tried, M failed" per class, and what
-failed: tracebacks, exit codes other than 0 and 2, signals, hangs over 20 s, multi-line errors,
-stores changed by a rejected command.
+"""Fuzz the CLI at scale: hostile command lines over every command and option, corrupted files
+of every kind the tool reads, and the second campaign's families (tests/fuzz_hardening.py:
+tampered shards, special-file outputs, scheduler peers, large inputs, a full disk, stdout
+faults, odd Unicode).  Prints "N tried, M failed" per class, and what failed: tracebacks, exit
+codes other than 0 and 2, signals, hangs over 20 s, multi-line errors, stores changed by a
+rejected command, files written outside --out, special files replaced, bad names accepted.
 
-    .venv/bin/python bench/bench_fuzz.py                     # 10,000 command lines, 1,000 files per kind
+    .venv/bin/python bench/bench_fuzz.py                     # 10,000 command lines, 1,000 files per kind, 100 per family
     .venv/bin/python bench/bench_fuzz.py --cli 500 --files 30   # a quick look
+    .venv/bin/python bench/bench_fuzz.py --cli 0 --files 0 --family-cases 50   # only the families
 
 Cases run in worker processes (in-process CLI invocations through typer's runner, fast), and a
 share of them (--subprocess-share) as real `python -m breakfast_cli` processes; a worker killed
@@ -62,6 +65,10 @@ def worker(cases_path: Path, results_path: Path, template: Path, work: Path, sha
             out.flush()
             if case["type"] == "cli":
                 o = fc.run_cli_case(random.Random(case["seed"]), files, work, share)
+            elif case["type"] == "family":
+                import fuzz_hardening as fh
+
+                o = fh.run_family_case(case["family"], case["seed"], files, work)
             else:
                 o = fc.run_file_case(case["kind"], case["recipe"], case["seed"], files, work, share)
             out.write(json.dumps({"id": case["id"], "class": case["class"], "exit": o.exit_code,
@@ -126,6 +133,10 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--subprocess-share", type=float, default=0.03, help="share of cases run as real processes")
     ap.add_argument("--kinds", default=None, help="comma-separated file kinds (default: all)")
+    ap.add_argument("--family-cases", type=int, default=100,
+                    help="cases per family of the second campaign (merge tampering, special-file outputs, scheduler "
+                         "peers, large inputs, disk full, stdout faults, odd unicode)")
+    ap.add_argument("--families", default=None, help="comma-separated families (default: all)")
     args = ap.parse_args()
 
     import fuzz_cases as fc
@@ -137,6 +148,16 @@ def main() -> None:
         for i in range(args.files):
             cases.append({"type": "file", "class": f"file: {kind}", "kind": kind,
                           "recipe": fc.RECIPES[i % len(fc.RECIPES)], "seed": rng.randrange(2**63)})
+    import fuzz_hardening as fh
+
+    families = args.families.split(",") if args.families else list(fh.FAMILIES)
+    skipped = []
+    if "disk full" in families and not fh.can_mount():
+        families.remove("disk full")
+        skipped.append("disk full (mounting a tmpfs needs root on Linux)")
+    for family in families:
+        for _ in range(args.family_cases):
+            cases.append({"type": "family", "class": family, "family": family, "seed": rng.randrange(2**63)})
     for i, c in enumerate(cases):
         c["id"] = i
     random.Random(args.seed + 1).shuffle(cases)  # spread slow kinds over the shards
@@ -146,7 +167,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench-fuzz-") as tmp:
         root = Path(tmp)
         template = root / "template"
-        files = fc.build_template(template)
+        files = fh.build_extras(template, fc.build_template(template))
         (template / "files.json").write_text(json.dumps({k: str(v) for k, v in files.items()}))
         from concurrent.futures import ThreadPoolExecutor
 
@@ -175,9 +196,12 @@ def main() -> None:
         print(f"{cls:<22} {len(rs):>7} {len(failed):>7}   {codes.get(0, 0):>5} / {codes.get(2, 0):<5} {slow:>6.1f} s   "
               f"{dict(kinds) if kinds else '-'}")
     print(f"\n{len(results)} tried, {total_failed} failed")
+    for what in skipped:
+        print(f"  skipped: {what}")
     print(f"  changed outside the sandbox (/, /etc, /root, repository listings, /etc/passwd): {changed_outside or 'nothing'}")
     counts = collections.Counter(f.split(":")[0] for r in results for f in r["failures"])
-    for what in ("traceback", "exit", "signal", "hang", "multi-line error", "store changed by a rejected command"):
+    for what in ("traceback", "exit", "signal", "hang", "multi-line error", "store changed by a rejected command",
+                 "wrote outside --out", "a refused merge wrote --out", "replaced", "accepted"):
         print(f"  {what}: {counts.get(what, 0)}")
     for r in [r for r in results if r["failures"]][:15]:
         print(f"  FAILED {r['failures']} exit={r['exit']}: {' '.join(map(str, r['args']))[:200]}\n     {r['stderr'][:200]}")
