@@ -9,8 +9,8 @@ the shard and the field: ``SHARD: results["setup/0/1"].outcome.sim_seconds: must
     validate_shard(doc, path)    # raises BreakfastError; the checked document is used as is
 
 Unknown keys are refused in the configuration (it is re-planned from) and in a task's result
-kind; an outcome's and its robot's extra keys are kept (a newer robot may report more), but
-only JSON scalars.
+kind; an outcome's, an object's and the robot's extra keys are kept (a newer robot may report
+more), but only as small plain data (finite numbers, short text, at most 3 levels).
 """
 
 from __future__ import annotations
@@ -98,14 +98,29 @@ def _dict(v, where, required=(), optional=(), extra=False):
     return v
 
 
+def _plain(v, where, depth=0) -> None:
+    """JSON plain data, small: finite numbers, short text, lists and mappings at most 3 deep."""
+    if v is None or isinstance(v, (bool, int)):
+        return
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise Fault(where, "must be a finite number")
+        return
+    if isinstance(v, str):
+        if len(v) > MAX_TEXT:
+            raise Fault(where, f"is longer than {MAX_TEXT} characters")
+        return
+    if depth >= 3 or not isinstance(v, (list, dict)) or len(v) > 1000:
+        raise Fault(where, f"must be a small plain value (got {_show(v)})")
+    for k, x in (v.items() if isinstance(v, dict) else enumerate(v)):
+        _plain(x, f"{where}.{str(k)[:40]}", depth + 1)
+
+
 def _scalar_extras(d: dict, known, where) -> None:
+    """Keys a newer robot may report beside the known ones: kept, but only as small plain data."""
     for k, v in d.items():
-        if k not in known and not (v is None or isinstance(v, (bool, int, float, str))):
-            raise Fault(f"{where}.{str(k)[:40]}", f"must be a plain value (got {_show(v)})")
-        if k not in known and isinstance(v, float) and not math.isfinite(v):
-            raise Fault(f"{where}.{str(k)[:40]}", "must be a finite number")
-        if k not in known and isinstance(v, str) and len(v) > MAX_TEXT:
-            raise Fault(f"{where}.{str(k)[:40]}", f"is longer than {MAX_TEXT} characters")
+        if k not in known:
+            _plain(v, f"{where}.{str(k)[:40]}")
 
 
 def _seeds(v, where, cap):
