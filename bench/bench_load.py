@@ -94,16 +94,26 @@ def timed(fn, repeats: int) -> tuple[float, float]:
     return statistics.median(walls), statistics.median(cpus)
 
 
-def command_wall(args, env, repeats: int) -> float:
-    walls = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
+def _children_cpu() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def command_times(argv_for, env, repeats: int) -> tuple[float, float]:
+    """Median wall and CPU seconds of `breakfast ARGV` in a fresh process (argv_for(r): repeat r's)."""
+    walls, cpus = [], []
+    for r in range(repeats):
+        args = argv_for(r)
+        t0, c0 = time.perf_counter(), _children_cpu()
         proc = subprocess.run([sys.executable, "-m", "breakfast_cli", *map(str, args)], capture_output=True, text=True,
                               env=env)
         walls.append(time.perf_counter() - t0)
+        cpus.append(_children_cpu() - c0)
         if proc.returncode != 0:
             raise SystemExit(f"breakfast {' '.join(map(str, args))} failed: {proc.stderr.strip()}")
-    return statistics.median(walls)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
@@ -141,31 +151,21 @@ def main() -> None:
 
         env = {**os.environ, "BREAKFAST_HOME": str(tmp / "cmd-home")}
         commands = [
-            ("memory list, largest catalog", ["--home", tmp / "h1", "--catalog", cat_path, "memory", "list"]),
-            ("teach --from-file --json, largest preset", None),
-            ("memory list, its memory", ["--home", tmp / "store", "memory", "list", "--json"]),
+            ("memory list, largest catalog",
+             lambda r: ["--home", tmp / "h1", "--catalog", cat_path, "memory", "list"]),
+            ("teach --from-file --json, largest preset",  # a fresh store each time: teach refuses names it has
+             lambda r: ["--home", tmp / f"t{r}", "teach", "--from-file", preset_path, "--json"]),
+            ("memory list --json, its memory", lambda r: ["--home", tmp / "store", "memory", "list", "--json"]),
         ]
-        cmd_rows = []
-        for label, argv in commands:
-            if argv is None:  # a fresh store each time: teach refuses names it already has
-                walls = []
-                for r in range(args.repeats):
-                    t0 = time.perf_counter()
-                    proc = subprocess.run([sys.executable, "-m", "breakfast_cli", "--home", str(tmp / f"t{r}"), "teach",
-                                           "--from-file", str(preset_path), "--json"], capture_output=True, text=True, env=env)
-                    walls.append(time.perf_counter() - t0)
-                    assert proc.returncode == 0, proc.stderr
-                cmd_rows.append((label, statistics.median(walls)))
-            else:
-                cmd_rows.append((label, command_wall(argv, env, args.repeats)))
+        cmd_rows = [(label, *command_times(argv_for, env, args.repeats)) for label, argv_for in commands]
 
     print(f"bench_load: the largest file each reader accepts, median of {args.repeats}\n")
     print(f"{'reader':<14} {'holds':<18} {'bytes':>10} {'wall s':>8} {'CPU s':>8}")
     for kind, holds, size, w, c in rows:
         print(f"{kind:<14} {holds:<18} {size:>10} {w:>8.2f} {c:>8.2f}")
-    print(f"\n{'command (a fresh process)':<40} {'wall s':>8}")
-    for label, w in cmd_rows:
-        print(f"{label:<40} {w:>8.2f}")
+    print(f"\n{'command (a fresh process)':<42} {'wall s':>8} {'CPU s':>8}")
+    for label, w, c in cmd_rows:
+        print(f"{label:<42} {w:>8.2f} {c:>8.2f}")
 
 
 if __name__ == "__main__":
