@@ -72,7 +72,8 @@ def worker(cases_path: Path, results_path: Path, template: Path, work: Path, sha
             else:
                 o = fc.run_file_case(case["kind"], case["recipe"], case["seed"], files, work, share)
             out.write(json.dumps({"id": case["id"], "class": case["class"], "exit": o.exit_code,
-                                  "seconds": round(o.seconds, 3), "failures": o.failures, "args": o.args[:40],
+                                  "seconds": round(o.seconds, 3),
+                                  "cpu": None if o.cpu is None else round(o.cpu, 3), "failures": o.failures, "args": o.args[:40],
                                   "stderr": o.stderr[:300]}) + "\n")
             out.flush()
 
@@ -183,8 +184,9 @@ def main() -> None:
     for r in results:
         by_class[r["class"]].append(r)
     print(f"bench_fuzz: {len(results)} cases in {wall:.0f} s on {args.workers} workers "
-          f"(seed {args.seed}, {args.subprocess_share:.0%} as real processes, hang limit {fc.HANG_S:.0f} s)\n")
-    print(f"{'class':<22} {'tried':>7} {'failed':>7}   exit 0 / 2   slowest   failures")
+          f"(seed {args.seed}, {args.subprocess_share:.0%} as real processes, hang limit {fc.HANG_S:.0f} s; the "
+          f"families: {fh.WALL_S:.0f} s blocked or {fh.CPU_S:.0f} CPU s)\n")
+    print(f"{'class':<22} {'tried':>7} {'failed':>7}   exit 0 / 2   slowest (wall, CPU)   failures")
     total_failed = 0
     for cls in sorted(by_class, key=lambda c: (not c.startswith("command"), c)):
         rs = by_class[cls]
@@ -193,14 +195,16 @@ def main() -> None:
         kinds = collections.Counter(f.split(":")[0] for r in failed for f in r["failures"])
         codes = collections.Counter(r["exit"] for r in rs)
         slow = max(r["seconds"] for r in rs)
-        print(f"{cls:<22} {len(rs):>7} {len(failed):>7}   {codes.get(0, 0):>5} / {codes.get(2, 0):<5} {slow:>6.1f} s   "
+        cpus = [r["cpu"] for r in rs if r.get("cpu") is not None]
+        cpu = f"{max(cpus):>5.1f} s" if cpus else "    - "
+        print(f"{cls:<22} {len(rs):>7} {len(failed):>7}   {codes.get(0, 0):>5} / {codes.get(2, 0):<5} {slow:>6.1f} s {cpu}   "
               f"{dict(kinds) if kinds else '-'}")
     print(f"\n{len(results)} tried, {total_failed} failed")
     for what in skipped:
         print(f"  skipped: {what}")
     print(f"  changed outside the sandbox (/, /etc, /root, repository listings, /etc/passwd): {changed_outside or 'nothing'}")
     counts = collections.Counter(f.split(":")[0] for r in results for f in r["failures"])
-    for what in ("traceback", "exit", "signal", "hang", "multi-line error", "store changed by a rejected command",
+    for what in ("traceback", "exit", "signal", "hang", "slow", "multi-line error", "store changed by a rejected command",
                  "wrote outside --out", "a refused merge wrote --out", "replaced", "accepted"):
         print(f"  {what}: {counts.get(what, 0)}")
     for r in [r for r in results if r["failures"]][:15]:

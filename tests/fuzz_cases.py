@@ -475,6 +475,7 @@ class Outcome:
     seconds: float
     stderr: str
     failures: list[str]
+    cpu: float | None = None  # CPU seconds, where measured (the second campaign's families)
 
 
 def run_in_process(args: list[str], home: Path, cwd: Path, hang_s: float = HANG_S) -> Outcome:

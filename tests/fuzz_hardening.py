@@ -52,6 +52,21 @@ def build_extras(root: Path, files: dict) -> dict:
     return files
 
 
+WALL_S = 60.0  # a case blocked this long is a hang, however loaded the machine
+CPU_S = fc.HANG_S  # a case that computes this long is too slow (CPU seconds: the machine's load does not count)
+
+
+def run(args, home, scratch) -> fc.Outcome:
+    """fuzz_cases.run_in_process with a wall limit for blocking and a CPU limit for work."""
+    c0 = time.process_time()
+    o = fc.run_in_process(args, home, scratch, hang_s=WALL_S)
+    cpu = time.process_time() - c0
+    o.cpu = cpu
+    if cpu > CPU_S and "hang" not in o.failures:
+        o.failures.append(f"slow:{cpu:.0f} CPU s")
+    return o
+
+
 def _tree_listing(root: Path) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*")) if root.exists() else []
 
@@ -113,7 +128,7 @@ def run_merge_case(rng, files, work) -> fc.Outcome:
         shard.write_bytes(json.dumps(doc, ensure_ascii=True).encode())
     out = scratch / "report"
     before = _tree_listing(work / "scratch")
-    o = fc.run_in_process(["reproduce", "merge", str(shard), "--out", str(out)], home, scratch)
+    o = run(["reproduce", "merge", str(shard), "--out", str(out)], home, scratch)
     after = [p for p in _tree_listing(work / "scratch") if not p.startswith("a/b/report")]
     if sorted(after) != sorted(before):
         o.failures.append("wrote outside --out")
@@ -173,7 +188,7 @@ def run_special_case(rng, files, work) -> fc.Outcome:
     args = [{"T": str(target), "SHARD": str(files["shard"]), "PRESET": str(files["fetch_preset"])}.get(a, a)
             for a in argv]
     marks = {k: _mark(p) for k, p in targets.items()}
-    o = fc.run_in_process(args, home, scratch)
+    o = run(args, home, scratch)
     changed = [k for k, p in targets.items() if not os.path.lexists(p) or _mark(p) != marks[k]]
     if changed:
         o.failures.append(f"replaced:{','.join(changed)}")
@@ -248,7 +263,7 @@ def run_scheduler_case(rng, files, work) -> fc.Outcome:
         peer = Peer(rng.choice(PEER_BEHAVIOURS), rng)
         address, label = f"tcp://127.0.0.1:{peer.port}", f"peer:{peer.behaviour}"
     try:
-        o = fc.run_in_process([*command, "--scheduler", address], home, scratch)
+        o = run([*command, "--scheduler", address], home, scratch)
     finally:
         if peer is not None:
             peer.close()
@@ -309,7 +324,7 @@ def run_large_case(rng, files, work) -> fc.Outcome:
     else:
         args = ["simulate-days", "--seeds", rng.choice(["0..999", "0..1000", "0..99999999", ",".join(map(str, range(3000)))]),
                 "--days", rng.choice(["1", "365", "366"]), "--sim", "--stm-every", "0"]
-    o = fc.run_in_process(args, home, scratch)
+    o = run(args, home, scratch)
     o.args = [f"<large {kind}>", *o.args[:12]]
     return o
 
@@ -362,7 +377,7 @@ def run_disk_case(rng, files, work) -> fc.Outcome:
         argv = rng.choice(DISK_COMMANDS)
         args = [a.replace("FULL", str(disk.where)).replace("SHARD", str(files["shard"]))
                 .replace("PRESET", str(files["fetch_preset"])) for a in argv]
-        o = fc.run_in_process(args, home, scratch)
+        o = run(args, home, scratch)
         left = disk.extras()
         if left:
             o.failures.append(f"left on the full disk:{','.join(left)[:80]}")
@@ -392,16 +407,16 @@ def run_stdout_case(rng, files, work) -> fc.Outcome:
         if fault == "full":
             with open("/dev/full", "w") as full:
                 proc = subprocess.run(cmd, stdout=full, stderr=subprocess.PIPE, text=True, env=env, cwd=scratch,
-                                      timeout=fc.HANG_S)
+                                      timeout=WALL_S)
         elif fault == "closed":
             proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
-                                  cwd=scratch, timeout=fc.HANG_S, preexec_fn=lambda: os.close(1))
+                                  cwd=scratch, timeout=WALL_S, preexec_fn=lambda: os.close(1))
         else:
             r, w = os.pipe()
             os.close(r)  # the reader is gone before the first byte
             try:
                 proc = subprocess.run(cmd, stdout=w, stderr=subprocess.PIPE, text=True, env=env, cwd=scratch,
-                                      timeout=fc.HANG_S)
+                                      timeout=WALL_S)
             finally:
                 os.close(w)
     except subprocess.TimeoutExpired:
@@ -440,7 +455,7 @@ def run_unicode_case(rng, files, work) -> fc.Outcome:
     argv = rng.choice([["teach", name, "--items", "juice,glass"], ["surprise", "accept", "--name", name],
                        ["eat", name], ["memory", "forget", name], ["serve", name], ["teach", "ok-name", "--items", name]])
     before = fc.snapshot(home)
-    o = fc.run_in_process(argv, home, scratch)
+    o = run(argv, home, scratch)
     if o.exit_code == 0 and argv[0] in ("teach", "surprise"):
         o.failures.append("accepted a name with an odd character")
     if o.exit_code == 0 and fc.snapshot(home) != before and argv[0] == "teach":

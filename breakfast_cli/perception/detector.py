@@ -173,15 +173,31 @@ class BuiltinDetector:
 def save_model(forest, classes, offsets, meta, model_dir: Path = MODEL_DIR) -> None:
     import os
 
-    model_dir.mkdir(parents=True, exist_ok=True)
-    tmp = model_dir / (FOREST_FILE + ".tmp.yml.gz")
-    forest.save(str(tmp))
-    os.replace(tmp, model_dir / FOREST_FILE)
+    import cv2
+
+    from breakfast_cli.outputs import os_error
+
     doc = {"format": MODEL_FORMAT, "classes": classes, "offsets": {k: [round(float(x), 5) for x in v]
                                                                    for k, v in offsets.items()}, **meta}
+    tmp = model_dir / (FOREST_FILE + ".tmp.yml.gz")
     tmpj = model_dir / (META_FILE + ".tmp")
-    tmpj.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
-    os.replace(tmpj, model_dir / META_FILE)
+    try:  # both files complete under temporary names first, then renamed: never a new forest with old metadata
+        model_dir.mkdir(parents=True, exist_ok=True)
+        forest.save(str(tmp))
+        if not tmp.is_file() or tmp.stat().st_size == 0:
+            raise OSError(28, "the forest could not be written (No space left on device?)")
+        with open(tmpj, "w", encoding="utf-8") as fh:
+            fh.write(json.dumps(doc, indent=1) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, model_dir / FOREST_FILE)
+        os.replace(tmpj, model_dir / META_FILE)
+    except (OSError, cv2.error) as exc:
+        for p in (tmp, tmpj):
+            p.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise os_error(model_dir, exc) from None
+        raise BreakfastError(f"cannot write the model in {model_dir}: {str(exc).strip().splitlines()[-1][:120]}") from None
 
 
 def _offset(value) -> np.ndarray:
