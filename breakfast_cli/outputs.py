@@ -164,7 +164,7 @@ def staged_dir(out, name: str = "--out"):
     its namesake (one rename each; the old one is removed after), and the rest of ``out`` stays.
     On an exception the staging directory is removed and ``out`` is as it was."""
     out = Path(out)
-    parent = out.absolute().parent
+    parent = Path(os.path.realpath(out)).parent  # beside where OUT (or the directory it links to) is: one filesystem
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name[:200]}.", suffix=".tmp", dir=parent))
