@@ -15,7 +15,8 @@ Each raises BreakfastError (one line, exit 2) naming the option and the bound:
   (probed with a temporary entry that is removed at once: os.access is no answer for root
   under /proc), never an existing file, every name at most 255 bytes;
 * ``check_output_file(path, name)``: a file whose directory exists and is writable, not a
-  directory, its name at most 255 bytes.
+  directory, not a device, FIFO or socket (but /dev/null, which discards: outputs.py), its
+  name at most 255 bytes.
 
 ``command()`` applies them before the body runs: every numeric option by its parameter name
 (``OPTION_BOUNDS``: a new option named ``robot_seed``, ``shard`` or ``images`` is covered by
@@ -190,7 +191,9 @@ def get_state(ctx: typer.Context) -> AppState:
 
 def fail(message: str) -> None:
     """Print a one-line error and exit 2."""
-    typer.echo(f"error: {message}", err=True)
+    from breakfast_cli.text import one_line
+
+    typer.echo(f"error: {one_line(message)}", err=True)
     raise typer.Exit(2)
 
 
@@ -212,6 +215,12 @@ def command(app: typer.Typer, name: str | None = None, outputs: dict[str, str] |
                     typer.echo(f"  {line}", err=True)
                 typer.echo(f"error: {exc}", err=True)
                 raise typer.Exit(exc.exit_code) from None
+            except KeyboardInterrupt:  # Ctrl-C: work unwound (atomic writes removed their temporaries)
+                typer.echo("interrupted", err=True)
+                raise typer.Exit(130) from None
+            except OSError as exc:  # the last net: a file fault no check above foresaw is one line, not a traceback
+                where = f"{exc.filename}: " if exc.filename else ""
+                fail(f"{where}{exc.strerror or type(exc).__name__}")
 
         return app.command(name, **kwargs)(wrapper)
 
@@ -356,9 +365,11 @@ def parse_seed_range(text: str, name: str = "--seeds", cap: int = MAX_SEEDS) -> 
         raise BreakfastError(f"{name} holds {n} seeds; at most {cap}")
     if ".." in text:
         return list(range(bounds[0], bounds[1] + 1))
-    twice = sorted({s for s in seeds if seeds.count(s) > 1})
-    if twice:
-        raise BreakfastError(f"{name}: seed {twice[0]} is listed twice")
+    from breakfast_cli.errors import twice
+
+    doubled = twice(seeds)
+    if doubled:
+        raise BreakfastError(f"{name}: seed {doubled[0]} is listed twice")
     return seeds
 
 
@@ -410,10 +421,11 @@ def check_output_dir(path: Path, name: str) -> Path:
 
 def check_output_file(path: Path, name: str) -> Path:
     """A file in an existing, writable directory; not a directory itself."""
+    from breakfast_cli.outputs import check_target
+
     path = Path(path)
     check_path_names(path, name)
-    if path.is_dir():
-        raise BreakfastError(f"{name} {path} is a directory; give a file name")
+    check_target(path, name)  # a device, FIFO, socket (but /dev/null), directory or dangling link: refused
     parent = path.absolute().parent
     if not parent.is_dir():
         raise BreakfastError(f"{name} {path}: directory {parent} does not exist")
@@ -422,7 +434,11 @@ def check_output_file(path: Path, name: str) -> Path:
             os.close(os.open(path, os.O_WRONLY | os.O_APPEND | getattr(os, "O_NONBLOCK", 0)))
         except OSError as exc:
             raise BreakfastError(f"{name} {path}: cannot write it ({exc.strerror or exc})") from None
-        return path
+        from breakfast_cli.outputs import is_devnull
+
+        if is_devnull(path):
+            return path
+        parent = Path(os.path.realpath(path)).parent  # the file is replaced by a rename in its directory
     _probe_dir(parent, name, path)
     return path
 

@@ -29,8 +29,23 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
 
     def execute(items, steps):
         labels = {"items": ",".join(items), "seed": seed, **options}
-        return setup_outcome(lambda observers: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
-                                                         detect=detect, captures=captures, video=video,
-                                                         observers=observers, **options), record, labels)
+
+        def run(where):
+            return lambda observers: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
+                                               detect=detect, captures=where, video=video, observers=observers,
+                                               **options)
+
+        if captures is None:
+            return setup_outcome(run(None), record, labels)
+        import tempfile
+
+        from breakfast_cli.outputs import publish_files
+
+        # the pictures are taken in a scratch directory, then copied one file at a time (atomically) into
+        # --captures: a full disk there is one line (ENOSPC), never an empty DIR after libpng's warnings
+        with tempfile.TemporaryDirectory(prefix="breakfast-captures-") as tmp:
+            doc = setup_outcome(run(Path(tmp)), record, labels)
+            publish_files(Path(tmp), captures, "--captures")
+        return doc
 
     return execute

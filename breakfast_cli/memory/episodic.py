@@ -16,9 +16,10 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
 from breakfast_cli.catalog import Catalog
-from breakfast_cli.errors import BreakfastError, closest
+from breakfast_cli.errors import BreakfastError, closest, twice
 from breakfast_cli.store import Store
-from breakfast_cli.yamlio import SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
+from breakfast_cli.limits import MAX_BREAKFASTS
+from breakfast_cli.yamlio import BREAKFASTS_LIMITS, SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
 
 FILE = "memory.yaml"
 SOURCES = ("items", "preset", "sim", "image", "surprise")
@@ -39,13 +40,25 @@ class Breakfast:
         return {"name": self.name, "items": list(self.items)}
 
 
+def _invisible(name: str) -> bool:
+    """Characters a name must not hold: control (Cc: DEL, NEL), format (Cf: an RTL override, a
+    zero-width joiner), line and paragraph separators (Zl, Zp), and surrogates (Cs: the bytes of an
+    argument that was not UTF-8, as Python hands them over)."""
+    import unicodedata
+
+    return any(unicodedata.category(c) in ("Cc", "Cf", "Cs", "Zl", "Zp") for c in name)
+
+
 def check_name(name) -> str:
     if not isinstance(name, str) or not name.strip():
         raise BreakfastError("a breakfast name must not be empty")
     if name != name.strip():
         raise BreakfastError(f"breakfast name {name!r} has leading or trailing spaces")
-    if _BAD_NAME.search(name) or name in (".", ".."):
-        raise BreakfastError(f"breakfast name {name!r} must not contain path separators or control characters")
+    if _BAD_NAME.search(name) or name in (".", "..") or _invisible(name):
+        from breakfast_cli.text import one_line
+
+        raise BreakfastError(f"breakfast name '{one_line(name)}' must not contain path separators, control or "
+                             "format characters, or bytes that are not UTF-8")
     if len(name) > MAX_NAME:
         raise BreakfastError(f"breakfast name is longer than {MAX_NAME} characters")
     return name
@@ -70,10 +83,12 @@ def check_origin(origin) -> str:
 def parse_memory(text: str | None, source: str, catalog: Catalog) -> list[Breakfast]:
     if text is None:
         return []
-    doc = check_schema(parse_yaml(text, source), source, "breakfasts")
+    doc = check_schema(parse_yaml(text, source, BREAKFASTS_LIMITS), source, "breakfasts")
     raw = doc.get("breakfasts", [])
     if not isinstance(raw, list):
         raise BreakfastError(f"{source}: 'breakfasts' must be a list")
+    if len(raw) > MAX_BREAKFASTS:
+        raise BreakfastError(f"{source}: at most {MAX_BREAKFASTS} breakfasts (found {len(raw)})")
     out, names = [], set()
     for i, entry in enumerate(raw):
         where = f"{source}: breakfast {i + 1}"
@@ -94,7 +109,9 @@ def parse_memory(text: str | None, source: str, catalog: Catalog) -> list[Breakf
 
 
 def load(store: Store, catalog: Catalog) -> list[Breakfast]:
-    return parse_memory(store.read_text(FILE), str(store.path(FILE)), catalog)
+    from breakfast_cli.yamlio import BREAKFASTS_LIMITS
+
+    return parse_memory(store.read_text(FILE, BREAKFASTS_LIMITS), str(store.path(FILE)), catalog)
 
 
 def _save(store: Store, breakfasts: list[Breakfast]) -> None:
@@ -119,9 +136,9 @@ def find(breakfasts: list[Breakfast], name: str) -> Breakfast:
 def teach(store: Store, catalog: Catalog, new: list[Breakfast], replace: bool = False) -> list[Breakfast]:
     """Add breakfasts to memory, all or none.  Returns the memory after."""
     names = [b.name for b in new]
-    twice = sorted({n for n in names if names.count(n) > 1})
-    if twice:
-        raise BreakfastError(f"name(s) given twice: {', '.join(twice)}")
+    doubled = twice(names)
+    if doubled:
+        raise BreakfastError(f"name(s) given twice: {', '.join(doubled[:10])}")
     with store.locked():
         memory = load(store, catalog)
         by_name = {b.name: i for i, b in enumerate(memory)}
@@ -133,6 +150,8 @@ def teach(store: Store, catalog: Catalog, new: list[Breakfast], replace: bool = 
             else:
                 by_name[b.name] = len(memory)
                 memory.append(b)
+        if len(memory) > MAX_BREAKFASTS:
+            raise BreakfastError(f"memory would hold {len(memory)} breakfasts; at most {MAX_BREAKFASTS}")
         seen: dict[tuple[str, ...], str] = {}
         for b in memory:
             if b.items in seen:
@@ -154,10 +173,12 @@ def load_preset(path, catalog: Catalog) -> list[Breakfast]:
     """Breakfasts from a preset file (same format as memory.yaml)."""
     from breakfast_cli.yamlio import read_yaml
 
-    doc = check_schema(read_yaml(path), str(path), "breakfasts")
+    doc = check_schema(read_yaml(path, BREAKFASTS_LIMITS), str(path), "breakfasts")
     raw = doc.get("breakfasts")
     if not isinstance(raw, list) or not raw:
         raise BreakfastError(f"{path}: 'breakfasts' must be a non-empty list")
+    if len(raw) > MAX_BREAKFASTS:
+        raise BreakfastError(f"{path}: at most {MAX_BREAKFASTS} breakfasts (found {len(raw)})")
     out = []
     for i, entry in enumerate(raw):
         if not isinstance(entry, dict) or not isinstance(entry.get("items"), list):

@@ -81,12 +81,28 @@ def partial_path(path: Path) -> Path:
     return path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
 
 
-def publish_file(tmp: Path, path: Path) -> int:
-    """fsync the finished partial file and rename it into place; its size in bytes."""
+def rename_target(path: Path) -> Path | None:
+    """Where the finished file is renamed to: the path, or the regular file a symbolic link
+    names (the link stays, as breakfast_cli.outputs does); None for /dev/null (discarded)."""
+    from breakfast_cli.outputs import is_devnull
+
+    path = Path(path)
+    if is_devnull(path):
+        return None
+    return Path(os.path.realpath(path)) if path.is_symlink() else path
+
+
+def publish_file(tmp: Path, target: Path | None) -> int:
+    """fsync the finished partial file and rename it onto ``target`` (None: /dev/null, the file is
+    dropped); its size in bytes."""
+    size = Path(tmp).stat().st_size
+    if target is None:
+        os.unlink(tmp)
+        return size
     fd = os.open(tmp, os.O_RDONLY)
     try:
         os.fsync(fd)
     finally:
         os.close(fd)
-    os.replace(tmp, path)
-    return Path(path).stat().st_size
+    os.replace(tmp, target)
+    return size
