@@ -65,8 +65,11 @@ from breakfast_cli.scene import Scene
 SLOT_TOL = 0.05  # the robot's own check of a set-down uses the scorer's tolerance
 UPRIGHT_Z_TOL = 0.025  # a set-down object whose centre sits this far from its upright height lies
 MAX_LOOKS = 6
+MAX_BASE_VIEWS = 2  # other base poses along the table a look may drive to (next-best views)
+BASE_VIEW_PANS = (0.0, -0.3, 0.3)  # head poses at each of them
 MAX_RETRIES = 2  # recovery attempts per object beyond the first
 REFINE_RADIUS = 0.10  # a second, closer look's detection is the same object within this
+CLOSE_MARGIN = 0.0  # a look-alike beats the wanted label at the close look when it scores this much higher
 OBJECT_SIM_BUDGET = 150.0  # simulated seconds per object attempt
 OBJECT_CPU_BUDGET = 60.0  # CPU seconds of this thread per object attempt (a guard against a hang)
 
@@ -107,6 +110,9 @@ class ObjectReport:
     attempts: int = 0
     tries: list[PickTry] = field(default_factory=list)
     recoveries: list[str] = field(default_factory=list)  # what the robot noticed and retried
+    views: int = 0  # camera looks it took for this object (scans, close looks, checks)
+    grasp_axis: str | None = None  # the grasp it closed: "lateral" | "forward" | "diagonal"
+    grasp_approach: str | None = None  # how the hand came in ("top": straight down)
 
     # working beliefs (not reported)
     perceived: tuple | None = None
@@ -169,6 +175,13 @@ class Executor:
         self.localiser = localiser
         self.nav = Navigator(scene)
         self.ps = PlanningScene(self.robot.client, self.robot.model.static)
+        from breakfast_cli.robot.clearance import ArmVolume
+        from breakfast_cli.robot.occupancy import ObstacleMap
+
+        self.omap = ObstacleMap(scene)  # what its depth saw on the tables (robot/occupancy.py)
+        self.arm = ArmVolume(self.robot)
+        self.lookalike_catches = 0  # close looks that saw a look-alike instead of the object
+        self.costs = {"map_cpu_s": 0.0, "base_views": 0, "base_view_sim_s": 0.0}  # what the map and views cost
         self.placed: dict[str, tuple] = {}  # what the robot put on the dining table (belief)
         self.log: list[str] = []
         self.checks: list[dict] = []
@@ -308,7 +321,7 @@ class Executor:
 
         if self.robot.gripper_width() < 0.1:
             self.robot.open_gripper()
-        retreat(self.robot, self.ps, self.rng)
+        retreat(self.robot, self.ps, self.rng, omap=self.omap, arm=self.arm)
         self._undock()
 
     def _undock(self) -> None:
@@ -370,7 +383,35 @@ class Executor:
         a.frame = frame.index
         self._belief_check(f"frame:{frame.index}", "look", frame.pose.t)
 
+    def _map_frame(self, frame, dets, a: ObjectReport) -> None:
+        """Everything the frame's depth saw on the tables into the obstacle map, except the
+        object being fetched (the one its fingers must reach)."""
+        t0 = time.thread_time()
+        obj = self.catalog.get(a.item)
+        r = _bound_radius(obj)
+        explained = [(d.position, r, obj.size[2]) for d in dets if d.label == a.item and d.position is not None]
+        self.omap.integrate(frame, explained)
+        self.costs["map_cpu_s"] += time.thread_time() - t0
+
+    def _take_view(self, st: Step, a: ObjectReport, k: int, mode: str = SCAN_MODE):
+        """One frame and its detections: seen objects become proxies, the depth goes into the map."""
+        frame = self._frame(mode)
+        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        a.views += 1
+        self.last_view = LookView(st.table, frame, list(dets))
+        if self.captures:
+            self._capture_look(frame, dets, a.item, k)
+        self._seen(frame, dets, a)
+        self._map_frame(frame, dets, a)
+        return frame, dets
+
     def _look(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+        """Scan the table with the head; when the object is not found, or a look-alike competes
+        with it at the same place, look again from other base poses (next-best views), fusing
+        what every view detected.  Bounded: MAX_LOOKS head poses here, MAX_BASE_VIEWS places
+        of BASE_VIEW_PANS head poses each, and the object's time budget."""
+        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, lookalikes
+
         table = self.scene.tables[st.table]
         top = table.size[2]
         centre = (table.center[0], table.center[1], top)
@@ -379,25 +420,95 @@ class Executor:
         pan0, tilt0 = self.robot.head_angles_for(centre)
         views = [(pan0 + dp, tilt0) for dp in LOOK_PANS] + [(pan0, tilt0 + dt) for dt in LOOK_TILTS]
         views += [(pan0 + dp, tilt0 + dt) for dt in LOOK_TILTS for dp in LOOK_PANS[1:]]
-        for k, (pan, tilt) in enumerate(views[:MAX_LOOKS]):
+        fused = FusedDetections()
+        frames = {}
+        rivals = lookalikes(self.catalog, a.item)
+        rejected = getattr(a, "_rejected", [])
+        n = 0
+
+        def decided():
+            track, margin = fused.decide(a.item, rivals, exclude=rejected)
+            return track, margin, track is not None and (not rivals or margin >= DECIDE_MARGIN)
+
+        for pan, tilt in views[:MAX_LOOKS]:
             self._check_budget(a)
             self.robot.point_head(pan, tilt)
-            frame = self._frame(SCAN_MODE)
-            dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
-            self.last_view = LookView(st.table, frame, list(dets))
-            if self.captures:
-                self._capture_look(frame, dets, a.item, k)
-            self._seen(frame, dets, a)
-            mine = [d for d in dets if d.label == a.item and d.position is not None]
-            if mine:
-                d = max(mine, key=lambda d: d.score)
-                self.last_view.chosen = d
-                self.use_detection(a, frame, d, top)
-                self._say(f"look: {a.item} seen at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, "
-                          f"{a.perceived[2]:.3f}) in view {k + 1}")
-                return True, ""
-            self._say(f"look: no {a.item} in view {k + 1} (head {pan:+.2f}, {tilt:+.2f})")
-        return False, f"the {a.item} was not detected in {min(len(views), MAX_LOOKS)} views"
+            frame, dets = self._take_view(st, a, n)
+            frames[n] = frame
+            fused.add(dets, n)
+            n += 1
+            if decided()[2]:
+                return self._chose(st, a, fused, frames, top, n, rivals)
+            self._say(f"look: no {a.item} in view {n} (head {pan:+.2f}, {tilt:+.2f})"
+                      if not fused.candidates(a.item) else
+                      f"look: the {a.item} and a look-alike compete (view {n})")
+        places = 1
+        if self._stage is None and table.role == "kitchen":
+            places += self._look_from_elsewhere(st, a, table, fused, frames, decided, n)
+            n = len(frames)
+            if decided()[2]:
+                return self._chose(st, a, fused, frames, top, n, rivals)
+        track, margin, _ = decided()
+        if track is not None and margin > 0:
+            self._say(f"look: the {a.item} is the likelier of its look-alikes (margin {margin:.2f}); taking it")
+            return self._chose(st, a, fused, frames, top, n, rivals)
+        if track is not None:
+            return False, (f"the {a.item} could not be told from its look-alike in {n} views from {places} "
+                           f"place{'s' if places > 1 else ''}")
+        return False, f"the {a.item} was not detected in {n} views" + (f" from {places} places" if places > 1 else "")
+
+    def _look_from_elsewhere(self, st, a, table, fused, frames, decided, n) -> int:
+        """Drive to the next-best base poses along the table and look from each; returns how
+        many places it looked from."""
+        from breakfast_cli.robot.views import base_view_candidates, next_best_view
+
+        visited = [self.robot.base_pose()]
+        cands = base_view_candidates(table, self.nav)
+        places = 0
+        top = table.size[2]
+        for _ in range(MAX_BASE_VIEWS):
+            self._check_budget(a)
+            t_sim = time.thread_time()
+            pose = next_best_view(self.omap, table, cands, visited)
+            if pose is None:
+                break
+            visited.append(pose)
+            s0 = self.robot.sim_time
+            res = self.nav.go_to(self.robot, pose)
+            self.costs["base_views"] += 1
+            if not res.ok:
+                self._say(f"look: could not drive to another view of {st.table}: {res.reason}")
+                continue
+            places += 1
+            ahead = (pose[0] + math.cos(pose[2]) * 0.95, pose[1] + math.sin(pose[2]) * 0.95, top)
+            pan0, tilt0 = self.robot.head_angles_for(ahead)
+            self._say(f"look: from elsewhere along {st.table} ({pose[0]:.2f}, {pose[1]:.2f})")
+            for dp in BASE_VIEW_PANS:
+                self._check_budget(a)
+                self.robot.point_head(pan0 + dp, tilt0)
+                frame, dets = self._take_view(st, a, len(frames))
+                frames[len(frames)] = frame
+                fused.add(dets, len(frames) - 1)
+                if decided()[2]:
+                    break
+            self.costs["base_view_sim_s"] += self.robot.sim_time - s0
+            del t_sim
+            if decided()[2]:
+                break
+        return places
+
+    def _chose(self, st, a, fused, frames, top, n, rivals) -> tuple[bool, str]:
+        from breakfast_cli.robot.views import FusedDetections  # noqa: F401 (type only)
+
+        track, margin = fused.decide(a.item, rivals, exclude=getattr(a, "_rejected", []))
+        view, d = track.last_by_label[a.item]
+        d = type(d)(d.label, d.score, d.box, tuple(float(v) for v in track.position))  # the fused position
+        self.last_view.chosen = d
+        self.use_detection(a, frames[view], d, top)
+        self._say(f"look: {a.item} seen at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, "
+                  f"{a.perceived[2]:.3f}) in view {n}" + (f" (margin {margin:.2f} over its look-alike)"
+                                                          if rivals and len(track.votes) > 1 else ""))
+        return True, ""
 
     def _estimate_yaw(self, frame, det, table_z: float, item: str):
         """Yaw of a box's long axis (a square box's faces, modulo 90 degrees) from the depth
@@ -432,23 +543,36 @@ class Executor:
         return res.ok, res.reason
 
     def pick(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+        from breakfast_cli.robot.clearance import grasp_axis
         from breakfast_cli.robot.grasping import pick
 
         if a.perceived is None:
             return False, "nothing perceived to pick"
         table = self.scene.tables[st.table]
-        if self._stage is None:
-            ok, why = self._dock_at(table, a.perceived[:2])
+        for _ in range(2):  # a look-alike caught by the close look: one more look, from elsewhere
+            if self._stage is None:
+                ok, why = self._dock_at(table, a.perceived[:2])
+                if not ok:
+                    return False, why
+            if self._look_closer(a, table):
+                break
+            self._undock()
+            ok, why = self._look(Step("look", object=a.item, table=st.table), a)
             if not ok:
                 return False, why
-        self._look_closer(a, table)
+        else:
+            return False, f"the {a.item} could not be told from its look-alike before the grasp"
         obj = self.catalog.get(a.item)
         attempt = PickTry(frame=a.frame, perceived=a.perceived)
         a.tries.append(attempt)
+        # its own voxels must not block its fingers (what stands beside it stays in the map)
+        self.omap.clear_object(a.perceived, _bound_radius(obj), obj.size[2])
         res = pick(self.robot, self.ps, obj, a.perceived, a.perceived_yaw, table.size[2], self.rng, label=a.item,
-                   on_closed=lambda: self._stamp_closed(a, attempt))
+                   on_closed=lambda: self._stamp_closed(a, attempt), omap=self.omap, arm=self.arm)
+        if res.grasp is not None:
+            a.grasp_axis, a.grasp_approach = grasp_axis(res.grasp), "top"
         self._say(f"pick {a.item}: {'ok' if res.ok else res.reason}"
-                  + (f" (fingers {res.width * 100:.1f} cm apart)" if res.ok else ""))
+                  + (f" (fingers {res.width * 100:.1f} cm apart, {a.grasp_axis} grasp)" if res.ok else ""))
         if not res.ok:
             if res.reason.startswith("grasp not verified"):
                 raise Retry("empty pick", f"pick came up empty ({res.reason})", st.table)
@@ -457,22 +581,34 @@ class Executor:
         self._undock()
         return True, ""
 
-    def _look_closer(self, a: ObjectReport, table) -> None:
-        """Docked, look again at the object from close by; keep the nearer view's estimate."""
+    def _look_closer(self, a: ObjectReport, table) -> bool:
+        """Docked, look again at the object from close by at 640x480; keep the nearer view's
+        estimate.  False when the close look sees one of its look-alikes where the object was
+        thought to be and not the object itself (that place is then passed over)."""
+        from breakfast_cli.robot.views import FUSE_RADIUS, lookalikes
+
         self.robot.look_at(a.perceived)
-        frame = self._frame()
-        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
-        if self.captures:
-            self._capture_look(frame, dets, a.item, 99)
-        mine = [d for d in dets if d.label == a.item and d.position is not None
-                and math.dist(d.position[:2], a.perceived[:2]) < REFINE_RADIUS]
-        self._seen(frame, dets, a)
+        st = Step("look", object=a.item, table=table.name)
+        frame, dets = self._take_view(st, a, 99, mode="vga")
+        near = [d for d in dets if d.position is not None and math.dist(d.position[:2], a.perceived[:2]) < REFINE_RADIUS]
+        mine = [d for d in near if d.label == a.item]
+        rivals = set(lookalikes(self.catalog, a.item))
+        # a look-alike at the very place it was seen (not its neighbour a hand's width away)
+        other = [d for d in near if d.label in rivals and math.dist(d.position[:2], a.perceived[:2]) < FUSE_RADIUS]
+        same = [d for d in mine if math.dist(d.position[:2], a.perceived[:2]) < FUSE_RADIUS]
+        if other and (not same or max(d.score for d in other) - max(d.score for d in same) > CLOSE_MARGIN):
+            o = max(other, key=lambda d: d.score)
+            self._say(f"look closer: that is the {o.label}, not the {a.item} (score {o.score:.2f}); looking again")
+            a._rejected = getattr(a, "_rejected", []) + [a.perceived]
+            self.lookalike_catches += 1
+            return False
         if not mine:
             self._say(f"look closer: {a.item} not seen again; keeping the first estimate")
-            return
+            return True
         d = min(mine, key=lambda d: math.dist(d.position[:2], a.perceived[:2]))
         self.use_detection(a, frame, d, table.size[2])
         self._say(f"look closer: {a.item} at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, {a.perceived[2]:.3f})")
+        return True
 
     def _stamp_closed(self, a: ObjectReport, attempt: PickTry) -> None:
         attempt.closed_tag = f"closed:{a.item}:{len(a.tries)}"
@@ -503,13 +639,14 @@ class Executor:
             self.hw.stamp(attempt.release_tag)
             self._belief_check(attempt.release_tag, "place")
 
-        res = place(self.robot, self.ps, obj, a.grasp, slot_xy, table.size[2], self.rng, on_release=released)
+        res = place(self.robot, self.ps, obj, a.grasp, slot_xy, table.size[2], self.rng, on_release=released,
+                    omap=self.omap, arm=self.arm)
         self._say(f"place {a.item} at slot {st.slot}: {'ok' if res.ok else res.reason}")
         if not res.ok:
             return False, res.reason
         self.placed[a.item] = ((slot_xy[0], slot_xy[1], table.size[2] + obj.size[2] / 2), obj)
         self.ps.add(a.item, obj, self.placed[a.item][0])  # the arm must not sweep it over on the way out
-        retreat(self.robot, self.ps, self.rng)
+        retreat(self.robot, self.ps, self.rng, omap=self.omap, arm=self.arm)
         if self.recovery:
             self._verify_set_down(a, table, slot_xy)
         self._undock()
@@ -520,10 +657,7 @@ class Executor:
         obj = self.catalog.get(a.item)
         top = table.size[2]
         self.robot.look_at((slot_xy[0], slot_xy[1], top + obj.size[2] / 2))
-        frame = self._frame()
-        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
-        if self.captures:
-            self._capture_look(frame, dets, a.item, 98)
+        frame, dets = self._take_view(Step("look", object=a.item, table=table.name), a, 98, mode="vga")
         mine = [d for d in dets if d.label == a.item and d.position is not None]
         if not mine:
             self._say(f"check: the {a.item} is not in view at its slot; leaving it")
@@ -552,6 +686,11 @@ class Executor:
 
         self.captures.mkdir(parents=True, exist_ok=True)
         cv2.imwrite(str(self.captures / f"look-{len(self.log):03d}-{item}-{k + 1}.png"), annotate(frame.rgb, dets))
+
+
+def _bound_radius(obj) -> float:
+    """The radius of an upright cylinder round a catalog object, whatever its yaw."""
+    return math.hypot(obj.size[0], obj.size[1]) / 2 if obj.shape == "box" else min(obj.size[:2]) / 2
 
 
 def object_tasks(steps: list[Step], catalog: Catalog) -> list[tuple[ObjectReport, list[Step]]]:

@@ -386,33 +386,70 @@ def _ik_reachable(robot: Robot, pos, quat, collision_fn, rng, tries: int = 6):
 
 
 def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z: float, rng,
-         label: str | None = None, on_closed=None) -> PickResult:
+         label: str | None = None, on_closed=None, omap=None, arm=None) -> PickResult:
     """Approach from above, descend, close, lift, verify by touch; arm ends in CARRY.
 
     `yaw`: perceived direction of a box's long horizontal axis (None: unknown or round).
     `on_closed()`: called right after the fingers close (the executor's scorer looks then).
+    `omap` (breakfast_cli.robot.occupancy.ObstacleMap) and `arm` (clearance.ArmVolume): the
+    robot's obstacle map; with it, the grasp is the first candidate whose fingers' sweep is
+    free in the map and that the arm reaches without entering it (clearance.py).
     """
     t0 = robot.sim_time
     label = label or obj.name
     bx, by, byaw = robot.base_pose()
-    g = plan_grasp(obj, xyz, yaw, table_z, byaw)
-    quat = topdown_quat(g.psi)
     free = arm_collision_fn(robot, ps, ignore=(label,))
-    with robot.saved_state():
-        q_pre = _ik_reachable(robot, g.pregrasp, quat, free, rng)
-    if q_pre is None:
-        return PickResult(False, "no collision-free IK for the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
+    if omap is not None:
+        from breakfast_cli.robot.clearance import ArmVolume, grasp_candidates, grasp_obstruction
+
+        cands = grasp_candidates(obj, xyz, yaw, table_z, byaw)
+        # the wrist and forearm against the map on the way down (the hand's sweep is checked
+        # per candidate, with the map's resolution as tolerance)
+        in_map = _with_map(robot, lambda q: False, omap, (arm or ArmVolume(robot)).without_hand())
+        free = _with_map(robot, free, omap, arm)
+    else:
+        cands = [plan_grasp(obj, xyz, yaw, table_z, byaw)]
+    g = q_pre = down = None
+    why = "no collision-free IK for the pre-grasp pose"
+    blocked = 0
+    if omap is not None:
+        # the freest first (the usual grasp on a tie); a voxel or two at the edge of a sweep is
+        # within the map's 1 cm resolution
+        counts = [grasp_obstruction(omap, c) for c in cands]
+        order = sorted(range(len(cands)), key=lambda i: (counts[i], i))
+        blocked = sum(1 for c in counts if c > SWEEP_TOLERANCE)
+        cands = [cands[i] for i in order if counts[i] <= SWEEP_TOLERANCE] or cands[:1]
+    for cand in cands:
+        if omap is not None and blocked == len(counts):
+            break
+        quat = topdown_quat(cand.psi)
+        with robot.saved_state():
+            q = _ik_reachable(robot, cand.pregrasp, quat, free, rng)
+        if q is None:
+            continue
+        with robot.saved_state():
+            robot.set_arm_conf(q)
+            d = cartesian_path(robot, cand.pregrasp, cand.grasp, quat, rng=rng)
+            if d is not None and omap is not None and any(in_map(c) for c in d):
+                d = None  # the straight descent runs into something the map holds
+        if d is None:
+            why = "no straight descent to the grasp"
+            continue
+        g, q_pre, down = cand, q, d
+        break
+    if g is None:
+        if omap is not None and blocked == len(counts):
+            why = f"no collision-free grasp of the {label}: its fingers would hit what stands beside it"
+        elif omap is not None:
+            why = f"no collision-free grasp of the {label} ({why.lower()})"
+        return PickResult(False, why, cands[0], sim_seconds=robot.sim_time - t0)
+    quat = topdown_quat(g.psi)
     path = plan_arm(robot, q_pre, free, rng)
     if path is None:
         return PickResult(False, "no arm path to the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
     robot.open_gripper()
     if not robot.move_arm(path):
         return PickResult(False, "arm did not reach the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
-    with robot.saved_state():
-        robot.set_arm_conf(q_pre)
-        down = cartesian_path(robot, g.pregrasp, g.grasp, quat, rng=rng)
-    if down is None:
-        return PickResult(False, "no straight descent to the grasp", g, sim_seconds=robot.sim_time - t0)
     # touch sensing on the way down: a pad that meets something (the object's top when the
     # estimate is off, a neighbour) stops the descent there, as a wrist force limit would
     touched = not robot.move_arm(down, speed=0.35, stop_if=lambda: any(robot.finger_contacts()))
@@ -440,12 +477,35 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     # to the carrying posture, with the object's proxy hanging from the hand
     held = held_proxy(ps, obj, g)
     carry_free = arm_collision_fn(robot, ps, held=held, ignore=(label,))
+    if omap is not None:
+        carry_free = _with_map(robot, carry_free, omap, arm, obj=obj, held=held)
     path = plan_arm(robot, CARRY, carry_free, rng)
     if path is None:
         path = [CARRY]  # nothing better: straight (servo-limited) motion
     robot.move_arm(path, speed=0.6)
     ps.remove(label)
     return PickResult(True, "", g, robot.gripper_width(), sim_seconds=robot.sim_time - t0)
+
+
+SWEEP_TOLERANCE = 2  # obstacle voxels a grasp's finger and palm sweep may graze (the map's resolution)
+MAP_HELD_MARGIN = 0.01  # a held object keeps this much farther from the obstacle map's voxels
+
+
+def _with_map(robot: Robot, free, omap, arm, obj=None, held=None):
+    """`free` and the obstacle map together (the map first: it is the cheaper check).  When the
+    arm stands in a mapped obstacle already (the hand still round what it just set down, seen
+    before it was there), the map cannot say which way is out: `free` alone then."""
+    from breakfast_cli.robot.clearance import ArmVolume, either, held_points, map_collision_fn
+
+    if omap is None or not omap.any_obstacles():
+        return free
+    arm = arm or ArmVolume(robot)
+    local = held_points(obj, held, MAP_HELD_MARGIN) if held is not None else None
+    in_map = map_collision_fn(robot, omap, arm, local)
+    with robot.saved_state():
+        if in_map(robot.arm_conf()):
+            return free
+    return either(in_map, free)
 
 
 def lift_target(ps: PlanningScene, obj: CatalogObject, g: GraspPlan, table_z: float, label: str):
@@ -474,7 +534,7 @@ def held_proxy(ps: PlanningScene, obj: CatalogObject, g: GraspPlan):
 
 
 def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, target_xy, table_z: float, rng,
-          on_release=None) -> PlaceResult:
+          on_release=None, omap=None, arm=None) -> PlaceResult:
     """Put the held object down with its centre at target_xy on a table of height table_z.
 
     The wrist keeps the yaw relative to the base it had at the pick.  `on_release()` is
@@ -497,6 +557,8 @@ def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, tar
     above = (target_xy[0], target_xy[1], tcp_z + min(rise, 0.35))
     held = held_proxy(ps, obj, g)
     free = arm_collision_fn(robot, ps, held=held)
+    if omap is not None:
+        free = _with_map(robot, free, omap, arm, obj=obj, held=held)
     with robot.saved_state():
         q_above = _ik_reachable(robot, above, quat, free, rng)
     if q_above is None:
@@ -526,8 +588,10 @@ def place(robot: Robot, ps: PlanningScene, obj: CatalogObject, g: GraspPlan, tar
     return PlaceResult(True, "", robot.sim_time - t0)
 
 
-def retreat(robot: Robot, ps: PlanningScene, rng, posture=TUCK) -> bool:
+def retreat(robot: Robot, ps: PlanningScene, rng, posture=TUCK, omap=None, arm=None) -> bool:
     """Back to a driving posture along a collision-free path (straight if planning fails)."""
     free = arm_collision_fn(robot, ps)
+    if omap is not None:
+        free = _with_map(robot, free, omap, arm)
     path = plan_arm(robot, posture, free, rng)
     return robot.move_arm(path or [posture], speed=0.8)

@@ -51,6 +51,8 @@ class ObjectOutcome:
     attempts: int = 0
     perceived_error_m: float | None = None
     recoveries: list[str] = field(default_factory=list)
+    views: int = 0  # camera looks the robot took for it
+    grasp: dict | None = None  # {"axis", "approach"} of the last grasp it closed, or None
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -131,7 +133,13 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
         at_slot = world.on_table(a.item) == dining.name and err < SLOT_TOL
     delivered = at_slot and upright
     return ObjectOutcome(a.item, delivered, pe=pe, me=not delivered, ge=ge, pose_error_m=err, reason=a.failed,
-                         attempts=a.attempts, perceived_error_m=first_err, recoveries=list(a.recoveries))
+                         attempts=a.attempts, perceived_error_m=first_err, recoveries=list(a.recoveries),
+                         views=int(getattr(a, "views", 0)), grasp=_grasp_doc(a))
+
+
+def _grasp_doc(a) -> dict | None:
+    axis = getattr(a, "grasp_axis", None)
+    return None if axis is None else {"axis": axis, "approach": getattr(a, "grasp_approach", None) or "top"}
 
 
 def belief_errors(report, log) -> dict:

@@ -1,0 +1,154 @@
+"""Where to look next, what the looks agree on, and which objects look alike.
+
+A look from the table's approach pose can miss an object hidden behind a taller one, at
+the table's far end, or standing against its look-alike so that the two read as one.  The
+robot then looks again from elsewhere: first other head poses (the executor's scan), then
+another base pose along the table, chosen as a next-best view: the candidate stage pose
+from which the most of the table top it has NOT yet seen, or seen only as unexplained
+obstacles (from its own obstacle map, breakfast_cli.robot.occupancy), lies within a close,
+straight-ahead view.
+
+    cands = base_view_candidates(table, nav)              # stage poses along the table edge
+    pose = next_best_view(omap, table, cands, visited)    # or None when nothing new is left
+    fused = FusedDetections(); fused.add(dets, view)      # per table, across views
+    fused.best(label) -> Track | None; fused.decide(label, rivals) -> (Track, margin)
+    lookalikes(catalog, item) -> [names]                  # same shape and size (milk/juice)
+
+Nothing here reads the world: it works on the robot's detections and its own map.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+LATERAL_OFFSETS = (-0.45, -0.25, 0.25, 0.45)  # m along the table edge from its approach pose
+VIEW_HALF_WIDTH = 0.30  # m either side of a base view's line that it sees close and square on
+VISITED_RADIUS = 0.12  # m: a candidate this near a base pose already looked from is no news
+UNSEEN_WEIGHT = 1.0  # a never-seen column of the table top ...
+CLUTTER_WEIGHT = 0.5  # ... counts more than one seen only as an unexplained obstacle
+FUSE_RADIUS = 0.05  # m: detections this close in two views are one object
+LOOKALIKE_SIZE_TOL = 0.01  # m per dimension: objects of one shape this alike in size look alike
+DECIDE_MARGIN = 0.30  # the wanted label's share of the votes must beat a look-alike's by this
+
+
+def lookalikes(catalog, item: str) -> list[str]:
+    """Catalog objects of the same shape and size as `item` (what a detector confuses with it)."""
+    obj = catalog.get(item)
+    return [o.name for o in catalog.objects if o.name != item and o.shape == obj.shape
+            and all(abs(a - b) <= LOOKALIKE_SIZE_TOL for a, b in zip(o.size, obj.size))]
+
+
+def base_view_candidates(table, nav) -> list[tuple[float, float, float]]:
+    """Stage poses (the table's approach distance and heading) slid along its edge, kept only
+    where the base fits on the floor map."""
+    from breakfast_cli.robot.navigation import OccupancyGrid
+
+    ax, ay, yaw = table.approach
+    fx, fy = math.cos(yaw), math.sin(yaw)
+    out = []
+    for d in LATERAL_OFFSETS:
+        x, y = ax - fy * d, ay + fx * d
+        if OccupancyGrid.clearance_at(nav.scene, x, y) > nav.grid.inflate:
+            out.append((x, y, yaw))
+    return out
+
+
+def view_gain(omap, table, pose) -> float:
+    """How much of the table top a base pose would newly explain: never-seen columns and
+    columns holding unexplained obstacles, within VIEW_HALF_WIDTH of its line of sight."""
+    g = omap.grids.get(table.name)
+    if g is None:
+        return 0.0
+    nx, ny = g.seen.shape
+    xs = g.origin[0] + (np.arange(nx) + 0.5) * 0.01
+    ys = g.origin[1] + (np.arange(ny) + 0.5) * 0.01
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    # only the table top itself (not the grid's padding beyond its edge)
+    c, s = math.cos(-table.yaw), math.sin(-table.yaw)
+    lx = c * (gx - table.center[0]) - s * (gy - table.center[1])
+    ly = s * (gx - table.center[0]) + c * (gy - table.center[1])
+    on_top = (np.abs(lx) < table.size[0] / 2) & (np.abs(ly) < table.size[1] / 2)
+    yaw = pose[2]
+    lat = (gx - pose[0]) * -math.sin(yaw) + (gy - pose[1]) * math.cos(yaw)
+    near = on_top & (np.abs(lat) < VIEW_HALF_WIDTH)
+    clutter = (g.logodds > 0.0).any(axis=2)
+    return float(UNSEEN_WEIGHT * np.sum(near & ~g.seen) + CLUTTER_WEIGHT * np.sum(near & clutter))
+
+
+def next_best_view(omap, table, candidates, visited) -> tuple | None:
+    """The candidate base pose with the most to see that has not been looked from yet."""
+    best, best_gain = None, 0.0
+    for pose in candidates:
+        if any(math.dist(pose[:2], v[:2]) < VISITED_RADIUS for v in visited):
+            continue
+        gain = view_gain(omap, table, pose)
+        if gain > best_gain:
+            best, best_gain = pose, gain
+    return best
+
+
+@dataclass
+class Track:
+    """One place on a table where something was detected, over the views that saw it."""
+
+    position: np.ndarray
+    votes: dict = field(default_factory=dict)  # label -> summed detection scores
+    views: set = field(default_factory=set)
+    weight: float = 0.0
+    last: object = None  # the latest detection of it (any label)
+    last_by_label: dict = field(default_factory=dict)  # label -> (view, detection)
+
+    def share(self, label: str) -> float:
+        total = sum(self.votes.values())
+        return self.votes.get(label, 0.0) / total if total > 0 else 0.0
+
+    @property
+    def confidence(self) -> float:
+        """Mean score over the views that saw it (a one-view track is as good as its detection)."""
+        return self.weight / max(1, len(self.views))
+
+
+class FusedDetections:
+    """Detections of one table fused across views: a track per place, votes per label."""
+
+    def __init__(self):
+        self.tracks: list[Track] = []
+
+    def add(self, dets, view: int) -> None:
+        for d in dets:
+            if d.position is None:
+                continue
+            pos = np.asarray(d.position, float)
+            near = [t for t in self.tracks if math.dist(t.position[:2], pos[:2]) < FUSE_RADIUS]
+            t = min(near, key=lambda t: math.dist(t.position[:2], pos[:2])) if near else None
+            if t is None:
+                t = Track(pos.copy())
+                self.tracks.append(t)
+            else:
+                w = t.weight
+                t.position = (t.position * w + pos * d.score) / (w + d.score) if w + d.score > 0 else pos
+            t.votes[d.label] = t.votes.get(d.label, 0.0) + float(d.score)
+            t.views.add(view)
+            t.weight += float(d.score)
+            t.last = d
+            t.last_by_label[d.label] = (view, d)
+
+    def candidates(self, label: str) -> list[Track]:
+        return [t for t in self.tracks if label in t.votes]
+
+    def decide(self, label: str, rivals=(), exclude=()) -> tuple[Track | None, float]:
+        """The track most likely to be `label` and its margin over the strongest rival label
+        (a look-alike) seen at the same place: share(label) - share(rival).  Places in
+        `exclude` (where a closer look saw a look-alike instead) are passed over."""
+        best, best_key = None, None
+        for t in self.candidates(label):
+            if any(math.dist(t.position[:2], x[:2]) < FUSE_RADIUS for x in exclude):
+                continue
+            margin = t.share(label) - max([t.share(r) for r in rivals] + [0.0])
+            key = (margin, t.votes[label])
+            if best_key is None or key > best_key:
+                best, best_key = t, key
+        return best, (best_key[0] if best_key else 0.0)
