@@ -282,13 +282,16 @@ def sim_protocol_doc(plan, results, state) -> dict:
     from breakfast_cli.experiments import paper_tables as pt
     from breakfast_cli.experiments.days import summary
     from breakfast_cli.experiments.robot_runs import protocol_runs
+    from breakfast_cli.world.contacts import sum_contacts
 
     seeds = plan.config.seeds
     runs = protocol_runs(plan, results)
     names = [b["name"] for b in plan.config.breakfasts]
     doc = {
-        "runs": [{"seed": s, "days": run, "summary": summary(run, names)} for s, run in zip(seeds, runs)],
+        "runs": [{"seed": s, "days": run, "summary": summary(run, names),
+                  "contacts": sum_contacts(d.get("contacts") for d in run)} for s, run in zip(seeds, runs)],
         "accuracy": pt.setup_accuracy(runs),
+        "contacts": sum_contacts(d.get("contacts") for run in runs for d in run),
         "objects": pt.table2(runs, state.catalog),
         "timing": pt.timing(runs),
         # every seed runs in a temporary store of its own: --home is read, never written

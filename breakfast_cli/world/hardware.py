@@ -65,6 +65,8 @@ class Hardware:
 
     def step(self, steps: int = 1) -> None:
         self._body.step(steps)
+        if self._log is not None:
+            self._log.after_step()  # world side: what the robot touched (scoring only)
         if self._odometry is not None:
             self._odom = self._odometry.update(self._body.true_base_pose())
 

@@ -1,6 +1,7 @@
 """Score the robot's report against the world's truth, after the fact (never fed back).
 
-    result = score(report, truth_log, world, robot_info)   # -> SetupResult
+    result = score(report, truth_log, world, robot_info)   # -> SetupResult (with "contacts":
+                                                           # world/contacts.py)
 
 Per graspable object:
   PE  the perceived position a pick used was off the true one (at that frame, both taken
@@ -72,11 +73,14 @@ class SetupResult:
     log: list[str] = field(default_factory=list)
     robot: dict = field(default_factory=dict)
     video: dict | None = None  # {path, format, frames, bytes} when the run was filmed (world/recorder.py)
+    contacts: dict | None = None  # what it touched that it must not (world/contacts.py)
 
     def to_json(self) -> dict:
         doc = {"correct": self.correct, "objects": [o.to_json() for o in self.objects],
                "sim_seconds": round(self.sim_seconds, 2), "wall_seconds": round(self.wall_seconds, 2),
                "robot": self.robot}
+        if self.contacts is not None:
+            doc["contacts"] = dict(self.contacts)
         if self.video is not None:
             doc["video"] = dict(self.video)
         return doc
@@ -163,5 +167,6 @@ def score(report, log, world, robot_info: dict) -> SetupResult:
     believed = {c["tag"]: c["base"] for c in report.checks}
     outcomes = [score_object(a, log, world, believed) for a in report.objects]
     robot = {**robot_info, **belief_errors(report, log)}
+    contacts = log.contacts.summary([a.item for a in report.objects]) if hasattr(log, "contacts") else None
     return SetupResult(all(o.delivered for o in outcomes if not o.user_fetch), outcomes, report.sim_seconds,
-                       report.wall_seconds, list(report.log), robot)
+                       report.wall_seconds, list(report.log), robot, contacts=contacts)

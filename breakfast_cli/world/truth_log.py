@@ -6,6 +6,8 @@ place).  Nothing flows back: the robot gets no return value and never sees this 
 
     log = TruthLog(world, body)
     log.snapshot("frame:3")
+    log.after_step()       # each hardware step: which bodies the robot's links touch (contacts.py)
+    log.contacts.summary(items) -> {"distractors", "other_objects", "knocked_over", "moved"}
     log["frame:3"] -> {"objects": {name: ((x, y, z), quat)}, "base": (x, y, yaw),
                        "camera_eye": (x, y, z), "pads": {name: (left touches, right touches)}}
 """
@@ -15,9 +17,15 @@ from __future__ import annotations
 
 class TruthLog:
     def __init__(self, world, body):
+        from breakfast_cli.world.contacts import ContactWatch
+
         self.world = world
         self.body = body
         self.entries: dict[str, dict] = {}
+        self.contacts = ContactWatch(world, body)
+
+    def after_step(self) -> None:
+        self.contacts.after_step()
 
     def snapshot(self, tag: str) -> None:
         import pybullet as p
