@@ -141,8 +141,11 @@ def held_points(obj, held, margin: float) -> np.ndarray:
     return local @ r.T + np.asarray(pos)
 
 
-def map_collision_fn(robot, omap, arm: ArmVolume, held_local: np.ndarray | None = None):
-    """conf -> True when the arm (or the held object's points, TCP frame) lies in an obstacle."""
+def map_collision_fn(robot, omap, arm: ArmVolume, held_local: np.ndarray | None = None, inflated: bool = True,
+                     tolerance: int = 0):
+    """conf -> True when the arm (or the held object's points, TCP frame) lies in an obstacle
+    (grown by the map's clearance, or as seen: a straight descent checked like a grasp's sweep,
+    where `tolerance` points may graze a voxel: the map's resolution)."""
     import pybullet as p
 
     def collides(q) -> bool:
@@ -152,7 +155,7 @@ def map_collision_fn(robot, omap, arm: ArmVolume, held_local: np.ndarray | None 
             tp, tq = robot.tcp_pose()
             r = np.array(p.getMatrixFromQuaternion(tq)).reshape(3, 3)
             pts = np.concatenate([pts, held_local @ r.T + np.asarray(tp)])
-        return bool(omap.hits(pts).any())
+        return int(omap.hits(pts, inflated).sum()) > tolerance
 
     return collides
 

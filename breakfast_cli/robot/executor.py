@@ -67,6 +67,7 @@ UPRIGHT_Z_TOL = 0.025  # a set-down object whose centre sits this far from its u
 MAX_LOOKS = 6
 MAX_BASE_VIEWS = 2  # other base poses along the table a look may drive to (next-best views)
 BASE_VIEW_PANS = (0.0, -0.3, 0.3)  # head poses at each of them
+PICK_SHIFT = 0.22  # m along the table edge the base docks beside the object when it is hidden or the way in blocked
 MAX_RETRIES = 2  # recovery attempts per object beyond the first
 REFINE_RADIUS = 0.10  # a second, closer look's detection is the same object within this
 CLOSE_MARGIN = 0.0  # a look-alike beats the wanted label at the close look when it scores this much higher
@@ -180,6 +181,7 @@ class Executor:
 
         self.omap = ObstacleMap(scene)  # what its depth saw on the tables (robot/occupancy.py)
         self.arm = ArmVolume(self.robot)
+        self._seen_close = True  # whether the latest close look saw the object again
         self.lookalike_catches = 0  # close looks that saw a look-alike instead of the object
         self.costs = {"map_cpu_s": 0.0, "base_views": 0, "base_view_sim_s": 0.0}  # what the map and views cost
         self.placed: dict[str, tuple] = {}  # what the robot put on the dining table (belief)
@@ -549,37 +551,86 @@ class Executor:
         if a.perceived is None:
             return False, "nothing perceived to pick"
         table = self.scene.tables[st.table]
-        for _ in range(2):  # a look-alike caught by the close look: one more look, from elsewhere
-            if self._stage is None:
-                ok, why = self._dock_at(table, a.perceived[:2])
-                if not ok:
-                    return False, why
-            if self._look_closer(a, table):
+        obj = self.catalog.get(a.item)
+        tried = []
+        res = None
+        shifts = self._pick_shifts(a, table, obj)
+        for k, shift in enumerate(shifts):
+            if res is not None and not _map_blocked(res.reason):
                 break
-            self._undock()
-            ok, why = self._look(Step("look", object=a.item, table=st.table), a)
+            if k:
+                self._undock()
+            ok, why = self._dock_and_look(st, a, table, shift)
             if not ok:
                 return False, why
-        else:
-            return False, f"the {a.item} could not be told from its look-alike before the grasp"
-        obj = self.catalog.get(a.item)
-        attempt = PickTry(frame=a.frame, perceived=a.perceived)
-        a.tries.append(attempt)
-        # its own voxels must not block its fingers (what stands beside it stays in the map)
-        self.omap.clear_object(a.perceived, _bound_radius(obj), obj.size[2])
-        res = pick(self.robot, self.ps, obj, a.perceived, a.perceived_yaw, table.size[2], self.rng, label=a.item,
-                   on_closed=lambda: self._stamp_closed(a, attempt), omap=self.omap, arm=self.arm)
-        if res.grasp is not None:
-            a.grasp_axis, a.grasp_approach = grasp_axis(res.grasp), "top"
-        self._say(f"pick {a.item}: {'ok' if res.ok else res.reason}"
-                  + (f" (fingers {res.width * 100:.1f} cm apart, {a.grasp_axis} grasp)" if res.ok else ""))
+            tried.append(shift)
+            if not self._seen_close and k + 1 < len(shifts):
+                self._say(f"the {a.item} is hidden from here; docking beside it instead")
+                continue
+            attempt = PickTry(frame=a.frame, perceived=a.perceived)
+            a.tries.append(attempt)
+            # its own voxels must not block its fingers (what stands beside it stays in the map)
+            self.omap.clear_object(a.perceived, _bound_radius(obj), obj.size[2])
+            res = pick(self.robot, self.ps, obj, a.perceived, a.perceived_yaw, table.size[2], self.rng, label=a.item,
+                       on_closed=lambda: self._stamp_closed(a, attempt), omap=self.omap, arm=self.arm)
+            if res.grasp is not None:
+                a.grasp_axis, a.grasp_approach = grasp_axis(res.grasp), "top"
+            self._say(f"pick {a.item}: {'ok' if res.ok else res.reason}"
+                      + (f" (fingers {res.width * 100:.1f} cm apart, {a.grasp_axis} grasp)" if res.ok else ""))
+            if res.ok or not _map_blocked(res.reason):
+                break
+        if res is None:
+            return False, f"the {a.item} was hidden from {len(tried)} base poses"
         if not res.ok:
             if res.reason.startswith("grasp not verified"):
                 raise Retry("empty pick", f"pick came up empty ({res.reason})", st.table)
+            if _map_blocked(res.reason) and len(tried) > 1:
+                return False, f"no collision-free grasp of the {a.item} from {len(tried)} base poses ({res.reason})"
             return False, res.reason
         a.grasp = res.grasp
         self._undock()
         return True, ""
+
+    def _pick_shifts(self, a: ObjectReport, table, obj) -> list[float]:
+        """Where to dock for the pick: straight in front of the object first, then beside it
+        (PICK_SHIFT either way along the table edge), the side from which its own map says
+        the line of sight to the object is clearer first."""
+        from breakfast_cli.robot.views import sight_blocked
+
+        bx, by, byaw = self.robot.base_pose()
+        eye = self.robot.nominal_camera_pose()[0]
+        c, s_ = math.cos(byaw), math.sin(byaw)
+        ex, ey = eye[0] - bx, eye[1] - by
+        rel = (c * ex + s_ * ey, -s_ * ex + c * ey, eye[2])  # the camera in the base frame (about)
+        yaw = table.approach[2]
+        target = (a.perceived[0], a.perceived[1], a.perceived[2] + obj.size[2] / 2 - 0.01)
+        scored = []
+        for shift in (PICK_SHIFT, -PICK_SHIFT):
+            work, _ = self.nav.work_pose(table, (a.perceived[0] - math.sin(yaw) * shift,
+                                                 a.perceived[1] + math.cos(yaw) * shift))
+            cw, sw = math.cos(work[2]), math.sin(work[2])
+            e = (work[0] + cw * rel[0] - sw * rel[1], work[1] + sw * rel[0] + cw * rel[1], rel[2])
+            scored.append((sight_blocked(self.omap, e, target), shift))
+        return [0.0] + [sh for _, sh in sorted(scored)]
+
+    def _dock_and_look(self, st: Step, a: ObjectReport, table, shift: float) -> tuple[bool, str]:
+        """Dock in front of the perceived object (`shift` metres to one side of it along the
+        table edge, so the arm reaches round what stands in front of it) and take the close
+        look; a look-alike caught there sends it back to look again (once)."""
+        for _ in range(2):
+            if self._stage is None:
+                ax, ay, yaw = table.approach
+                target = (a.perceived[0] - math.sin(yaw) * shift, a.perceived[1] + math.cos(yaw) * shift)
+                ok, why = self._dock_at(table, target)
+                if not ok:
+                    return False, why
+            if self._look_closer(a, table):
+                return True, ""
+            self._undock()
+            ok, why = self._look(Step("look", object=a.item, table=st.table), a)
+            if not ok:
+                return False, why
+        return False, f"the {a.item} could not be told from its look-alike before the grasp"
 
     def _look_closer(self, a: ObjectReport, table) -> bool:
         """Docked, look again at the object from close by at 640x480; keep the nearer view's
@@ -602,6 +653,7 @@ class Executor:
             a._rejected = getattr(a, "_rejected", []) + [a.perceived]
             self.lookalike_catches += 1
             return False
+        self._seen_close = bool(mine)
         if not mine:
             self._say(f"look closer: {a.item} not seen again; keeping the first estimate")
             return True
@@ -686,6 +738,11 @@ class Executor:
 
         self.captures.mkdir(parents=True, exist_ok=True)
         cv2.imwrite(str(self.captures / f"look-{len(self.log):03d}-{item}-{k + 1}.png"), annotate(frame.rgb, dets))
+
+
+def _map_blocked(reason: str) -> bool:
+    """A pick that failed before moving because the way in was not free (worth another base pose)."""
+    return reason.startswith(("no collision-free", "no arm path", "no straight descent"))
 
 
 def _bound_radius(obj) -> float:

@@ -405,7 +405,8 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
         cands = grasp_candidates(obj, xyz, yaw, table_z, byaw)
         # the wrist and forearm against the map on the way down (the hand's sweep is checked
         # per candidate, with the map's resolution as tolerance)
-        in_map = _with_map(robot, lambda q: False, omap, (arm or ArmVolume(robot)).without_hand())
+        in_map = _with_map(robot, lambda q: False, omap, (arm or ArmVolume(robot)).without_hand(), inflated=False,
+                           tolerance=SWEEP_TOLERANCE)
         free = _with_map(robot, free, omap, arm)
     else:
         cands = [plan_grasp(obj, xyz, yaw, table_z, byaw)]
@@ -491,7 +492,7 @@ SWEEP_TOLERANCE = 2  # obstacle voxels a grasp's finger and palm sweep may graze
 MAP_HELD_MARGIN = 0.01  # a held object keeps this much farther from the obstacle map's voxels
 
 
-def _with_map(robot: Robot, free, omap, arm, obj=None, held=None):
+def _with_map(robot: Robot, free, omap, arm, obj=None, held=None, inflated: bool = True, tolerance: int = 0):
     """`free` and the obstacle map together (the map first: it is the cheaper check).  When the
     arm stands in a mapped obstacle already (the hand still round what it just set down, seen
     before it was there), the map cannot say which way is out: `free` alone then."""
@@ -501,7 +502,7 @@ def _with_map(robot: Robot, free, omap, arm, obj=None, held=None):
         return free
     arm = arm or ArmVolume(robot)
     local = held_points(obj, held, MAP_HELD_MARGIN) if held is not None else None
-    in_map = map_collision_fn(robot, omap, arm, local)
+    in_map = map_collision_fn(robot, omap, arm, local, inflated, tolerance)
     with robot.saved_state():
         if in_map(robot.arm_conf()):
             return free

@@ -184,15 +184,15 @@ class ObstacleMap:
     def any_obstacles(self) -> bool:
         return any((g.logodds > L_OCC).any() for g in self.grids.values())
 
-    def hits(self, pts) -> np.ndarray:
-        """Which world points fall in an obstacle voxel (grown by INFLATE)."""
+    def hits(self, pts, inflated: bool = True) -> np.ndarray:
+        """Which world points fall in an obstacle voxel (grown by INFLATE, or as seen)."""
         pts = np.asarray(pts, np.float64).reshape(-1, 3)
         out = np.zeros(len(pts), bool)
         for g in self.grids.values():
             ijk, inside = g.index(pts)
             if not inside.any():
                 continue
-            occ = self._occ(g)
+            occ = self._occ(g) if inflated else g.logodds > L_OCC
             k = ijk[inside]
             out[inside] |= occ[k[:, 0], k[:, 1], k[:, 2]]
         return out

@@ -152,3 +152,15 @@ class FusedDetections:
             if best_key is None or key > best_key:
                 best, best_key = t, key
         return best, (best_key[0] if best_key else 0.0)
+
+
+def sight_blocked(omap, eye, target, stop_short: float = 0.05, step: float = 0.005) -> int:
+    """Obstacle voxels (as seen) on the line of sight from `eye` to `target`, stopping
+    `stop_short` before it (the object's own surface): how hidden it is from there."""
+    eye, target = np.asarray(eye, float), np.asarray(target, float)
+    length = float(np.linalg.norm(target - eye)) - stop_short
+    if length <= 0:
+        return 0
+    t = np.arange(0.0, length, step) / np.linalg.norm(target - eye)
+    pts = eye + (target - eye) * t[:, None]
+    return int(omap.hits(pts, inflated=False).sum())
