@@ -86,6 +86,13 @@ class Catalog:
             raise BreakfastError(f"unknown object '{name}'{closest(name, self.names)}")
         return self.objects[self._index[name]]
 
+    def lookalikes(self, name: str, size_tol: float = 0.01) -> list[str]:
+        """Objects of the same shape and, within `size_tol` metres per dimension, the same size
+        (milk and juice, honey and jam): what a detector may take for one another."""
+        obj = self.get(name)
+        return [o.name for o in self.objects if o.name != name and o.shape == obj.shape
+                and all(abs(a - b) <= size_tol for a, b in zip(o.size, obj.size))]
+
     def canonical(self, items) -> tuple[str, ...]:
         """Validated items in catalog order: known, at least one, none twice."""
         items = [str(i).strip() for i in items]

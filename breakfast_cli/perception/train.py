@@ -173,6 +173,8 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
     fn = {n: 0 for n in names}
     errors, det_ms, render_ms, hidden, truncated = [], [], [], 0, 0
     distractors_seen, taken_for = 0, {}  # taken_for: {label: detections on a distractor}
+    pairs = {n: set(world.catalog.lookalikes(n)) for n in names}
+    confusion: dict[str, int] = {}  # "milk->juice": the milk detected as juice (at its place)
     for i in range(images):
         if protocol == "household":
             cap = household_capture(world, eval_seed(seed, i), labels=False, intrinsics=intrinsics)
@@ -192,6 +194,11 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
         for d in fps:
             if d.label in fp:
                 fp[d.label] += 1
+            if d.position is not None:
+                for t in cap.truth:
+                    if d.label in pairs.get(t.name, ()) and math.dist(d.position[:2], t.position[:2]) < MATCH_RADIUS:
+                        key = f"{t.name}->{d.label}"
+                        confusion[key] = confusion.get(key, 0) + 1
             if d.position is not None and any(
                     math.dist(d.position[:2], t.position[:2]) < MATCH_RADIUS for t in cap.distractors):
                 taken_for[d.label] = taken_for.get(d.label, 0) + 1  # a distractor taken for this object
@@ -220,6 +227,9 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
         "not_scored": {"hidden_or_truncated": hidden, "truncated_by_frame": truncated},
         "match_radius_m": MATCH_RADIUS,
         "protocol": protocol,
+        # look-alikes taken for one another: true object -> label detected at its place
+        "lookalike_confusion": {f"{a}->{b}": confusion.get(f"{a}->{b}", 0)
+                                for a in names for b in sorted(pairs[a])},
         "distractors": {"seen": distractors_seen, "taken_for_objects": sum(taken_for.values()),
                         "as": dict(sorted(taken_for.items()))},
     }

@@ -36,9 +36,7 @@ DECIDE_MARGIN = 0.30  # the wanted label's share of the votes must beat a look-a
 
 def lookalikes(catalog, item: str) -> list[str]:
     """Catalog objects of the same shape and size as `item` (what a detector confuses with it)."""
-    obj = catalog.get(item)
-    return [o.name for o in catalog.objects if o.name != item and o.shape == obj.shape
-            and all(abs(a - b) <= LOOKALIKE_SIZE_TOL for a, b in zip(o.size, obj.size))]
+    return catalog.lookalikes(item, LOOKALIKE_SIZE_TOL)
 
 
 def base_view_candidates(table, nav) -> list[tuple[float, float, float]]:

@@ -37,6 +37,7 @@ PE_TOL_XY = 0.02
 PE_TOL_Z = 0.02
 SLOT_TOL = 0.05
 UPRIGHT_TOL = math.radians(15)
+MISTAKE_RADIUS = 0.04  # m: a pick's perceived position this near a look-alike (and nearer it) took one for the other
 
 
 @dataclass
@@ -54,6 +55,7 @@ class ObjectOutcome:
     recoveries: list[str] = field(default_factory=list)
     views: int = 0  # camera looks the robot took for it
     grasp: dict | None = None  # {"axis", "approach"} of the last grasp it closed, or None
+    mistaken_for: str | None = None  # a look-alike whose place a pick used instead of its own
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -123,6 +125,19 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
         pe = pe or off
         if k == 0:
             first_err = err
+    mistaken = None
+    lookalikes = world.catalog.lookalikes(a.item)
+    for f, pos in zip(frames, perceived):
+        tag = f"frame:{f}"
+        q = _in_base_frame(pos, believed[tag])
+        near = {}
+        for name in [a.item] + lookalikes:
+            if name in log[tag]["objects"]:
+                t = _in_base_frame(log[tag]["objects"][name][0], log[tag]["base"])
+                near[name] = math.hypot(q[0] - t[0], q[1] - t[1])
+        best = min(near, key=near.get) if near else a.item
+        if best != a.item and near[best] < MISTAKE_RADIUS:
+            mistaken = best
     ge = any(_both_pads(log.get(t.closed_tag), a.item) and not _both_pads(log.get(t.release_tag), a.item)
              for t in a.tries)
     dining = world.scene.dining
@@ -138,7 +153,7 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
     delivered = at_slot and upright
     return ObjectOutcome(a.item, delivered, pe=pe, me=not delivered, ge=ge, pose_error_m=err, reason=a.failed,
                          attempts=a.attempts, perceived_error_m=first_err, recoveries=list(a.recoveries),
-                         views=int(getattr(a, "views", 0)), grasp=_grasp_doc(a))
+                         views=int(getattr(a, "views", 0)), grasp=_grasp_doc(a), mistaken_for=mistaken)
 
 
 def _grasp_doc(a) -> dict | None:
