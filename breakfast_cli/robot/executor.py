@@ -53,6 +53,7 @@ bounded by MAX_RETRIES and the object's budget, each retry after a fresh look:
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from dataclasses import dataclass, field
@@ -505,11 +506,10 @@ class Executor:
         return places
 
     def _chose(self, st, a, fused, frames, top, n, rivals) -> tuple[bool, str]:
-        from breakfast_cli.robot.views import FusedDetections  # noqa: F401 (type only)
-
         track, margin = fused.decide(a.item, rivals, exclude=getattr(a, "_rejected", []))
         view, d = track.last_by_label[a.item]
-        d = type(d)(d.label, d.score, d.box, tuple(float(v) for v in track.position))  # the fused position
+        d = copy.copy(d)
+        d.position = tuple(float(v) for v in track.position)  # the fused position
         self.last_view.chosen = d
         self.use_detection(a, frames[view], d, top)
         self._say(f"look: {a.item} seen at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, "
