@@ -14,6 +14,10 @@ Per graspable object:
       a PE (and an ME), not a GE;
   ME  it did not end upright (tilt < UPRIGHT_TOL; a sphere has no up) within SLOT_TOL (5 cm) of
       its slot on the dining table, for any reason.
+Also per object: `mistaken_for`, a look-alike (breakfast_cli.catalog.Catalog.lookalikes)
+whose true place a pick's perceived position was nearer than the object's own, within
+MISTAKE_RADIUS; and per setup `contacts` (breakfast_cli.world.contacts): what the robot's
+links touched that they must not, and what was knocked over or moved.
 An object the robot cannot grasp is delivered when the user was asked to bring it (the
 executor always asks; an agent driving breakfast_cli.env may not, and then it is an ME).
 With recovery, an object counts each kind of error once if any attempt made it.  A breakfast
