@@ -6,6 +6,7 @@ obstacle map and extra views cost.
         [--code DIR]            # run another checkout's code (a git worktree of an older main)
         [--from-json FILE ...]  # summarise saved `simulate-days --sim --json` documents instead
         [--cost N]              # also N cluttered setups in-process: CPU of the map and views
+        [--layouts N]           # also N setups on cluttered layouts never seen (world/layouts.py)
         [--json]
 
 Per configuration it prints: correct setups out of 15 per seed and their mean, PE / ME / GE
@@ -13,6 +14,10 @@ per object, contacts per setup (distractors and other objects touched, knocked o
 more than 2 cm: breakfast_cli.world.contacts), simulated seconds per setup (median), the
 look-alike confusion (picks that used a look-alike's place: "mistaken_for"), views per
 object, and the CPU and wall seconds of the whole run (this process's children).
+
+--layouts draws N households with world/layouts.py (seeds 1000 + i: Table I's objects, their
+look-alikes and 8 distractors over the kitchen tables) and sets one of Table I's breakfasts
+in each, in this process (with --code, run this script under that checkout's PYTHONPATH).
 
 --cost runs Table I's breakfasts on the cluttered household in this process, timing
 (CPU seconds of this thread) the obstacle map's updates and the base views' driving and
@@ -159,6 +164,33 @@ def cost(n: int) -> dict:
             "mean_base_views_cpu_s": statistics.mean(r["base_views_cpu_s"] for r in rows)}
 
 
+LAYOUT_OBJECTS = ("milk", "juice", "cup", "cereal", "bowl", "spoon", "banana", "honey", "jam", "apple", "orange")
+
+
+def unseen_layouts(n: int) -> dict:
+    """Setups on households drawn by world/layouts.py: correct, contacts, notes."""
+    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.episode import default_detector, run_setup
+    from breakfast_cli.memory.episodic import load_preset
+    from breakfast_cli.resources import preset_path
+    from breakfast_cli.scene import load_scene
+    from breakfast_cli.world.layouts import cluttered_layout, write_layout
+
+    catalog = load_catalog()
+    detect = default_detector(catalog)
+    breakfasts = load_preset(preset_path("paper-7"), catalog)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(n):
+            doc = cluttered_layout(1000 + i, catalog, LAYOUT_OBJECTS, distractors=8)
+            scene = load_scene(write_layout(doc, Path(tmp) / f"layout-{i}.yaml"), catalog)
+            items = list(breakfasts[i % len(breakfasts)].items)
+            r = run_setup(items, seed=1000 + i, catalog=catalog, scene=scene, detect=detect).to_json()
+            rows.append({"layout": 1000 + i, "items": items, "correct": r["correct"], "contacts": r.get("contacts"),
+                         "notes": [f"{o['item']}: {o['note']}" for o in r["objects"] if o["note"]]})
+    return {"setups": rows, "correct": sum(r["correct"] for r in rows)}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0..9")
@@ -168,14 +200,18 @@ def main(argv=None) -> int:
     ap.add_argument("--code", type=Path, default=None, help="another checkout to run (e.g. a worktree of an older main)")
     ap.add_argument("--from-json", nargs="*", default=None)
     ap.add_argument("--cost", type=int, default=0)
+    ap.add_argument("--layouts", type=int, default=0)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     out = {"configs": []}
+    if args.layouts:
+        out["layouts"] = unseen_layouts(args.layouts)
+        args.configs = "" if args.configs == ap.get_default("configs") and not args.from_json else args.configs
     if args.from_json:
         for path in args.from_json:
             out["configs"].append({"label": Path(path).name, **summarise(json.loads(Path(path).read_text()))})
     else:
-        for cfg in args.configs.split(","):
+        for cfg in [c for c in args.configs.split(",") if c]:
             robot, household = cfg.split(":")
             doc = run_config(robot, household, args.seeds, args.workers, not args.no_recovery, args.code)
             out["configs"].append({"label": f"{robot}:{household}", **summarise(doc)})
@@ -186,6 +222,14 @@ def main(argv=None) -> int:
         return 0
     for s in out["configs"]:
         print_summary(s, s["label"])
+    if args.layouts:
+        lay = out["layouts"]
+        print(f"\nunseen cluttered layouts: {lay['correct']} of {len(lay['setups'])} setups correct")
+        for r in lay["setups"]:
+            c = r["contacts"] or {}
+            print(f"  layout {r['layout']}: {'ok ' if r['correct'] else 'no '} {','.join(r['items'])}  contacts "
+                  f"{c.get('distractors', '-')}/{c.get('other_objects', '-')}/{c.get('knocked_over', '-')}/"
+                  f"{c.get('moved', '-')}  {'; '.join(r['notes'])[:120]}")
     if args.cost:
         c = out["cost"]
         print(f"\ncost over {len(c['setups'])} cluttered setups (CPU s of the robot's thread, median / mean): "
