@@ -41,6 +41,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved")
+DEFAULT_CONFIGS = "realistic:cluttered,realistic:tidy,ideal:cluttered,ideal:tidy"
 
 
 def run_config(robot: str, household: str, seeds: str, workers: int, recovery: bool, code: Path | None) -> dict:
@@ -195,7 +196,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0..9")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--configs", default="realistic:cluttered,realistic:tidy,ideal:cluttered,ideal:tidy")
+    ap.add_argument("--configs", default=None, help=f"robot:household,... (default {DEFAULT_CONFIGS}; none "
+                                                      "when only --layouts or --cost is asked for)")
     ap.add_argument("--no-recovery", action="store_true")
     ap.add_argument("--code", type=Path, default=None, help="another checkout to run (e.g. a worktree of an older main)")
     ap.add_argument("--from-json", nargs="*", default=None)
@@ -206,12 +208,12 @@ def main(argv=None) -> int:
     out = {"configs": []}
     if args.layouts:
         out["layouts"] = unseen_layouts(args.layouts)
-        args.configs = "" if args.configs == ap.get_default("configs") and not args.from_json else args.configs
     if args.from_json:
         for path in args.from_json:
             out["configs"].append({"label": Path(path).name, **summarise(json.loads(Path(path).read_text()))})
     else:
-        for cfg in [c for c in args.configs.split(",") if c]:
+        configs = args.configs if args.configs is not None else ("" if args.layouts or args.cost else DEFAULT_CONFIGS)
+        for cfg in [c for c in configs.split(",") if c]:
             robot, household = cfg.split(":")
             doc = run_config(robot, household, args.seeds, args.workers, not args.no_recovery, args.code)
             out["configs"].append({"label": f"{robot}:{household}", **summarise(doc)})
