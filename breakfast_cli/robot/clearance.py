@@ -33,6 +33,7 @@ SPACING = 0.015  # m between sample points in a link's volume (the map grows obs
 ROUND_STEP = math.radians(30)  # closing directions tried for a round object
 FINGER_HALF = (0.006, 0.02)  # a finger's half thickness (across the closing axis) and half width
 SWEEP_PAD = 0.004  # m round the fingers' and palm's volumes when a grasp's sweep is checked
+ROOM_PAD = 0.02  # m round them when free grasps are ranked by the room they leave
 PALM_HALF = (0.075, 0.025, 0.025)  # gripper_link: half along the closing axis, across, up
 PAD_ABOVE_TCP = 0.035
 PAD_BELOW_TCP = 0.025
@@ -209,9 +210,11 @@ def _box_width(obj, yaw, phi: float, base_yaw: float) -> float:
     return closing_width(obj, phi - ref)
 
 
-def grasp_obstruction(omap, g) -> int:
+def grasp_obstruction(omap, g, pad: float | None = None) -> int:
     """Obstacle voxels (as seen, not grown) inside the volumes the open fingers and the palm,
-    SWEEP_PAD larger, sweep on the way from the pre-grasp pose straight down to the grasp."""
+    SWEEP_PAD (or `pad`) larger, sweep on the way from the pre-grasp pose straight down to the
+    grasp."""
+    pad = SWEEP_PAD if pad is None else pad
     x, y, z = g.grasp
     top = g.pregrasp[2]
     phi = g.psi + math.pi / 2  # closing direction
@@ -222,11 +225,11 @@ def grasp_obstruction(omap, g) -> int:
     for side in (1, -1):
         off = GRIPPER_MAX + FINGER_HALF[0]
         centre = (x + side * off * cx, y + side * off * cy, (lo + hi) / 2)
-        n += omap.count_in_box(centre, (FINGER_HALF[0] + SWEEP_PAD, FINGER_HALF[1] + SWEEP_PAD, (hi - lo) / 2), phi,
+        n += omap.count_in_box(centre, (FINGER_HALF[0] + pad, FINGER_HALF[1] + pad, (hi - lo) / 2), phi,
                                inflated=False)
     # the palm, from just above the grasp up to the pre-grasp
     plo, phi_z = z + PALM_ABOVE_TCP, top + PALM_ABOVE_TCP + 2 * PALM_HALF[2]
-    n += omap.count_in_box((x, y, (plo + phi_z) / 2), (PALM_HALF[0] + SWEEP_PAD, PALM_HALF[1] + SWEEP_PAD,
+    n += omap.count_in_box((x, y, (plo + phi_z) / 2), (PALM_HALF[0] + pad, PALM_HALF[1] + pad,
                                                        (phi_z - plo) / 2), phi, inflated=False)
     return n
 

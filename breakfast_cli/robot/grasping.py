@@ -400,7 +400,7 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     bx, by, byaw = robot.base_pose()
     free = arm_collision_fn(robot, ps, ignore=(label,))
     if omap is not None:
-        from breakfast_cli.robot.clearance import ArmVolume, grasp_candidates, grasp_obstruction
+        from breakfast_cli.robot.clearance import ROOM_PAD, ArmVolume, grasp_candidates, grasp_obstruction
 
         cands = grasp_candidates(obj, xyz, yaw, table_z, byaw)
         # the wrist and forearm against the map on the way down (the hand's sweep is checked
@@ -414,10 +414,11 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     why = "no collision-free IK for the pre-grasp pose"
     blocked = 0
     if omap is not None:
-        # the freest first (the usual grasp on a tie); a voxel or two at the edge of a sweep is
-        # within the map's 1 cm resolution
+        # the freest first, then the one with the most room round its fingers (the usual grasp
+        # on a tie); a voxel or two at the edge of a sweep is within the map's 1 cm resolution
         counts = [grasp_obstruction(omap, c) for c in cands]
-        order = sorted(range(len(cands)), key=lambda i: (counts[i], i))
+        room = [grasp_obstruction(omap, c, ROOM_PAD) for c in cands]  # fewer: more room round the fingers
+        order = sorted(range(len(cands)), key=lambda i: (counts[i], room[i], i))
         blocked = sum(1 for c in counts if c > SWEEP_TOLERANCE)
         cands = [cands[i] for i in order if counts[i] <= SWEEP_TOLERANCE] or cands[:1]
     for cand in cands:
