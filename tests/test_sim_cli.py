@@ -70,6 +70,13 @@ def test_simulate_days_sim_short_protocol(run):
     assert all("objects" in d and "correct" in d for d in doc["days"])
     assert sum(r["chosen"] for r in doc["summary"].values()) == 2
     assert doc["timing"]["median_wall_seconds"] > 0
+    # what it touched: per setup, summed per seed and over the run
+    for key in ("distractors", "other_objects", "knocked_over", "moved"):
+        per_day = sum(d["contacts"][key] for d in doc["days"])
+        assert doc["runs"][0]["contacts"][key] == per_day == doc["contacts"][key]
+    grasped = [o for d in doc["days"] for o in d["objects"] if not o["user_fetch"]]
+    assert all(o["views"] >= 1 for o in grasped)
+    assert all(o["grasp"] is None or set(o["grasp"]) == {"axis", "approach"} for o in grasped)
 
 
 @pytest.mark.parametrize(
