@@ -99,6 +99,9 @@ def test_train_and_eval_json_contract(run, tmp_path):
     dis = cluttered["distractors"]
     assert dis["seen"] > 0 and dis["taken_for_objects"] == sum(dis["as"].values())
     assert set(dis["as"]) <= set(CATALOG.names)
+    # the look-alikes (same shape and size in the catalog) and how often one was taken for the other
+    assert {"milk->juice", "juice->milk", "honey->jam", "jam->honey"} <= set(cluttered["lookalike_confusion"])
+    assert all(isinstance(v, int) and v >= 0 for v in cluttered["lookalike_confusion"].values())
 
 
 def test_capture_writes_annotated_rgb_depth_and_json(run, tmp_path):
