@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,12 +88,14 @@ class Catalog:
             raise BreakfastError(f"unknown object '{name}'{closest(name, self.names)}")
         return self.objects[self._index[name]]
 
-    def lookalikes(self, name: str, size_tol: float = 0.01) -> list[str]:
-        """Objects of the same shape and, within `size_tol` metres per dimension, the same size
-        (milk and juice, honey and jam): what a detector may take for one another."""
+    def lookalikes(self, name: str, size_tol: float = 0.01, colour_tol: float = 0.2) -> list[str]:
+        """Objects of the same shape, within `size_tol` metres per dimension the same size and
+        within `colour_tol` (RGB distance, 0-1 units) the same colour (milk and juice, honey
+        and jam): what a detector may take for one another."""
         obj = self.get(name)
         return [o.name for o in self.objects if o.name != name and o.shape == obj.shape
-                and all(abs(a - b) <= size_tol for a, b in zip(o.size, obj.size))]
+                and all(abs(a - b) <= size_tol for a, b in zip(o.size, obj.size))
+                and math.dist(o.colour, obj.colour) <= colour_tol]
 
     def canonical(self, items) -> tuple[str, ...]:
         """Validated items in catalog order: known, at least one, none twice."""

@@ -30,13 +30,14 @@ VISITED_RADIUS = 0.12  # m: a candidate this near a base pose already looked fro
 UNSEEN_WEIGHT = 1.0  # a never-seen column of the table top ...
 CLUTTER_WEIGHT = 0.5  # ... counts more than one seen only as an unexplained obstacle
 FUSE_RADIUS = 0.05  # m: detections this close in two views are one object
-LOOKALIKE_SIZE_TOL = 0.01  # m per dimension: objects of one shape this alike in size look alike
+LOOKALIKE_SIZE_TOL = 0.01  # m per dimension: objects of one shape this alike in size ...
+LOOKALIKE_COLOUR_TOL = 0.2  # ... and colour (RGB distance, 0-1 units) look alike
 DECIDE_MARGIN = 0.30  # the wanted label's share of the votes must beat a look-alike's by this
 
 
 def lookalikes(catalog, item: str) -> list[str]:
-    """Catalog objects of the same shape and size as `item` (what a detector confuses with it)."""
-    return catalog.lookalikes(item, LOOKALIKE_SIZE_TOL)
+    """Catalog objects of the same shape, size and colour as `item` (what a detector confuses with it)."""
+    return catalog.lookalikes(item, LOOKALIKE_SIZE_TOL, LOOKALIKE_COLOUR_TOL)
 
 
 def base_view_candidates(table, nav) -> list[tuple[float, float, float]]:
