@@ -38,7 +38,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+if not os.environ.get("PYTHONPATH"):  # PYTHONPATH=OTHER_CHECKOUT runs that code in-process
+    sys.path.insert(0, str(ROOT))
 
 CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved")
 DEFAULT_CONFIGS = "realistic:cluttered,realistic:tidy,ideal:cluttered,ideal:tidy"
