@@ -98,6 +98,39 @@ def test_grasp_candidates_avoid_the_side_with_something_beside_it():
     assert free and all(grasp_axis(c) != "lateral" for c in free)
 
 
+def test_fused_detections_weigh_lookalikes_at_one_place_and_views_go_where_nothing_was_seen():
+    from types import SimpleNamespace
+
+    from breakfast_cli.robot.navigation import Navigator
+    from breakfast_cli.robot.occupancy import ObstacleMap
+    from breakfast_cli.robot.views import (DECIDE_MARGIN, FusedDetections, base_view_candidates, lookalikes,
+                                           next_best_view)
+
+    assert lookalikes(CATALOG, "milk") == ["juice"] and lookalikes(CATALOG, "honey") == ["jam"]
+    assert lookalikes(CATALOG, "cup") == []  # the mug is its size, not its colour
+    det = lambda label, score, x: SimpleNamespace(label=label, score=score, box=(0, 0, 1, 1), position=(x, 0.0, 0.85))  # noqa: E731
+    fused = FusedDetections()
+    fused.add([det("milk", 0.9, 2.80), det("juice", 0.9, 2.90)], 0)
+    fused.add([det("juice", 0.9, 2.805)], 1)  # the same place, now read as juice
+    track, margin = fused.decide("milk", ["juice"])
+    assert track is not None and margin < DECIDE_MARGIN and len(fused.tracks) == 2
+    fused.add([det("milk", 0.95, 2.80)], 2)
+    fused.add([det("milk", 0.95, 2.80)], 3)
+    track, margin = fused.decide("milk", ["juice"])
+    assert margin > 0 and abs(track.position[0] - 2.80) < 0.01
+    # a place a close look rejected is passed over
+    assert fused.decide("milk", ["juice"], exclude=[(2.80, 0.0, 0.85)])[0] is None
+
+    scene = load_scene(None, CATALOG)
+    omap = ObstacleMap(scene)
+    table = scene.tables["kitchen-1"]
+    omap.grids["kitchen-1"].seen[:, : omap.grids["kitchen-1"].seen.shape[1] // 2] = True  # its -y half seen
+    cands = base_view_candidates(table, Navigator(scene))
+    best = next_best_view(omap, table, cands, visited=[table.approach])
+    assert best is not None and best[1] > table.approach[1]  # towards the half it has not seen
+    assert next_best_view(omap, table, cands, visited=[table.approach] + cands) is None
+
+
 # -- whole setups ----------------------------------------------------------------------------
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_a_distractor_beside_the_grasp_is_never_touched(tmp_path, seed):
