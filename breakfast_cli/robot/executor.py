@@ -590,7 +590,9 @@ class Executor:
             if res.reason.startswith("grasp not verified"):
                 raise Retry("empty pick", f"pick came up empty ({res.reason})", st.table)
             if _map_blocked(res.reason) and len(tried) > 1:
-                return False, f"no collision-free grasp of the {a.item} from {len(tried)} base poses ({res.reason})"
+                last = res.reason.split(f"no collision-free grasp of the {a.item}")[-1].strip(" :()")
+                return False, (f"no collision-free grasp of the {a.item} from {len(tried)} base poses"
+                               + (f" (last: {last})" if last else ""))
             return False, res.reason
         a.grasp = res.grasp
         self._undock()

@@ -443,7 +443,7 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
         if omap is not None and blocked == len(counts):
             why = f"no collision-free grasp of the {label}: its fingers would hit what stands beside it"
         elif omap is not None:
-            why = f"no collision-free grasp of the {label} ({why.lower()})"
+            why = f"no collision-free grasp of the {label} ({why[0].lower() + why[1:]})"
         return PickResult(False, why, cands[0], sim_seconds=robot.sim_time - t0)
     quat = topdown_quat(g.psi)
     path = plan_arm(robot, q_pre, free, rng)
