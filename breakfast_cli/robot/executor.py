@@ -10,6 +10,9 @@
     ex.fail(a, action, why)          # after a failure: note it, open the hand, back off
     ex.navigate / look / pick / place / ask_user (step, a)   # what run_step dispatches to
     ex.last_view                     # the latest look's last frame, detections and its choice
+    ex.omap                          # its obstacle map of the tables (robot/occupancy.py)
+    ex.costs, ex.lookalike_catches   # CPU s its map took, base views driven; close looks that
+                                     # saw a look-alike instead of the object
     report = ex.finish(objects, s0, w0)
 
 The executor is handed the robot's port (a Fetch's sensors and motors as plain data:
@@ -27,19 +30,24 @@ camera pose the robot BELIEVES (its estimated base, its head encoders, its nomin
 mount), as a real robot's perception does.
 
 The Executor works at TIME_STEP (1/120 s; grasps hold as at 240 Hz) and restores the world's
-own step at the end.  Bounds: MAX_LOOKS head poses per look, OBJECT_SIM_BUDGET /
+own step at the end.  Bounds: MAX_LOOKS head poses and MAX_BASE_VIEWS base poses per look,
+three base poses per pick, OBJECT_SIM_BUDGET /
 OBJECT_CPU_BUDGET per object (retries included), NAV_TIMEOUT per drive, bounded RRT
 iterations per arm motion; an unexpected error in a step fails that object only.
 
 Steps: navigate (A* on the floor map, driven by the base motors on the pose estimate; a
 navigate to the dining table is folded into the place that follows it), look (head at the
 table's centre; when the wanted object is not seen, pan left and right, then tilt the head up
-and down, up to MAX_LOOKS views, in the camera's 320x240 mode; everything seen becomes a
-collision proxy), pick (drive sideways and dock so the object is in reach, look again from
-close by at 640x480, top-down grasp from
-that PERCEIVED pose, lift over the neighbours, verify by the gripper's feedback), place (dock at the dining
-slot, come in above what is set down there, lower onto the table, relax and open, retreat,
-look at what it set down, undock), ask_user (the user carries a non-graspable object to its
+and down, up to MAX_LOOKS views, in the camera's 320x240 mode; still not found, or a
+look-alike competing at the same place, up to MAX_BASE_VIEWS next-best base poses along the
+table (robot/views.py); detections fused across the views; everything seen becomes a
+collision proxy and every depth frame goes into the obstacle map), pick (drive sideways and
+dock so the object is in reach, look again from close by at 640x480 and check it is not its
+look-alike, a top-down grasp from that PERCEIVED pose chosen for clearance in the map
+(robot/clearance.py); hidden from there or no free way in: dock PICK_SHIFT to one side and
+try again, at most three base poses; lift over the neighbours, verify by the gripper's
+feedback), place (dock at the dining slot, come in above what is set down there, lower onto
+the table, relax and open, retreat, look at what it set down, undock), ask_user (the user carries a non-graspable object to its
 slot).
 
 Recovery (on unless recovery=False), as the paper's own Fetch code retried failed picks,
@@ -476,7 +484,6 @@ class Executor:
         top = table.size[2]
         for _ in range(MAX_BASE_VIEWS):
             self._check_budget(a)
-            t_sim = time.thread_time()
             pose = next_best_view(self.omap, table, cands, visited)
             if pose is None:
                 break
@@ -500,7 +507,6 @@ class Executor:
                 if decided()[2]:
                     break
             self.costs["base_view_sim_s"] += self.robot.sim_time - s0
-            del t_sim
             if decided()[2]:
                 break
         return places
