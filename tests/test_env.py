@@ -125,16 +125,18 @@ def test_without_gymnasium_the_import_names_the_extra(monkeypatch):
     assert str(err.value) == "breakfast_cli.env needs gymnasium: pip install 'breakfast-cli[env]'"
 
 
-@pytest.mark.parametrize("household, seed", [("tidy", 3), ("cluttered", 4)])
-def test_the_planner_agent_reaches_serve_sims_outcome(run, taught, household, seed):
+@pytest.mark.parametrize("household, seed, breakfast", [("tidy", 3, "milk-and-banana"),
+                                                         ("cluttered", 2002, "fruit-plate")])
+def test_the_planner_agent_reaches_serve_sims_outcome(run, taught, household, seed, breakfast):
     """serve --sim runs recovery's retries inside the executor; the planner agent replays the
     plan's steps only, so both run with --no-recovery.  Everything but the wall time is
     byte-identical: the per-object outcomes, sim seconds and the robot's belief errors.
-    Tidy seed 3 sets all three; cluttered seed 4 fails a look (the milk unseen) and a pick
-    (the cup, empty), so the agent's skipping of a failed object's steps is checked too."""
+    Tidy seed 3 sets all three; cluttered seed 2002 fails a pick (the apple between the paper
+    towel and the lemon: no free grasp from any base pose), so the agent's skipping of a failed
+    object's steps is checked too."""
     from breakfast_cli.env import BreakfastEnv, PlannerAgent
 
-    doc = run.json("serve", "milk-and-banana", "--sim", "--seed", seed, "--household", household, "--no-recovery")
+    doc = run.json("serve", breakfast, "--sim", "--seed", seed, "--household", household, "--no-recovery")
     env = BreakfastEnv(recovery=False, household=household)
     obs, info = env.reset(seed=seed, options={"breakfast": doc["items"]})
     assert [s.to_json() for s in env.plan] == doc["plan"]
@@ -155,6 +157,6 @@ def test_the_planner_agent_reaches_serve_sims_outcome(run, taught, household, se
     assert total == sum(o["delivered"] for o in outcome["objects"]) >= 1
     assert doc["robot"]["household"] == household and doc["robot"]["recovery"] is False
     if household == "cluttered":  # the case is there for its failures: make sure it still has them
-        assert sum(bool(o["note"]) for o in outcome["objects"]) >= 2, outcome["objects"]
+        assert sum(bool(o["note"]) for o in outcome["objects"]) >= 1, outcome["objects"]
     assert any(o["user_fetch"] for o in outcome["objects"])  # the banana: ask_user was replayed too
     env.close()

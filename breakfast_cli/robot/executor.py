@@ -191,6 +191,7 @@ class Executor:
         self.omap = ObstacleMap(scene)  # what its depth saw on the tables (robot/occupancy.py)
         self.arm = ArmVolume(self.robot)
         self._seen_close = True  # whether the latest close look saw the object again
+        self._lookviews: dict[int, LookView] = {}  # the current look's views by number
         self.lookalike_catches = 0  # close looks that saw a look-alike instead of the object
         self.costs = {"map_cpu_s": 0.0, "base_views": 0, "base_view_sim_s": 0.0}  # what the map and views cost
         self.placed: dict[str, tuple] = {}  # what the robot put on the dining table (belief)
@@ -415,6 +416,7 @@ class Executor:
         dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
         a.views += 1
         self.last_view = LookView(st.table, frame, list(dets))
+        self._lookviews[k] = self.last_view
         if self.captures:
             self._capture_look(frame, dets, a.item, k)
         self._seen(frame, dets, a)
@@ -438,6 +440,7 @@ class Executor:
         views += [(pan0 + dp, tilt0 + dt) for dt in LOOK_TILTS for dp in LOOK_PANS[1:]]
         fused = FusedDetections()
         frames = {}
+        self._lookviews = {}
         rivals = lookalikes(self.catalog, a.item)
         rejected = getattr(a, "_rejected", [])
         n = 0
@@ -513,10 +516,15 @@ class Executor:
 
     def _chose(self, st, a, fused, frames, top, n, rivals) -> tuple[bool, str]:
         track, margin = fused.decide(a.item, rivals, exclude=getattr(a, "_rejected", []))
-        view, d = track.last_by_label[a.item]
-        d = copy.copy(d)
+        view, seen = track.last_by_label[a.item]
+        d = copy.copy(seen)
         d.position = tuple(float(v) for v in track.position)  # the fused position
-        self.last_view.chosen = d
+        # the view it came from is the look's last view, with the fused detection in it (an
+        # agent driving breakfast_cli.env picks from there)
+        lv = self._lookviews.get(view, self.last_view)
+        lv.detections = [d if x is seen else x for x in lv.detections]
+        lv.chosen = d
+        self.last_view = lv
         self.use_detection(a, frames[view], d, top)
         self._say(f"look: {a.item} seen at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, "
                   f"{a.perceived[2]:.3f}) in view {n}" + (f" (margin {margin:.2f} over its look-alike)"
