@@ -1,6 +1,7 @@
 """Score the robot's report against the world's truth, after the fact (never fed back).
 
-    result = score(report, truth_log, world, robot_info)   # -> SetupResult
+    result = score(report, truth_log, world, robot_info)   # -> SetupResult (with "contacts":
+                                                           # world/contacts.py)
 
 Per graspable object:
   PE  the perceived position a pick used was off the true one (at that frame, both taken
@@ -13,6 +14,10 @@ Per graspable object:
       a PE (and an ME), not a GE;
   ME  it did not end upright (tilt < UPRIGHT_TOL; a sphere has no up) within SLOT_TOL (5 cm) of
       its slot on the dining table, for any reason.
+Also per object: `mistaken_for`, a look-alike (breakfast_cli.catalog.Catalog.lookalikes)
+whose true place a pick's perceived position was nearer than the object's own, within
+MISTAKE_RADIUS; and per setup `contacts` (breakfast_cli.world.contacts): what the robot's
+links touched that they must not, and what was knocked over or moved.
 An object the robot cannot grasp is delivered when the user was asked to bring it (the
 executor always asks; an agent driving breakfast_cli.env may not, and then it is an ME).
 With recovery, an object counts each kind of error once if any attempt made it.  A breakfast
@@ -36,6 +41,7 @@ PE_TOL_XY = 0.02
 PE_TOL_Z = 0.02
 SLOT_TOL = 0.05
 UPRIGHT_TOL = math.radians(15)
+MISTAKE_RADIUS = 0.04  # m: a pick's perceived position this near a look-alike (and nearer it) took one for the other
 
 
 @dataclass
@@ -51,6 +57,9 @@ class ObjectOutcome:
     attempts: int = 0
     perceived_error_m: float | None = None
     recoveries: list[str] = field(default_factory=list)
+    views: int = 0  # camera looks the robot took for it
+    grasp: dict | None = None  # {"axis", "approach"} of the last grasp it closed, or None
+    mistaken_for: str | None = None  # a look-alike whose place a pick used instead of its own
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -70,11 +79,14 @@ class SetupResult:
     log: list[str] = field(default_factory=list)
     robot: dict = field(default_factory=dict)
     video: dict | None = None  # {path, format, frames, bytes} when the run was filmed (world/recorder.py)
+    contacts: dict | None = None  # what it touched that it must not (world/contacts.py)
 
     def to_json(self) -> dict:
         doc = {"correct": self.correct, "objects": [o.to_json() for o in self.objects],
                "sim_seconds": round(self.sim_seconds, 2), "wall_seconds": round(self.wall_seconds, 2),
                "robot": self.robot}
+        if self.contacts is not None:
+            doc["contacts"] = dict(self.contacts)
         if self.video is not None:
             doc["video"] = dict(self.video)
         return doc
@@ -117,6 +129,19 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
         pe = pe or off
         if k == 0:
             first_err = err
+    mistaken = None
+    lookalikes = world.catalog.lookalikes(a.item)
+    for f, pos in zip(frames, perceived):
+        tag = f"frame:{f}"
+        q = _in_base_frame(pos, believed[tag])
+        near = {}
+        for name in [a.item] + lookalikes:
+            if name in log[tag]["objects"]:
+                t = _in_base_frame(log[tag]["objects"][name][0], log[tag]["base"])
+                near[name] = math.hypot(q[0] - t[0], q[1] - t[1])
+        best = min(near, key=near.get) if near else a.item
+        if best != a.item and near[best] < MISTAKE_RADIUS:
+            mistaken = best
     ge = any(_both_pads(log.get(t.closed_tag), a.item) and not _both_pads(log.get(t.release_tag), a.item)
              for t in a.tries)
     dining = world.scene.dining
@@ -131,7 +156,13 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
         at_slot = world.on_table(a.item) == dining.name and err < SLOT_TOL
     delivered = at_slot and upright
     return ObjectOutcome(a.item, delivered, pe=pe, me=not delivered, ge=ge, pose_error_m=err, reason=a.failed,
-                         attempts=a.attempts, perceived_error_m=first_err, recoveries=list(a.recoveries))
+                         attempts=a.attempts, perceived_error_m=first_err, recoveries=list(a.recoveries),
+                         views=int(getattr(a, "views", 0)), grasp=_grasp_doc(a), mistaken_for=mistaken)
+
+
+def _grasp_doc(a) -> dict | None:
+    axis = getattr(a, "grasp_axis", None)
+    return None if axis is None else {"axis": axis, "approach": getattr(a, "grasp_approach", None) or "top"}
 
 
 def belief_errors(report, log) -> dict:
@@ -155,5 +186,6 @@ def score(report, log, world, robot_info: dict) -> SetupResult:
     believed = {c["tag"]: c["base"] for c in report.checks}
     outcomes = [score_object(a, log, world, believed) for a in report.objects]
     robot = {**robot_info, **belief_errors(report, log)}
+    contacts = log.contacts.summary([a.item for a in report.objects]) if hasattr(log, "contacts") else None
     return SetupResult(all(o.delivered for o in outcomes if not o.user_fetch), outcomes, report.sim_seconds,
-                       report.wall_seconds, list(report.log), robot)
+                       report.wall_seconds, list(report.log), robot, contacts=contacts)
