@@ -7,10 +7,11 @@
                        robot="ideal" | "realistic", recovery=True, robot_seed=0,
                        captures=Path("caps"), camera_correction=None | {...},
                        video=Path("run.gif") | Path("run.mp4"))   # world/recorder.py
-    result.correct, result.objects, result.sim_seconds, result.wall_seconds, result.robot
+    result.correct, result.objects, result.sim_seconds, result.wall_seconds, result.cpu_seconds, result.robot
     result.to_json()  # {"correct", "objects": [{item, delivered, pe, me, ge, user_fetch,
                       #   pose_error_m, note, attempts, perceived_error_m, recoveries}],
-                      #  "sim_seconds", "wall_seconds", "robot": {kind, household, robot_seed,
+                      #  "sim_seconds", "wall_seconds", "timing": {wall_seconds, cpu_seconds},
+                      #  "robot": {kind, household, robot_seed,
                       #   recovery, calibrated, localisation_error_m: {mean, max}, camera_error_m,
                       #   camera_mount_error_m},
                       #  "video": {path, format, frames, bytes} only when recorded}
@@ -186,6 +187,7 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
     `video`, a recorder films it into that file; `observers` watch (executor_in)."""
     from breakfast_cli.world.scoring import score
 
+    cpu0 = time.thread_time()
     recorder = None
     observers = list(observers)
     if video is not None:
@@ -198,6 +200,7 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
                                    captures=captures, camera_correction=camera_correction, observers=observers)
     try:
         report = ex.execute(steps)
+        hardware_cpu = ex.hw.compute_seconds()
     except BaseException:
         for obs in observers:
             if hasattr(obs, "discard"):
@@ -213,6 +216,8 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
         world.capture_dining(Path(captures) / "dining-final.png", seed)
     result = score(report, log, world, info)
     result.video = film
+    result.cpu_seconds = time.thread_time() - cpu0 + hardware_cpu
+    result.hardware_cpu_seconds = hardware_cpu
     return result
 
 
@@ -226,7 +231,7 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     from breakfast_cli.world.world import open_world
 
     check_robot(robot)
-    w0 = time.monotonic()
+    w0, cpu0 = time.monotonic(), time.thread_time()
     catalog = catalog or load_catalog()
     scene = scene or load_scene(catalog=catalog)
     items = list(catalog.canonical(items))
@@ -237,4 +242,7 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
                             captures=captures, camera_correction=camera_correction, video=video,
                             observers=observers)
     result.wall_seconds = time.monotonic() - w0
+    # this thread (world building, the mind) and the hardware's server thread: the setup's
+    # compute however many other threads its process runs (a Dask worker's, a pool's)
+    result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
     return result

@@ -1,4 +1,4 @@
-"""Same seed, same outcome: two runs of one setup give the same JSON, wall time aside."""
+"""Same seed, same outcome: two runs of one setup give the same JSON, timings (wall and CPU) aside."""
 
 from __future__ import annotations
 
@@ -23,6 +23,8 @@ def test_the_same_seed_gives_byte_identical_json(robot):
         r = run_setup(["cup", "spoon"], seed=11, catalog=catalog, scene=scene, detect=detect, robot=robot)
         doc = r.to_json()
         assert doc.pop("wall_seconds") > 0
+        timing = doc.pop("timing")  # the compute it took, in CPU seconds: a timing like the wall's
+        assert timing["cpu_seconds"] > 0 and set(timing) == {"wall_seconds", "cpu_seconds"}
         docs.append(json.dumps(doc, sort_keys=True))
         logs.append(list(r.log))
     assert docs[0] == docs[1]

@@ -166,7 +166,8 @@ def test_pick_and_place_one_object_end_to_end(scene, catalog):
 def test_json_contract_and_user_fetch(scene, catalog):
     result, _, tables = _run(["honey", "banana"], scene, catalog, seed=1)
     doc = result.to_json()
-    assert set(doc) == {"correct", "objects", "sim_seconds", "wall_seconds", "robot"}
+    assert set(doc) == {"correct", "objects", "sim_seconds", "wall_seconds", "timing", "robot"}
+    assert doc["timing"]["cpu_seconds"] > 0 and doc["timing"]["wall_seconds"] == doc["wall_seconds"]
     assert set(doc["robot"]) >= {"kind", "household", "localisation_error_m", "camera_error_m"}
     assert doc["robot"]["kind"] == "ideal" and doc["robot"]["household"] == "tidy"
     assert doc["robot"]["localisation_error_m"] == {"mean": 0.0, "max": 0.0} and doc["robot"]["camera_error_m"] == 0.0

@@ -118,6 +118,36 @@ def test_laser_noise_is_seeded_and_as_the_datasheet_says(world):
     assert np.std(a - exact) == pytest.approx(FETCH_LASER.range_sigma, rel=0.15)
 
 
+def test_casting_only_the_filters_beams_reads_what_the_full_scan_reads(world):
+    """The filter's 30 beams cast alone read exactly what a full 661-beam scan reads there, the
+    random stream moves on alike (the next scan is the same too), and the filter weighs both
+    scans to the same particles, so casting fewer rays cannot change a run."""
+    me = Robot(world.client, start=POSES[1])
+    try:
+        pf = ParticleFilter(None, FETCH_LASER, np.random.default_rng(0), POSES[1], (0.1, 0.1, 0.1), 50)
+        k = pf.read_beams()
+        assert len(k) == 30 and k[0] == 0 and k[-1] == FETCH_LASER.beams - 1
+        for pose in POSES:
+            full_rng, few_rng = np.random.default_rng(3), np.random.default_rng(3)
+            for _ in range(2):
+                full = scan(world.client, pose, FETCH_LASER, full_rng, ignore_body=me.body)
+                few = scan(world.client, pose, FETCH_LASER, few_rng, ignore_body=me.body, beams=k)
+                assert np.array_equal(few[k], full[k])
+                assert np.isnan(np.delete(few, k)).all()
+                assert np.array_equal(pf.beams(few), pf.beams(full)) and np.array_equal(pf.beams(full), k)
+    finally:
+        p.removeBody(me.body, physicsClientId=world.client)
+
+
+def test_the_filter_skips_beams_that_returned_nothing(field):
+    pf = ParticleFilter(field, FETCH_LASER, np.random.default_rng(0), POSES[0], (0.1, 0.1, 0.1), 50)
+    k = pf.read_beams()
+    r = np.full(FETCH_LASER.beams, 2.0)
+    r[k[:5]] = FETCH_LASER.max_range  # nothing came back on five of its beams
+    r[k[5]] = np.nan
+    assert list(pf.beams(r)) == list(k[6:])
+
+
 def test_no_return_reads_max_range():
     empty = p.connect(p.DIRECT)
     try:

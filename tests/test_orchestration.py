@@ -26,9 +26,11 @@ breakfasts:
 
 
 def strip_wall(doc):
-    """The JSON minus wall-clock figures (the one thing allowed to differ between runs)."""
+    """The JSON minus timings, wall and CPU (the one thing allowed to differ between runs)."""
     if isinstance(doc, dict):
-        return {k: strip_wall(v) for k, v in doc.items() if k not in ("wall_seconds", "median_wall_seconds", "speedup_vs_paper")}
+        return {k: strip_wall(v) for k, v in doc.items()
+                if k not in ("wall_seconds", "median_wall_seconds", "speedup_vs_paper", "cpu_seconds",
+                             "median_cpu_seconds")}
     if isinstance(doc, list):
         return [strip_wall(v) for v in doc]
     return doc

@@ -12,6 +12,7 @@ def test_serve_sim_contract_and_stm_log(run, taught):
     doc = run.json("serve", "milk-in-a-cup", "--sim", "--seed", "3")
     assert doc["breakfast"] == "milk-in-a-cup" and doc["reason"] == "requested" and doc["day"] == 1
     assert isinstance(doc["correct"], bool) and doc["sim_seconds"] > 0 and doc["wall_seconds"] > 0
+    assert doc["timing"]["cpu_seconds"] > 0  # the compute the setup took (its thread and its hardware's)
     assert {o["item"] for o in doc["objects"]} == {"milk", "cup"}
     for o in doc["objects"]:
         assert set(o) >= OBJECT_KEYS
@@ -70,6 +71,9 @@ def test_simulate_days_sim_short_protocol(run):
     assert all("objects" in d and "correct" in d for d in doc["days"])
     assert sum(r["chosen"] for r in doc["summary"].values()) == 2
     assert doc["timing"]["median_wall_seconds"] > 0
+    per_day = [d["timing"]["cpu_seconds"] for d in doc["days"]]
+    assert min(per_day) > 0 and doc["timing"]["cpu_seconds"] == pytest.approx(sum(per_day), abs=0.02)
+    assert doc["timing"]["median_cpu_seconds"] in per_day
 
 
 @pytest.mark.parametrize(

@@ -30,9 +30,10 @@ def _gif_frames(path):
 
 
 def _strip(doc):
-    """The outcome without what may differ: wall times and the video's own facts."""
+    """The outcome without what may differ: timings (wall, CPU) and the video's own facts."""
     if isinstance(doc, dict):
-        return {k: _strip(v) for k, v in doc.items() if k not in ("wall_seconds", "median_wall_seconds", "video")}
+        return {k: _strip(v) for k, v in doc.items()
+                if k not in ("wall_seconds", "median_wall_seconds", "cpu_seconds", "median_cpu_seconds", "video")}
     if isinstance(doc, list):
         return [_strip(v) for v in doc]
     return doc

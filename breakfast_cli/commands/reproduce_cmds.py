@@ -198,7 +198,9 @@ def timing_lines(timing) -> list[str]:
         f"median robot time per setup: {timing['median_sim_seconds']:.0f} simulated s (the paper's Fetch: about "
         f"{timing['paper_seconds']:.0f} s{speed}); simulated time leaves out "
         + timing.get("not_in_simulated_time", "the user's fetches"),
-        f"compute cost: {timing['median_wall_seconds']:.1f} wall s per setup (median)",
+        f"compute cost: {timing['median_wall_seconds']:.1f} wall s per setup (median)"
+        + (f", {timing['median_cpu_seconds']:.1f} CPU s (median; {timing['cpu_seconds']:.0f} CPU s in all)"
+           if timing.get("cpu_seconds") else ""),
     ]
 
 

@@ -74,6 +74,7 @@ def print_outcome(outcome: dict) -> None:
     verdict = "[green]correct[/green]" if outcome["correct"] else "[red]incorrect[/red]"
     out.print(
         f"breakfast {verdict}: {outcome['sim_seconds']:.0f} simulated s, {outcome['wall_seconds']:.1f} wall s"
+        + (f", {cpu:.1f} CPU s" if (cpu := outcome.get("timing", {}).get("cpu_seconds")) is not None else "")
     )
     film = outcome.get("video")
     if film:

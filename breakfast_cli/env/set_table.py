@@ -119,7 +119,7 @@ class BreakfastEnv(gymnasium.Env):
         self._detect = self._detect or default_detector(self.catalog)
         self.world_seed = int(seed) if seed is not None else int(self.np_random.integers(0, MAX_ENV_SEED))
         self.items, self.plan = items, steps
-        w0 = time.monotonic()
+        w0, self._c0 = time.monotonic(), time.thread_time()
         self._stack = contextlib.ExitStack()
         self.world = self._stack.enter_context(open_world(self.scene, self.catalog, seed=self.world_seed))
         self.ex, self._body, self._log, self._robot_info = executor_in(
@@ -370,6 +370,8 @@ class BreakfastEnv(gymnasium.Env):
         report = self.ex.finish(list(self._reports.values()), self._s0, self._w0)
         self.result = score(report, self._log, self.world, self._robot_info)
         self.result.wall_seconds = time.monotonic() - self._w0
+        # this thread's CPU since reset (the agent's own thinking included) and the hardware's
+        self.result.cpu_seconds = time.thread_time() - self._c0 + self.ex.hw.compute_seconds()
         self._over = True
 
     # -- scoring and sensing ---------------------------------------------------------------

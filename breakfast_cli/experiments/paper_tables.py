@@ -2,7 +2,8 @@
 
 A setup result is the dict of ``serve --sim --json``: ``{"breakfast", "items", "reason",
 "correct", "objects": [{"item", "delivered", "pe", "me", "ge", "user_fetch", ...}],
-"sim_seconds", "wall_seconds"}``.  A run is the list of one seed's days.
+"sim_seconds", "wall_seconds", "timing": {"wall_seconds", "cpu_seconds"}}``.  A run is the list
+of one seed's days.
 """
 
 from __future__ import annotations
@@ -119,9 +120,14 @@ NOT_SIMULATED = ("the user's fetches of what the robot cannot grasp (instant her
 def timing(runs: list[list[dict]]) -> dict:
     wall = sorted(d["wall_seconds"] for run in runs for d in run)
     sim = sorted(d["sim_seconds"] for run in runs for d in run)
+    # a setup's compute in CPU seconds (its thread and its hardware's): comparable between
+    # runs on a loaded machine, where wall seconds also count other people's work
+    cpu = sorted(c for run in runs for d in run if (c := d.get("timing", {}).get("cpu_seconds")) is not None)
     mid = lambda xs: xs[len(xs) // 2] if xs else 0.0  # noqa: E731
     return {
         "median_wall_seconds": mid(wall),
+        "cpu_seconds": round(sum(cpu), 2),
+        "median_cpu_seconds": mid(cpu),
         "median_sim_seconds": mid(sim),
         "paper_seconds": PAPER_SECONDS_PER_SETUP,
         # the robot's speed against the paper's Fetch: simulated seconds against its ~240 s of

@@ -6,7 +6,7 @@
     port.gripper_command(target, force), port.gripper_relax()       # the gripper action's goal
     port.encoders(names)      # arm, torso, head and finger joints only (a Fetch has no base encoder)
     port.gripper_state()      # {"position", "effort", "stalled", "reached_goal"}
-    port.joint_limits(names), port.odometry(), port.laser_scan(), port.camera_frame(mode)
+    port.joint_limits(names), port.odometry(), port.laser_scan(beams=None), port.camera_frame(mode)
     port.mocap_pose()         # the ideal robot only (a motion-capture room); else NoSuchSensor
     port.stamp(tag)           # mark a moment for the scorer; nothing comes back
     port.ask_user(item, slot) # ask the person to bring what the robot cannot grasp
@@ -75,7 +75,8 @@ class FetchPort:
         self._time, self._odom = self._call("step", int(steps))
 
     def compute_seconds(self) -> float:
-        """CPU seconds the hardware's side has spent (physics, rendering): the hang guard's clock."""
+        """CPU seconds the hardware's server thread has spent since it started (physics,
+        rendering, the laser): the hang guard's clock, and half of a setup's compute."""
         return self._call("compute_seconds")
 
     # -- motors --------------------------------------------------------------------------
@@ -114,8 +115,10 @@ class FetchPort:
             raise NoSuchSensor("this robot has no wheel odometry model")
         return self._odom
 
-    def laser_scan(self):
-        return self._call("laser_scan")
+    def laser_scan(self, beams=None):
+        """The planar scan's ranges (m); with `beams` (indices) only those beams are measured and
+        the rest are NaN (a localiser reading 30 beams need not pay for 661)."""
+        return self._call("laser_scan", None if beams is None else tuple(int(b) for b in beams))
 
     def camera_frame(self, mode: str = "vga"):
         return self._call("camera_frame", str(mode))

@@ -95,7 +95,7 @@ class LaserLocaliser:
         if hw.sim_time + 1e-9 >= self._next_scan:
             self._next_scan = hw.sim_time + self._period
             if self._loc.wants_scan():
-                self._loc.on_scan(hw.laser_scan())
+                self._loc.on_scan(hw.laser_scan(self._loc.scan_beams()))
                 self.scans += 1
 
     def correct_now(self, hw) -> None:
@@ -103,7 +103,7 @@ class LaserLocaliser:
         self._loc.on_odometry(hw.odometry())
         if hw.sim_time + 1e-9 >= self._next_scan and self._loc.wants_scan():
             self._next_scan = hw.sim_time + self._period
-            self._loc.on_scan(hw.laser_scan())
+            self._loc.on_scan(hw.laser_scan(self._loc.scan_beams()))
             self.scans += 1
 
     def pose(self):

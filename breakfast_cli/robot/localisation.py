@@ -6,8 +6,9 @@ odometry and its laser ranges.  It never imports the simulator.
     loc = Localiser(scene, FETCH_LASER, rng, start_pose)   # start_pose: where it was told it starts
     loc.on_odometry(odom_pose)     # every control tick: the belief follows the odometry
     if loc.wants_scan():           # ask once per laser scan: moved 0.1 m / 0.25 rad since the last
-        loc.on_scan(ranges)        # update, or standing still and not yet settled; then predict from
-                                   # the odometry, weigh by the scan, resample
+                                   # update, or standing still and not yet settled
+        loc.on_scan(ranges)        # predict from the odometry, weigh by the scan, resample; only
+                                   # the beams loc.scan_beams() names are read (others may be NaN)
     x, y, yaw = loc.pose()
 
 The parts, usable on their own:
@@ -178,13 +179,21 @@ class ParticleFilter:
         p[:, 2] = _wrap(heading + rot2_h)
 
     # -- measurement -----------------------------------------------------------------------
+    def read_beams(self) -> np.ndarray:
+        """The beams the filter reads: max_beams evenly spread over the whole scan, as amcl's
+        laser model steps through it (laser_max_beams); the laser need cast no others."""
+        n = len(self.angles)
+        if n <= self.max_beams:
+            return np.arange(n)
+        return np.linspace(0, n - 1, self.max_beams).round().astype(int)
+
     def beams(self, ranges) -> np.ndarray:
-        """Indices of up to max_beams valid readings, evenly spread over the valid ones."""
-        r = np.asarray(ranges, float)
-        valid = np.flatnonzero((r >= self.spec.min_range) & (r < self.spec.max_range) & np.isfinite(r))
-        if len(valid) <= self.max_beams:
-            return valid
-        return valid[np.linspace(0, len(valid) - 1, self.max_beams).round().astype(int)]
+        """Indices of the valid readings among read_beams() (as amcl, a beam that returned
+        nothing, or was not measured, is skipped).  In a closed room every beam returns, and
+        these are the same beams as max_beams spread evenly over the valid readings."""
+        k = self.read_beams()
+        r = np.asarray(ranges, float)[k]
+        return k[(r >= self.spec.min_range) & (r < self.spec.max_range) & np.isfinite(r)]
 
     def correct(self, ranges) -> bool:
         """Weigh the particles by the scan; resample when the weights have degenerated.
@@ -308,6 +317,10 @@ class Localiser:
         sx, sy, sa = _relative(last, self._odom) if last is not None else (1.0, 1.0, 1.0)
         still = math.hypot(sx, sy) < STILL_D and abs(sa) < STILL_A
         return still and max(self.pf.spread()[:2]) > SETTLED_SPREAD
+
+    def scan_beams(self) -> np.ndarray:
+        """The beam indices on_scan reads (ask the laser for these alone)."""
+        return self.pf.read_beams()
 
     def on_scan(self, ranges) -> None:
         if self._odom is None:

@@ -21,8 +21,6 @@ _ONE_WAY = {"set_joint_targets", "command_base", "gripper_command", "gripper_rel
 
 
 def _handler(hw):
-    cpu0 = time.thread_time()
-
     def odom():
         try:
             return hw.odometry()
@@ -33,7 +31,9 @@ def _handler(hw):
         "hello": lambda: (hw.sim_time, hw.dt, odom()),
         "set_time_step": lambda dt: (hw.set_time_step(dt), hw.dt)[1],
         "step": lambda n: (hw.step(n), (hw.sim_time, odom()))[1],
-        "compute_seconds": lambda: time.thread_time() - cpu0,
+        # this server thread's own CPU seconds (it is started for this hardware alone): physics,
+        # rendering, the laser and the observers, however many other threads share the process
+        "compute_seconds": time.thread_time,
         "set_joint_targets": hw.set_joint_targets,
         "command_base": hw.command_base,
         "gripper_command": hw.gripper_command,

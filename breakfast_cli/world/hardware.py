@@ -8,7 +8,8 @@
     hw.gripper_state() -> {"position", "effort", "stalled", "reached_goal"}   # as a Fetch's
                                                                     # gripper action reports
     hw.odometry() -> (x, y, yaw) in the odometry frame              # wheel odometry
-    hw.laser_scan() -> np.ndarray of ranges (m)                     # planar laser
+    hw.laser_scan(beams=None) -> np.ndarray of ranges (m)           # planar laser; with beam
+                                                                    # indices only those cast
     hw.camera_frame(mode="vga") -> Frame with pose=None             # head RGB-D (no pose!);
                                                                     # mode "qvga": 320x240
     hw.mocap_pose() -> (x, y, yaw)                                  # ideal robot only: a
@@ -33,6 +34,8 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 from breakfast_cli.port.fetch import SENSED, NoSuchSensor
 from breakfast_cli.world.body import RobotBody
 
@@ -52,6 +55,8 @@ class Hardware:
                  truth_log=None, observers=(), user=None):
         self._body = body
         self._observers = tuple(observers)  # world side: each gets what the robot senses and says
+        # whether some observer takes sensor readings (a recording, a GUI): it gets whole scans
+        self._sensor_watchers = any(hasattr(o, "on_sensor") for o in self._observers)
         self._user = user  # the person: brings what the robot asks for
         self._gripper_goal = None  # the gap (m) the last gripper command asked for
         self._log = truth_log  # world-side recorder of ground truth at the robot's moments
@@ -134,16 +139,27 @@ class Hardware:
             raise NoSuchSensor("this robot has no wheel odometry model")
         return tuple(float(v) for v in self._odom)
 
-    def laser_scan(self):
+    def laser_scan(self, beams=None):
+        """The planar scan; with `beams` (indices) only those beams are cast and the others come
+        back NaN.  An observer taking sensor readings gets the whole scan (cast for it): the beams
+        asked for read the same either way, and the noise stream moves on alike, so watching
+        changes nothing."""
         if self._laser is None:
             raise NoSuchSensor("this robot has no laser scanner")
         from breakfast_cli.world.laser import scan
 
         spec, rng = self._laser
         self._scans += 1
-        ranges = scan(self._body.client, self._body.true_base_pose(), spec, rng, ignore_body=self._body.body)
-        if self._observers:
+        full = beams is None or self._sensor_watchers
+        ranges = scan(self._body.client, self._body.true_base_pose(), spec, rng, ignore_body=self._body.body,
+                      beams=None if full else beams)
+        if self._sensor_watchers:
             self._tell("on_sensor", "scan", {"ranges": ranges.copy(), "spec": spec})
+            if beams is not None:  # the robot gets what it asked for, as without observers
+                asked = np.full(len(ranges), np.nan)
+                keep = np.asarray(beams, dtype=np.int64)
+                asked[keep] = ranges[keep]
+                ranges = asked
         return ranges
 
     def camera_frame(self, mode: str = "vga"):

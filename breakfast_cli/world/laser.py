@@ -3,6 +3,9 @@
     spec = FETCH_LASER                                  # breakfast_cli.sensors_spec, re-exported here
     ranges = scan(client, true_base_pose, spec, rng, ignore_body=robot.body)
     # float ranges (m), one per beam_angles(spec); exactly spec.max_range where nothing returned
+    ranges = scan(client, true_base_pose, spec, rng, ignore_body=robot.body, beams=[0, 22, ...])
+    # only those beams cast (the rest NaN, "not measured"); each cast beam reads exactly what the
+    # full scan would have, and the random stream moves on exactly as far
 
 Rays leave from the laser's mount (spec.mount_x ahead of the base centre, spec.mount_z up) in
 the horizontal plane, against everything in the world at that height (walls, table legs, and
@@ -30,15 +33,23 @@ _RECASTS = 16
 _EPS, _MAX_STEP = 1e-3, 0.02
 
 
-def scan(client: int, base_pose, spec: LaserSpec, rng: np.random.Generator, ignore_body: int | None = None
-         ) -> np.ndarray:
+def scan(client: int, base_pose, spec: LaserSpec, rng: np.random.Generator, ignore_body: int | None = None,
+         beams=None) -> np.ndarray:
     import pybullet as p
 
     x, y, yaw = base_pose
     c, s = math.cos(yaw), math.sin(yaw)
     ox, oy, oz = x + c * spec.mount_x, y + s * spec.mount_x, spec.mount_z
     world = yaw + beam_angles(spec)
+    n_all = len(world)
+    # every beam's direction, then the ones cast (a vectorised cos of a shorter array need not
+    # round alike in its last bit)
     dirs = np.stack([np.cos(world), np.sin(world), np.zeros_like(world)], axis=1)
+    if beams is not None:  # a localiser reads 30 of 661 beams: cast only those
+        beams = np.unique(np.asarray(beams, dtype=np.int64))
+        if len(beams) and (beams[0] < 0 or beams[-1] >= n_all):
+            raise ValueError(f"beam indices run from 0 to {n_all - 1}")
+        world, dirs = world[beams], dirs[beams]
     start = np.array([ox, oy, oz]) + np.zeros_like(dirs)
     travelled = np.zeros(len(world))  # distance from the mount to each ray's current start
     passes = np.zeros(len(world), dtype=int)  # times each ray went on through the ignored body
@@ -64,8 +75,15 @@ def scan(client: int, base_pose, spec: LaserSpec, rng: np.random.Generator, igno
         travelled[k] += step
         start[k] = start[k] + dirs[k] * step[:, None]
         todo = k[travelled[k] < spec.max_range]
-    noise = rng.normal(0.0, spec.range_sigma, len(world)) if spec.range_sigma > 0 else np.zeros(len(world))
+    # the noise of every beam is drawn, cast or not, so the stream does not depend on which were
+    noise = rng.normal(0.0, spec.range_sigma, n_all) if spec.range_sigma > 0 else np.zeros(n_all)
+    if beams is not None:
+        noise = noise[beams]
     returned = ranges < spec.max_range
     ranges[returned] = np.clip(ranges[returned] + noise[returned], spec.min_range,
                                np.nextafter(spec.max_range, 0.0))
-    return ranges
+    if beams is None:
+        return ranges
+    out = np.full(n_all, np.nan)
+    out[beams] = ranges
+    return out

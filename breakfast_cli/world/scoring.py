@@ -70,11 +70,17 @@ class SetupResult:
     log: list[str] = field(default_factory=list)
     robot: dict = field(default_factory=dict)
     video: dict | None = None  # {path, format, frames, bytes} when the run was filmed (world/recorder.py)
+    # CPU seconds the setup took: its own thread (world building, the mind) and the hardware
+    # server thread (physics, rendering, laser), not the process's other threads (a worker's)
+    cpu_seconds: float | None = None
+    hardware_cpu_seconds: float = 0.0  # the server thread's part of it
 
     def to_json(self) -> dict:
         doc = {"correct": self.correct, "objects": [o.to_json() for o in self.objects],
                "sim_seconds": round(self.sim_seconds, 2), "wall_seconds": round(self.wall_seconds, 2),
-               "robot": self.robot}
+               "robot": self.robot,
+               "timing": {"wall_seconds": round(self.wall_seconds, 2),
+                          "cpu_seconds": None if self.cpu_seconds is None else round(self.cpu_seconds, 2)}}
         if self.video is not None:
             doc["video"] = dict(self.video)
         return doc
