@@ -11,7 +11,8 @@ random four of the catalog's graspable objects (as bench_setup.py --random).  Pr
 each version: the median wall and CPU seconds per setup (CPU = the worker's process time
 over the setup: trust it on a shared machine, where wall time also counts other people's
 work), the real-time factor (simulated / wall seconds, and simulated / CPU seconds: the
-factor on an idle core), the setups correct and per-object PE / ME / GE counts.
+factor on an idle core), the CPU seconds spent inside pybullet.stepSimulation (the physics
+floor) and a setup's CPU over it, the setups correct and per-object PE / ME / GE counts.
 `--after` (default: this checkout) is the code measured; without `--before` it runs twice
 (a check that the two sides agree).  `--save FILE` keeps the JSON; `--report FILE` prints
 the tables of a saved one.
@@ -38,9 +39,30 @@ def _items(catalog, scene, seed: int) -> list[str]:
     return sorted(np.random.default_rng(10_000 + seed).choice(graspable, 4, replace=False).tolist())
 
 
+def _count_physics() -> dict:
+    """Wrap pybullet.stepSimulation to add up the CPU seconds its calls take (the physics floor:
+    what a setup cannot cost less than).  The wrapper's own cost is two clock reads a step."""
+    import pybullet
+
+    spent = {"cpu": 0.0, "steps": 0}
+    step, clock = pybullet.stepSimulation, time.thread_time
+
+    def counted(*args, **kwargs):
+        t0 = clock()
+        try:
+            return step(*args, **kwargs)
+        finally:
+            spent["cpu"] += clock() - t0
+            spent["steps"] += 1
+
+    pybullet.stepSimulation = counted
+    return spent
+
+
 def worker(tree: str) -> int:
     """Read {"seed", "robot"} lines, run each setup, answer with one JSON line."""
     sys.path.insert(0, tree)
+    physics = _count_physics()
     import breakfast_cli
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.episode import default_detector, run_setup
@@ -54,10 +76,12 @@ def worker(tree: str) -> int:
     for line in sys.stdin:
         job = json.loads(line)
         items = _items(catalog, scene, job["seed"])
+        p0, n0 = physics["cpu"], physics["steps"]
         c0, w0 = time.process_time(), time.monotonic()
         r = run_setup(items, seed=job["seed"], catalog=catalog, scene=scene, detect=detect, robot=job["robot"])
         cpu, wall = time.process_time() - c0, time.monotonic() - w0
         print(json.dumps({"seed": job["seed"], "robot": job["robot"], "items": items, "cpu": cpu, "wall": wall,
+                          "physics_cpu": physics["cpu"] - p0, "physics_steps": physics["steps"] - n0,
                           "result": r.to_json()}), flush=True)
     return 0
 
@@ -102,6 +126,11 @@ def summarise(rows: list[dict]) -> dict:
         "sim_seconds_median": statistics.median(sims),
         "rtf_wall_median": statistics.median(r["result"]["sim_seconds"] / r["wall"] for r in rows),
         "rtf_cpu_median": statistics.median(r["result"]["sim_seconds"] / r["cpu"] for r in rows),
+        "physics_cpu_median": statistics.median(r.get("physics_cpu", float("nan")) for r in rows),
+        "physics_steps_median": statistics.median(r.get("physics_steps", 0) for r in rows),
+        # a setup's CPU over its physics stepping's: 1.0 would be the physics alone
+        "cpu_over_physics_median": statistics.median(r["cpu"] / r["physics_cpu"] if r.get("physics_cpu") else
+                                                     float("nan") for r in rows),
         "errors": {k: sum(c[k] for c in per_object.values()) for k in ("pe", "me", "ge")},
         "per_object": per_object,
         "outcomes_equal": None,
@@ -112,6 +141,7 @@ def summarise(rows: list[dict]) -> dict:
 def _json_minus_wall(r: dict) -> str:
     doc = dict(r["result"])
     doc.pop("wall_seconds", None)
+    doc.pop("timing", None)  # wall and CPU seconds
     return json.dumps(doc, sort_keys=True)
 
 
@@ -194,7 +224,12 @@ def report(out: dict) -> None:
                                 ("cpu_seconds_median", "CPU s per setup (median)", "{:10.2f}"),
                                 ("sim_seconds_median", "simulated s (median)", "{:10.1f}"),
                                 ("rtf_wall_median", "real-time factor, wall", "{:9.1f}x"),
-                                ("rtf_cpu_median", "real-time factor, CPU", "{:9.1f}x")):
+                                ("rtf_cpu_median", "real-time factor, CPU", "{:9.1f}x"),
+                                ("physics_cpu_median", "physics CPU s (median)", "{:10.2f}"),
+                                ("physics_steps_median", "stepSimulation calls", "{:10.0f}"),
+                                ("cpu_over_physics_median", "setup CPU / physics CPU", "{:9.2f}x")):
+            if key not in b or key not in a:
+                continue
             num, den = (a[key], b[key]) if key.startswith("rtf") else (b[key], a[key])
             ratio = num / den if den else float("nan")
             print(f"  {label:28s} {fmt.format(b[key])} {fmt.format(a[key])} {ratio:7.2f}x")

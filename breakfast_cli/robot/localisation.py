@@ -73,17 +73,22 @@ def _wrap(a):
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
+def _wrap1(a: float) -> float:
+    """_wrap of one float in plain Python (the same IEEE remainder as numpy's, without its call)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
 def _compose(a, b):
     """Pose a (+) b: b given in a's frame."""
     c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], float(_wrap(a[2] + b[2])))
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], _wrap1(float(a[2] + b[2])))
 
 
 def _relative(a, b):
     """The pose of b in a's frame (a^-1 (+) b)."""
     c, s = math.cos(a[2]), math.sin(a[2])
     dx, dy = b[0] - a[0], b[1] - a[1]
-    return (c * dx + s * dy, -s * dx + c * dy, float(_wrap(b[2] - a[2])))
+    return (c * dx + s * dy, -s * dx + c * dy, _wrap1(float(b[2] - a[2])))
 
 
 def _edt(free: np.ndarray) -> np.ndarray:
@@ -162,12 +167,12 @@ class ParticleFilter:
         a1, a2, a3, a4 = alphas
         dx, dy = odom_now[0] - odom_prev[0], odom_now[1] - odom_prev[1]
         trans = math.hypot(dx, dy)
-        rot1 = 0.0 if trans < 0.01 else float(_wrap(math.atan2(dy, dx) - odom_prev[2]))
-        rot2 = float(_wrap(odom_now[2] - odom_prev[2] - rot1))
+        rot1 = 0.0 if trans < 0.01 else _wrap1(math.atan2(dy, dx) - odom_prev[2])
+        rot2 = _wrap1(odom_now[2] - odom_prev[2] - rot1)
         if trans == 0.0 and rot2 == 0.0:
             return
-        r1n = min(abs(rot1), abs(float(_wrap(rot1 - math.pi))))
-        r2n = min(abs(rot2), abs(float(_wrap(rot2 - math.pi))))
+        r1n = min(abs(rot1), abs(_wrap1(rot1 - math.pi)))
+        r2n = min(abs(rot2), abs(_wrap1(rot2 - math.pi)))
         e = self.rng.normal(0.0, 1.0, (self.n, 3))
         rot1_h = rot1 - e[:, 0] * math.sqrt(a1 * r1n ** 2 + a2 * trans ** 2)
         trans_h = trans - e[:, 1] * math.sqrt(a3 * trans ** 2 + a4 * (r1n ** 2 + r2n ** 2))

@@ -73,6 +73,14 @@ class RobotBody:
         self.camera_link = self.links["head_camera_link"]
         self.tcp = self.links["tcp_link"]
         self.fingers = [self.joints[n] for n in FINGERS]
+        self.base_joints = [self.joints[n] for n in BASE_JOINTS]
+        # the servoed joints (arm, torso, head) and each one's motor force, for one motor call
+        self._servo_force = {}
+        for name, j in self.joints.items():
+            if name in FINGERS or name in BASE_JOINTS:
+                continue
+            k = self.arm.index(j) if j in self.arm else None
+            self._servo_force[name] = ARM_FORCES[k] if k is not None else (1500.0 if name == "torso_lift" else 20.0)
         self.sim_time = 0.0
         self.dt = p.getPhysicsEngineParameters(physicsClientId=client_id)["fixedTimeStep"]
         self._engine_dt = self.dt  # the step the engine is set to now (COARSE * dt while merging)
@@ -160,15 +168,16 @@ class RobotBody:
 
     # -- motors -------------------------------------------------------------------------------
     def _servo(self, names=None) -> None:
-        p = self.p
-        for name in names or self.joints:
-            j = self.joints[name]
-            if j not in self.targets or name in FINGERS or name in BASE_JOINTS:
-                continue
-            k = self.arm.index(j) if j in self.arm else None
-            force = ARM_FORCES[k] if k is not None else (1500.0 if name == "torso_lift" else 20.0)
-            p.setJointMotorControl2(self.body, j, p.POSITION_CONTROL, targetPosition=self.targets[j], force=force,
-                                    positionGain=0.3, velocityGain=1.0, physicsClientId=self.client)
+        """The position servos of `names` (default all) at their targets: one motor call for all."""
+        names = [n for n in (names or self.joints) if n in self._servo_force and self.joints[n] in self.targets]
+        if not names:
+            return
+        ids = [self.joints[n] for n in names]
+        self.p.setJointMotorControlArray(self.body, ids, self.p.POSITION_CONTROL,
+                                         targetPositions=[self.targets[j] for j in ids],
+                                         forces=[self._servo_force[n] for n in names],
+                                         positionGains=[0.3] * len(ids), velocityGains=[1.0] * len(ids),
+                                         physicsClientId=self.client)
 
     def set_joint_targets(self, values: dict[str, float]) -> None:
         """Position targets for arm, torso and head joints, as the robot's encoders count them."""
@@ -196,22 +205,22 @@ class RobotBody:
         """Forward speed and turn rate in the robot's own frame; (0, 0) brakes and holds."""
         p = self.p
         self._base_cmd = (float(v), float(w))
-        if self._base_cmd == (0.0, 0.0):
-            for name in BASE_JOINTS:  # the motors' own brake: hold where the base is now
-                j = self.joints[name]
-                pos = p.getJointState(self.body, j, physicsClientId=self.client)[0]
-                p.setJointMotorControl2(self.body, j, p.POSITION_CONTROL, targetPosition=pos, force=BASE_FORCE,
-                                        positionGain=0.3, velocityGain=1.0, physicsClientId=self.client)
+        if self._base_cmd == (0.0, 0.0):  # the motors' own brake: hold where the base is now
+            ids = self.base_joints
+            pos = [s[0] for s in p.getJointStates(self.body, ids, physicsClientId=self.client)]
+            p.setJointMotorControlArray(self.body, ids, p.POSITION_CONTROL, targetPositions=pos,
+                                        forces=[BASE_FORCE] * 3, positionGains=[0.3] * 3, velocityGains=[1.0] * 3,
+                                        physicsClientId=self.client)
         else:
             self._drive_base()
 
     def _drive_base(self) -> None:
         p = self.p
         v, w = self._base_cmd
-        theta = p.getJointState(self.body, self.joints["base_theta"], physicsClientId=self.client)[0]
-        for name, vel in (("base_x", v * math.cos(theta)), ("base_y", v * math.sin(theta)), ("base_theta", w)):
-            p.setJointMotorControl2(self.body, self.joints[name], p.VELOCITY_CONTROL, targetVelocity=vel,
-                                    force=BASE_FORCE, physicsClientId=self.client)
+        theta = p.getJointState(self.body, self.base_joints[2], physicsClientId=self.client)[0]
+        p.setJointMotorControlArray(self.body, self.base_joints, p.VELOCITY_CONTROL,
+                                    targetVelocities=[v * math.cos(theta), v * math.sin(theta), w],
+                                    forces=[BASE_FORCE] * 3, physicsClientId=self.client)
 
     def finger_command(self, target: float, force: float, max_velocity: float = 0.1) -> None:
         for f in self.fingers:
@@ -261,7 +270,7 @@ class RobotBody:
     # -- ground truth (world side: physics, rendering, scoring) ---------------------------------------
     def true_base_pose(self) -> tuple[float, float, float]:
         p = self.p
-        x, y, th = (p.getJointState(self.body, self.joints[n], physicsClientId=self.client)[0] for n in BASE_JOINTS)
+        x, y, th = (s[0] for s in p.getJointStates(self.body, self.base_joints, physicsClientId=self.client))
         return (x, y, (th + math.pi) % (2 * math.pi) - math.pi)
 
     def link_pose(self, link: int):

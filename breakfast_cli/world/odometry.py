@@ -31,6 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 
 
+_SLIP_BLOCK = 512  # updates' worth of slip draws taken at once
+
+
 def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
@@ -73,6 +76,17 @@ class WheelOdometry:
         self.pose = self._true  # the odometry frame starts where the robot starts
         self.distance = 0.0  # true distance driven (m) and angle turned (rad), for reports
         self.turned = 0.0
+        self._noise: list[float] = []  # slip draws taken ahead in blocks (the stream is the same)
+        self._next = 0
+
+    def _slip(self) -> tuple[float, float]:
+        """The next two standard normals of the slip stream.  A block of them drawn at once is
+        the same sequence as two at a time (numpy's Generator), at a fraction of the calls."""
+        if self._next + 2 > len(self._noise):
+            self._noise, self._next = self.rng.normal(0.0, 1.0, 2 * _SLIP_BLOCK).tolist(), 0
+        k = self._next
+        self._next = k + 2
+        return self._noise[k], self._noise[k + 1]
 
     def update(self, true_pose) -> tuple[float, float, float]:
         x0, y0, t0 = self._true
@@ -94,9 +108,9 @@ class WheelOdometry:
         right_m = right / (self.e_s * 2 / (1 / self.e_d + 1))
         left_m = left / (self.e_s * 2 / (self.e_d + 1))
         # ... and slip, a random walk in each wheel's travel
-        noise = self.rng.normal(0.0, 1.0, 2)
-        right_m += noise[0] * math.sqrt(sl.wheel_var_per_m * abs(right))
-        left_m += noise[1] * math.sqrt(sl.wheel_var_per_m * abs(left))
+        n_right, n_left = self._slip()
+        right_m += n_right * math.sqrt(sl.wheel_var_per_m * abs(right))
+        left_m += n_left * math.sqrt(sl.wheel_var_per_m * abs(left))
         d = (right_m + left_m) / 2
         dth = (right_m - left_m) / sl.wheelbase
         xo, yo, to = self.pose

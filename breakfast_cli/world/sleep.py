@@ -47,6 +47,7 @@ class Sleeper:
             corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
             radii.append(float(np.max(np.linalg.norm(corners - origin, axis=1))))
         self.arm_r = [r + margin for r in radii]
+        self._arm_r = np.array(self.arm_r)[:, None]  # as a column, for the box's arithmetic
         for b in self.objects:
             p.changeDynamics(b, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
         # the robot itself never sleeps: standing still, it would stop answering its motors
@@ -67,11 +68,13 @@ class Sleeper:
         for ln in self.base:
             lo, hi = p.getAABB(self.robot, ln, physicsClientId=c)
             self._overlapping([v - m for v in lo], [v + m for v in hi], out)
-        arm = [(s[4], r) for s, r in zip(p.getLinkStates(self.robot, self.arm, physicsClientId=c), self.arm_r)]
-        boxes = [p.getAABB(self.robot, ln, physicsClientId=c) for ln in self.body]
-        lo = [min(min(o[k] - r for o, r in arm), min(b[0][k] for b in boxes) - m) for k in range(3)]
-        hi = [max(max(o[k] + r for o, r in arm), max(b[1][k] for b in boxes) + m) for k in range(3)]
-        self._overlapping(lo, hi, out)
+        # the arm's spheres and the torso's and head's boxes, as arrays (the same floats, the
+        # same min and max, without a Python loop per coordinate)
+        origins = np.array([s[4] for s in p.getLinkStates(self.robot, self.arm, physicsClientId=c)])
+        boxes = np.array([p.getAABB(self.robot, ln, physicsClientId=c) for ln in self.body])  # [links, lo/hi, xyz]
+        lo = np.minimum((origins - self._arm_r).min(axis=0), boxes[:, 0].min(axis=0) - m)
+        hi = np.maximum((origins + self._arm_r).max(axis=0), boxes[:, 1].max(axis=0) + m)
+        self._overlapping(lo.tolist(), hi.tolist(), out)
         return out
 
     def wake_near(self) -> bool:
