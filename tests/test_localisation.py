@@ -139,6 +139,42 @@ def test_casting_only_the_filters_beams_reads_what_the_full_scan_reads(world):
         p.removeBody(me.body, physicsClientId=world.client)
 
 
+def test_a_sensor_observer_gets_whole_scans_and_the_robot_what_it_asked_for():
+    """The port's laser casts the filter's beams alone; a recording watching the sensors is
+    handed every beam, and the robot's reading is the same as with nobody watching."""
+    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.episode import build_hardware
+    from breakfast_cli.world.driver import serve_hardware
+
+    class Watcher:
+        def __init__(self):
+            self.scans = []
+
+        def on_sensor(self, t, kind, data):
+            if kind == "scan":
+                self.scans.append(data["ranges"])
+
+    catalog = load_catalog()
+    k = ParticleFilter(None, FETCH_LASER, np.random.default_rng(0), POSES[0], (0.1, 0.1, 0.1), 10).read_beams()
+    got = {}
+    for watched in (False, True):
+        watcher = Watcher()
+        with sim_world.open_world(load_scene(catalog=catalog), catalog, seed=4, settle=0.0) as w:
+            _, hw, _, _ = build_hardware(w, "realistic", 4, 0, observers=[watcher] if watched else [])
+            port = serve_hardware(hw)
+            try:
+                got[watched] = [port.laser_scan(k) for _ in range(2)] + [port.laser_scan()]
+            finally:
+                port.close()
+        if watched:
+            assert len(watcher.scans) == 3 and all(np.isfinite(s).all() for s in watcher.scans)
+            for seen, mine in zip(watcher.scans, got[True]):
+                assert np.array_equal(seen[k], mine[k])
+    for a, b in zip(got[False], got[True]):
+        assert np.array_equal(a, b, equal_nan=True)
+    assert np.isnan(np.delete(got[False][0], k)).all() and np.isfinite(got[False][2]).all()
+
+
 def test_the_filter_skips_beams_that_returned_nothing(field):
     pf = ParticleFilter(field, FETCH_LASER, np.random.default_rng(0), POSES[0], (0.1, 0.1, 0.1), 50)
     k = pf.read_beams()
@@ -180,6 +216,26 @@ def test_odometry_drift_grows_with_distance_and_is_seeded():
     assert at[8.0] < 0.8  # but not wildly off either (< 10 % of the distance)
     assert _drive_odometry(3, 2.0)[0] == _drive_odometry(3, 2.0)[0]
     assert _drive_odometry(3, 2.0)[0] != _drive_odometry(4, 2.0)[0]
+
+
+def test_odometry_slip_drawn_in_blocks_is_the_stream_drawn_two_at_a_time():
+    """The slip normals are taken ahead in blocks: the readings are those of drawing each
+    update's two normals when it comes (standing still draws none)."""
+
+    class TwoAtATime(WheelOdometry):
+        def _slip(self):
+            n = self.rng.normal(0.0, 1.0, 2)
+            return n[0], n[1]
+
+    rng = np.random.default_rng(11)
+    poses = [(0.0, 0.0, 0.0)]
+    for i in range(3000):  # drive, turn, and stand still now and then
+        x, y, t = poses[-1]
+        v, w = (0.0, 0.0) if i % 7 == 0 else rng.uniform(-0.02, 0.02, 2)
+        poses.append((x + v * math.cos(t), y + v * math.sin(t), t + w))
+    a = WheelOdometry(poses[0], FETCH_SLIP, np.random.default_rng(1), slip_rng=np.random.default_rng(2))
+    b = TwoAtATime(poses[0], FETCH_SLIP, np.random.default_rng(1), slip_rng=np.random.default_rng(2))
+    assert [a.update(p_) for p_ in poses[1:]] == [b.update(p_) for p_ in poses[1:]]
 
 
 def test_odometry_standing_still_does_not_drift_and_turning_does():
