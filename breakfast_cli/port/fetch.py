@@ -13,7 +13,9 @@
     port.publish(topic, data) # plain data out to whoever records (a video, a GUI): one way
 
 Every value that comes back is plain data (floats, tuples, dicts, numpy arrays, a camera
-Frame with no pose).  The port holds only its end of the channel and a few cached readings,
+Frame with no pose).  The port holds only its end of the channel and a few cached readings
+(the clock, the odometry and the ideal robot's motion-capture pose, which change only when the
+world steps and come back with each step),
 so nothing reachable from the mind is a world object.  Motor commands and one-way messages
 are queued and ride with the next request: the world applies them in order before it answers,
 so the physics sees exactly the calls a direct connection would make.
@@ -36,12 +38,12 @@ _ERRORS = {"NoSuchSensor": NoSuchSensor, "ValueError": ValueError, "KeyError": K
 
 
 class FetchPort:
-    __slots__ = ("_ch", "_queue", "_time", "_dt", "_odom")
+    __slots__ = ("_ch", "_queue", "_time", "_dt", "_odom", "_mocap")
 
     def __init__(self, channel_end):
         self._ch = channel_end
         self._queue: list = []
-        self._time, self._dt, self._odom = self._call("hello")
+        self._time, self._dt, self._odom, self._mocap = self._call("hello")
 
     # -- the channel ---------------------------------------------------------------------
     def _call(self, op: str, *args):
@@ -72,7 +74,7 @@ class FetchPort:
         self._dt = self._call("set_time_step", float(dt))
 
     def step(self, steps: int = 1) -> None:
-        self._time, self._odom = self._call("step", int(steps))
+        self._time, self._odom, self._mocap = self._call("step", int(steps))
 
     def compute_seconds(self) -> float:
         """CPU seconds the hardware's server thread has spent since it started (physics,
@@ -124,7 +126,10 @@ class FetchPort:
         return self._call("camera_frame", str(mode))
 
     def mocap_pose(self) -> tuple:
-        return self._call("mocap_pose")
+        """The ideal robot's motion-capture pose, as of the last step (nothing moves between steps)."""
+        if self._mocap is None:
+            raise NoSuchSensor("only the ideal robot has a motion-capture pose")
+        return self._mocap
 
     # -- one-way ---------------------------------------------------------------------------
     def stamp(self, tag: str) -> None:

@@ -27,10 +27,18 @@ def _handler(hw):
         except Exception:
             return None
 
+    def mocap():
+        try:
+            return hw.mocap_pose()
+        except Exception:
+            return None
+
     ops = {
-        "hello": lambda: (hw.sim_time, hw.dt, odom()),
+        # the clock and the readings that change only when the world steps (the odometry, and the
+        # ideal robot's motion-capture pose) come back with every step: one round trip a stretch
+        "hello": lambda: (hw.sim_time, hw.dt, odom(), mocap()),
         "set_time_step": lambda dt: (hw.set_time_step(dt), hw.dt)[1],
-        "step": lambda n: (hw.step(n), (hw.sim_time, odom()))[1],
+        "step": lambda n: (hw.step(n), (hw.sim_time, odom(), mocap()))[1],
         # this server thread's own CPU seconds (it is started for this hardware alone): physics,
         # rendering, the laser and the observers, however many other threads share the process
         "compute_seconds": time.thread_time,
