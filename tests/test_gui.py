@@ -314,6 +314,7 @@ def test_the_page_changes_no_run():
         thread.join(5)
     for doc in (plain, watched):
         doc.pop("wall_seconds")
+        doc.pop("timing")  # wall and CPU seconds
     assert watched == plain
     assert view.frames >= 1 and view.done == ["apple"]
     for kind in ("frame", "detections", "room", "step", "progress", "table"):
