@@ -6,14 +6,16 @@
     port.gripper_command(target, force), port.gripper_relax()       # the gripper action's goal
     port.encoders(names)      # arm, torso, head and finger joints only (a Fetch has no base encoder)
     port.gripper_state()      # {"position", "effort", "stalled", "reached_goal"}
-    port.joint_limits(names), port.odometry(), port.laser_scan(), port.camera_frame(mode)
+    port.joint_limits(names), port.odometry(), port.laser_scan(beams=None), port.camera_frame(mode)
     port.mocap_pose()         # the ideal robot only (a motion-capture room); else NoSuchSensor
     port.stamp(tag)           # mark a moment for the scorer; nothing comes back
     port.ask_user(item, slot) # ask the person to bring what the robot cannot grasp
     port.publish(topic, data) # plain data out to whoever records (a video, a GUI): one way
 
 Every value that comes back is plain data (floats, tuples, dicts, numpy arrays, a camera
-Frame with no pose).  The port holds only its end of the channel and a few cached readings,
+Frame with no pose).  The port holds only its end of the channel and a few cached readings
+(the clock, the odometry and the ideal robot's motion-capture pose, which change only when the
+world steps and come back with each step),
 so nothing reachable from the mind is a world object.  Motor commands and one-way messages
 are queued and ride with the next request: the world applies them in order before it answers,
 so the physics sees exactly the calls a direct connection would make.
@@ -36,12 +38,12 @@ _ERRORS = {"NoSuchSensor": NoSuchSensor, "ValueError": ValueError, "KeyError": K
 
 
 class FetchPort:
-    __slots__ = ("_ch", "_queue", "_time", "_dt", "_odom")
+    __slots__ = ("_ch", "_queue", "_time", "_dt", "_odom", "_mocap")
 
     def __init__(self, channel_end):
         self._ch = channel_end
         self._queue: list = []
-        self._time, self._dt, self._odom = self._call("hello")
+        self._time, self._dt, self._odom, self._mocap = self._call("hello")
 
     # -- the channel ---------------------------------------------------------------------
     def _call(self, op: str, *args):
@@ -72,10 +74,11 @@ class FetchPort:
         self._dt = self._call("set_time_step", float(dt))
 
     def step(self, steps: int = 1) -> None:
-        self._time, self._odom = self._call("step", int(steps))
+        self._time, self._odom, self._mocap = self._call("step", int(steps))
 
     def compute_seconds(self) -> float:
-        """CPU seconds the hardware's side has spent (physics, rendering): the hang guard's clock."""
+        """CPU seconds the hardware's server thread has spent since it started (physics,
+        rendering, the laser): the hang guard's clock, and half of a setup's compute."""
         return self._call("compute_seconds")
 
     # -- motors --------------------------------------------------------------------------
@@ -114,14 +117,19 @@ class FetchPort:
             raise NoSuchSensor("this robot has no wheel odometry model")
         return self._odom
 
-    def laser_scan(self):
-        return self._call("laser_scan")
+    def laser_scan(self, beams=None):
+        """The planar scan's ranges (m); with `beams` (indices) only those beams are measured and
+        the rest are NaN (a localiser reading 30 beams need not pay for 661)."""
+        return self._call("laser_scan", None if beams is None else tuple(int(b) for b in beams))
 
     def camera_frame(self, mode: str = "vga"):
         return self._call("camera_frame", str(mode))
 
     def mocap_pose(self) -> tuple:
-        return self._call("mocap_pose")
+        """The ideal robot's motion-capture pose, as of the last step (nothing moves between steps)."""
+        if self._mocap is None:
+            raise NoSuchSensor("only the ideal robot has a motion-capture pose")
+        return self._mocap
 
     # -- one-way ---------------------------------------------------------------------------
     def stamp(self, tag: str) -> None:

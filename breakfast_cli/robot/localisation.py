@@ -6,8 +6,9 @@ odometry and its laser ranges.  It never imports the simulator.
     loc = Localiser(scene, FETCH_LASER, rng, start_pose)   # start_pose: where it was told it starts
     loc.on_odometry(odom_pose)     # every control tick: the belief follows the odometry
     if loc.wants_scan():           # ask once per laser scan: moved 0.1 m / 0.25 rad since the last
-        loc.on_scan(ranges)        # update, or standing still and not yet settled; then predict from
-                                   # the odometry, weigh by the scan, resample
+                                   # update, or standing still and not yet settled
+        loc.on_scan(ranges)        # predict from the odometry, weigh by the scan, resample; only
+                                   # the beams loc.scan_beams() names are read (others may be NaN)
     x, y, yaw = loc.pose()
 
 The parts, usable on their own:
@@ -72,17 +73,22 @@ def _wrap(a):
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
+def _wrap1(a: float) -> float:
+    """_wrap of one float in plain Python (the same IEEE remainder as numpy's, without its call)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
 def _compose(a, b):
     """Pose a (+) b: b given in a's frame."""
     c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], float(_wrap(a[2] + b[2])))
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], _wrap1(float(a[2] + b[2])))
 
 
 def _relative(a, b):
     """The pose of b in a's frame (a^-1 (+) b)."""
     c, s = math.cos(a[2]), math.sin(a[2])
     dx, dy = b[0] - a[0], b[1] - a[1]
-    return (c * dx + s * dy, -s * dx + c * dy, float(_wrap(b[2] - a[2])))
+    return (c * dx + s * dy, -s * dx + c * dy, _wrap1(float(b[2] - a[2])))
 
 
 def _edt(free: np.ndarray) -> np.ndarray:
@@ -161,12 +167,12 @@ class ParticleFilter:
         a1, a2, a3, a4 = alphas
         dx, dy = odom_now[0] - odom_prev[0], odom_now[1] - odom_prev[1]
         trans = math.hypot(dx, dy)
-        rot1 = 0.0 if trans < 0.01 else float(_wrap(math.atan2(dy, dx) - odom_prev[2]))
-        rot2 = float(_wrap(odom_now[2] - odom_prev[2] - rot1))
+        rot1 = 0.0 if trans < 0.01 else _wrap1(math.atan2(dy, dx) - odom_prev[2])
+        rot2 = _wrap1(odom_now[2] - odom_prev[2] - rot1)
         if trans == 0.0 and rot2 == 0.0:
             return
-        r1n = min(abs(rot1), abs(float(_wrap(rot1 - math.pi))))
-        r2n = min(abs(rot2), abs(float(_wrap(rot2 - math.pi))))
+        r1n = min(abs(rot1), abs(_wrap1(rot1 - math.pi)))
+        r2n = min(abs(rot2), abs(_wrap1(rot2 - math.pi)))
         e = self.rng.normal(0.0, 1.0, (self.n, 3))
         rot1_h = rot1 - e[:, 0] * math.sqrt(a1 * r1n ** 2 + a2 * trans ** 2)
         trans_h = trans - e[:, 1] * math.sqrt(a3 * trans ** 2 + a4 * (r1n ** 2 + r2n ** 2))
@@ -178,13 +184,21 @@ class ParticleFilter:
         p[:, 2] = _wrap(heading + rot2_h)
 
     # -- measurement -----------------------------------------------------------------------
+    def read_beams(self) -> np.ndarray:
+        """The beams the filter reads: max_beams evenly spread over the whole scan, as amcl's
+        laser model steps through it (laser_max_beams); the laser need cast no others."""
+        n = len(self.angles)
+        if n <= self.max_beams:
+            return np.arange(n)
+        return np.linspace(0, n - 1, self.max_beams).round().astype(int)
+
     def beams(self, ranges) -> np.ndarray:
-        """Indices of up to max_beams valid readings, evenly spread over the valid ones."""
-        r = np.asarray(ranges, float)
-        valid = np.flatnonzero((r >= self.spec.min_range) & (r < self.spec.max_range) & np.isfinite(r))
-        if len(valid) <= self.max_beams:
-            return valid
-        return valid[np.linspace(0, len(valid) - 1, self.max_beams).round().astype(int)]
+        """Indices of the valid readings among read_beams() (as amcl, a beam that returned
+        nothing, or was not measured, is skipped).  In a closed room every beam returns, and
+        these are the same beams as max_beams spread evenly over the valid readings."""
+        k = self.read_beams()
+        r = np.asarray(ranges, float)[k]
+        return k[(r >= self.spec.min_range) & (r < self.spec.max_range) & np.isfinite(r)]
 
     def correct(self, ranges) -> bool:
         """Weigh the particles by the scan; resample when the weights have degenerated.
@@ -308,6 +322,10 @@ class Localiser:
         sx, sy, sa = _relative(last, self._odom) if last is not None else (1.0, 1.0, 1.0)
         still = math.hypot(sx, sy) < STILL_D and abs(sa) < STILL_A
         return still and max(self.pf.spread()[:2]) > SETTLED_SPREAD
+
+    def scan_beams(self) -> np.ndarray:
+        """The beam indices on_scan reads (ask the laser for these alone)."""
+        return self.pf.read_beams()
 
     def on_scan(self, ranges) -> None:
         if self._odom is None:
