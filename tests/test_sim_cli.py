@@ -12,6 +12,7 @@ def test_serve_sim_contract_and_stm_log(run, taught):
     doc = run.json("serve", "milk-in-a-cup", "--sim", "--seed", "3")
     assert doc["breakfast"] == "milk-in-a-cup" and doc["reason"] == "requested" and doc["day"] == 1
     assert isinstance(doc["correct"], bool) and doc["sim_seconds"] > 0 and doc["wall_seconds"] > 0
+    assert doc["timing"]["cpu_seconds"] > 0  # the compute the setup took (its thread and its hardware's)
     assert {o["item"] for o in doc["objects"]} == {"milk", "cup"}
     for o in doc["objects"]:
         assert set(o) >= OBJECT_KEYS
@@ -77,6 +78,9 @@ def test_simulate_days_sim_short_protocol(run):
     grasped = [o for d in doc["days"] for o in d["objects"] if not o["user_fetch"]]
     assert all(o["views"] >= 1 for o in grasped)
     assert all(o["grasp"] is None or set(o["grasp"]) == {"axis", "approach"} for o in grasped)
+    per_day = [d["timing"]["cpu_seconds"] for d in doc["days"]]
+    assert min(per_day) > 0 and doc["timing"]["cpu_seconds"] == pytest.approx(sum(per_day), abs=0.02)
+    assert doc["timing"]["median_cpu_seconds"] in per_day
 
 
 @pytest.mark.parametrize(

@@ -99,7 +99,7 @@ class LaserLocaliser:
         if hw.sim_time + 1e-9 >= self._next_scan:
             self._next_scan = hw.sim_time + self._period
             if self._loc.wants_scan():
-                self._loc.on_scan(hw.laser_scan())
+                self._loc.on_scan(hw.laser_scan(self._loc.scan_beams()))
                 self.scans += 1
                 hw.publish("localisation", self._loc.snapshot())
 
@@ -108,7 +108,7 @@ class LaserLocaliser:
         self._loc.on_odometry(hw.odometry())
         if hw.sim_time + 1e-9 >= self._next_scan and self._loc.wants_scan():
             self._next_scan = hw.sim_time + self._period
-            self._loc.on_scan(hw.laser_scan())
+            self._loc.on_scan(hw.laser_scan(self._loc.scan_beams()))
             self.scans += 1
             hw.publish("localisation", self._loc.snapshot())
 

@@ -21,19 +21,27 @@ _ONE_WAY = {"set_joint_targets", "command_base", "gripper_command", "gripper_rel
 
 
 def _handler(hw):
-    cpu0 = time.thread_time()
-
     def odom():
         try:
             return hw.odometry()
         except Exception:
             return None
 
+    def mocap():
+        try:
+            return hw.mocap_pose()
+        except Exception:
+            return None
+
     ops = {
-        "hello": lambda: (hw.sim_time, hw.dt, odom()),
+        # the clock and the readings that change only when the world steps (the odometry, and the
+        # ideal robot's motion-capture pose) come back with every step: one round trip a stretch
+        "hello": lambda: (hw.sim_time, hw.dt, odom(), mocap()),
         "set_time_step": lambda dt: (hw.set_time_step(dt), hw.dt)[1],
-        "step": lambda n: (hw.step(n), (hw.sim_time, odom()))[1],
-        "compute_seconds": lambda: time.thread_time() - cpu0,
+        "step": lambda n: (hw.step(n), (hw.sim_time, odom(), mocap()))[1],
+        # this server thread's own CPU seconds (it is started for this hardware alone): physics,
+        # rendering, the laser and the observers, however many other threads share the process
+        "compute_seconds": time.thread_time,
         "set_joint_targets": hw.set_joint_targets,
         "command_base": hw.command_base,
         "gripper_command": hw.gripper_command,
