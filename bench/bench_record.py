@@ -7,7 +7,7 @@ order that alternates from seed to seed (a noisy, shared machine slows both alik
 the median wall and CPU seconds per setup, the median of the paired differences (the
 recording's cost), messages and file size per setup, the uncompressed bytes per topic summed
 over all setups (what the file is made of; the file is zstd-compressed in chunks), and
-whether the outcome (the JSON without wall times and the "record" key) was the same as
+whether the outcome (the JSON without its timings and the "record" key) was the same as
 without the recording.  Needs breakfast-cli[record].
 """
 
@@ -26,8 +26,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 BREAKFASTS = [["milk", "cup"], ["juice", "glass"], ["cereal", "bowl"], ["coffee", "mug"]]
 
 
-def _outcome(doc: dict) -> str:
-    return json.dumps({k: v for k, v in doc.items() if k not in ("wall_seconds", "record")}, sort_keys=True)
+def _outcome(doc) -> str:
+    """The outcome without its timings (wall, CPU) and the recording's own facts."""
+    def strip(d):
+        if isinstance(d, dict):
+            return {k: strip(v) for k, v in d.items() if k not in ("wall_seconds", "cpu_seconds", "record")}
+        return [strip(v) for v in d] if isinstance(d, list) else d
+
+    return json.dumps(strip(doc), sort_keys=True)
 
 
 def _topic_bytes(path: Path) -> dict[str, int]:

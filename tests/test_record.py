@@ -54,9 +54,9 @@ def milk_home(run, home):
 
 
 def _strip(doc):
-    """The outcome without what may differ: wall times and the recording's own facts."""
+    """The outcome without what may differ: timings (wall, CPU) and the recording's own facts."""
     if isinstance(doc, dict):
-        return {k: _strip(v) for k, v in doc.items() if k not in ("wall_seconds", "record")}
+        return {k: _strip(v) for k, v in doc.items() if k not in ("wall_seconds", "cpu_seconds", "record")}
     if isinstance(doc, list):
         return [_strip(v) for v in doc]
     return doc
