@@ -17,18 +17,26 @@ def day_seed(seed: int, day: int) -> int:
 
 
 def sim_executor(state, seed: int, captures: Path | None = None, detect=None, setup_options: dict | None = None,
-                 video: Path | None = None):
+                 video: Path | None = None, record: Path | None = None):
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
-    ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there)."""
+    ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there;
+    ``record``: an MCAP recording of it, breakfast_cli.recording)."""
     from breakfast_cli.episode import run_setup
+    from breakfast_cli.recording.setup import setup_outcome
 
     detect = detect or state.detector().detect  # the store's own model when it has one
     options = dict(state.setup_options if setup_options is None else setup_options)
 
     def execute(items, steps):
+        labels = {"items": ",".join(items), "seed": seed, **options}
+
+        def run(where):
+            return lambda observers: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
+                                               detect=detect, captures=where, video=video, observers=observers,
+                                               **options)
+
         if captures is None:
-            return run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene, detect=detect,
-                             video=video, **options).to_json()
+            return setup_outcome(run(None), record, labels)
         import tempfile
 
         from breakfast_cli.outputs import publish_files
@@ -36,9 +44,8 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
         # the pictures are taken in a scratch directory, then copied one file at a time (atomically) into
         # --captures: a full disk there is one line (ENOSPC), never an empty DIR after libpng's warnings
         with tempfile.TemporaryDirectory(prefix="breakfast-captures-") as tmp:
-            result = run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene, detect=detect,
-                               captures=Path(tmp), video=video, **options)
+            doc = setup_outcome(run(Path(tmp)), record, labels)
             publish_files(Path(tmp), captures, "--captures")
-        return result.to_json()
+        return doc
 
     return execute

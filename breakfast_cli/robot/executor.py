@@ -226,6 +226,7 @@ class Executor:
         """Record where the robot believed it was at this moment (scored against the truth later)."""
         self.checks.append({"tag": tag, "kind": kind, "base": tuple(self.robot.base_pose()),
                             "eye": tuple(eye) if eye is not None else None})
+        self.hw.publish("belief_check", dict(self.checks[-1]))  # one way: a recording's /base_pose
 
     # -- running ---------------------------------------------------------------------------
     def execute(self, steps: list[Step]) -> RobotReport:
@@ -388,6 +389,13 @@ class Executor:
         self.localiser.correct_now(self.robot.hw)
         return self.robot.frame(mode)
 
+    def _detect(self, frame) -> list:
+        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        self.hw.publish("detections", {"frame": frame.index, "detections": [  # one way, plain copies
+            {"label": d.label, "score": float(d.score), "box": [int(v) for v in d.box],
+             "position": None if d.position is None else [float(v) for v in d.position]} for d in dets]})
+        return dets
+
     def _seen(self, frame, dets, a: ObjectReport, exclude_self=True) -> None:
         """Everything seen on this table becomes a collision proxy for arm planning."""
         for d in dets:
@@ -398,6 +406,8 @@ class Executor:
         a.perceived = tuple(float(v) for v in d.position)
         a.perceived_yaw = self._estimate_yaw(frame, d, table_z, a.item)
         a.frame = frame.index
+        self.hw.publish("object_estimate", {"item": a.item, "position": a.perceived, "yaw": a.perceived_yaw,
+                                            "frame": frame.index})
         self._belief_check(f"frame:{frame.index}", "look", frame.pose.t)
 
     def _map_frame(self, frame, dets, a: ObjectReport) -> None:
@@ -413,7 +423,7 @@ class Executor:
     def _take_view(self, st: Step, a: ObjectReport, k: int, mode: str = SCAN_MODE):
         """One frame and its detections: seen objects become proxies, the depth goes into the map."""
         frame = self._frame(mode)
-        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        dets = self._detect(frame)
         a.views += 1
         self.last_view = LookView(st.table, frame, list(dets))
         self._lookviews[k] = self.last_view
