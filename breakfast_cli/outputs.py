@@ -26,6 +26,7 @@ import tempfile
 from pathlib import Path
 
 from breakfast_cli.errors import BreakfastError
+from breakfast_cli.store import _fsync_dir, _mode_for  # one rule for the store's writes and these
 
 
 def os_error(path, exc: OSError) -> BreakfastError:
@@ -61,24 +62,6 @@ def check_target(path, name: str = "--out", discard_ok: bool = True) -> Path:
     kind = next((w for test, w in what.items() if test(st.st_mode)), "not a regular file")
     raise BreakfastError(f"{name} {path} is {kind}, not a regular file: give a file name"
                          + (" (/dev/null discards)" if discard_ok else ""))
-
-
-def _mode_for(target: Path) -> int:
-    try:
-        return stat.S_IMODE(os.stat(target).st_mode)
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
-def _fsync_dir(path: Path) -> None:
-    with contextlib.suppress(OSError, AttributeError):
-        fd = os.open(path, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
 
 
 def _write_through(path: Path, data: bytes) -> None:
