@@ -16,10 +16,6 @@ import time
 from breakfast_cli.port.channel import open_channel
 from breakfast_cli.port.fetch import FetchPort
 
-# operations the port may ask for, and what the world does for each
-_ONE_WAY = {"set_joint_targets", "command_base", "gripper_command", "gripper_relax", "stamp", "publish", "flush"}
-
-
 def _handler(hw):
     def odom():
         try:
