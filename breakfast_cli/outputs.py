@@ -104,6 +104,16 @@ def write_file(path, data, name: str = "--out", durable: bool = True) -> Path:
     return path
 
 
+def rename_durably(tmp: Path, target: Path) -> None:
+    """A finished temporary file's data on disk (fsync), then renamed onto ``target`` in one step."""
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.replace(tmp, target)
+
+
 @contextlib.contextmanager
 def staged_file(path, name: str = "--out", suffix: str | None = None):
     """A temporary path beside ``path`` for a library to write; renamed onto ``path`` when the
@@ -127,12 +137,7 @@ def staged_file(path, name: str = "--out", suffix: str | None = None):
         else:
             with contextlib.suppress(OSError):
                 os.chmod(tmp, _mode_for(target))
-            fd = os.open(tmp, os.O_RDONLY)
-            try:
-                os.fsync(fd)
-            finally:
-                os.close(fd)
-            os.replace(tmp, target)
+            rename_durably(Path(tmp), target)
     except OSError as exc:
         raise os_error(path, exc) from None
     finally:

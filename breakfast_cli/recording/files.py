@@ -95,14 +95,11 @@ def rename_target(path: Path) -> Path | None:
 def publish_file(tmp: Path, target: Path | None) -> int:
     """fsync the finished partial file and rename it onto ``target`` (None: /dev/null, the file is
     dropped); its size in bytes."""
+    from breakfast_cli.outputs import rename_durably
+
     size = Path(tmp).stat().st_size
     if target is None:
         os.unlink(tmp)
         return size
-    fd = os.open(tmp, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-    os.replace(tmp, target)
+    rename_durably(Path(tmp), target)
     return size
