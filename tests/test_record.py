@@ -39,6 +39,7 @@ SCHEMAS = {
     "/base_pose": "foxglove.PoseInFrame",
     "/objects/estimated": "foxglove.SceneUpdate",
     "/map": "foxglove.SceneUpdate",
+    "/obstacle_map": "foxglove.PointCloud",
     "/narration": "foxglove.Log",
     "/truth/tf": "foxglove.FrameTransforms",
     "/truth/base_pose": "foxglove.PoseInFrame",
@@ -157,6 +158,17 @@ def test_serve_record_holds_what_the_robot_sensed_and_believed_beside_the_truth(
     truth = {tf.child_frame_id for _, _, m in topics["/truth/tf"] for tf in m.transforms}
     assert truth == {"truth/base_link", "truth/head_camera_rgb_optical_frame"}
     assert "pick milk" in [log.message for _, _, log in topics["/narration"]]
+    # the obstacle map after each look: 1 cm voxel centres (x, y, z float32) in the map frame,
+    # each over a table top of the robot's map (a cube of /map), never the floor
+    clouds = topics["/obstacle_map"]
+    assert 1 <= len(clouds) <= frames
+    _, _, cloud = clouds[-1]
+    assert cloud.frame_id == "map" and cloud.point_stride == 12 and [f.name for f in cloud.fields] == list("xyz")
+    pts = np.frombuffer(cloud.data, "<f4").reshape(-1, 3)
+    tops = [(c.pose.position.x, c.pose.position.y, c.size.x / 2, c.size.y / 2, c.pose.position.z + c.size.z / 2)
+            for _, _, u in topics["/map"] for e in u.entities for c in e.cubes]
+    for x, y, z in pts:
+        assert any(abs(x - cx) <= hx + 0.05 and abs(y - cy) <= hy + 0.05 and z > top for cx, cy, hx, hy, top in tops)
 
     # the belief it acted on (looks, places) against the truth at the same moments: what the JSON scores
     true_at = {t: _xy(m) for t, _, m in topics["/truth/base_pose"]}

@@ -5,14 +5,14 @@
 
 Left: the head camera's colour image with the detections drawn on it, and its depth.
 Middle: the 3D scene in the map frame: the robot's map, the laser scan on its believed base,
-its particle cloud, the belief it acted on (blue) beside the true base (green), the object
+its particle cloud, its obstacle map of the tables (red cubes), the belief it acted on (blue) beside the true base (green), the object
 poses it estimated (see-through) beside the true ones.  Right: the executor's narration, and
 the believed against the true base position over time.
 """
 
 from __future__ import annotations
 
-BELIEF, TRUTH = "#3b82f6", "#22c55e"
+BELIEF, TRUTH, OBSTACLE = "#3b82f6", "#22c55e", "#ef4444"
 
 
 def layout():
@@ -37,6 +37,9 @@ def layout():
                                  "/amcl_pose": pose(BELIEF),
                                  "/truth/base_pose": pose(TRUTH),
                                  "/objects/estimated": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
+                                 "/obstacle_map": fl.BaseRendererPointCloudTopicSettings(  # 1 cm voxels, the latest map
+                                     visible=True, point_shape="cube", cube_size=0.01, decay_time=0.0,
+                                     color_mode="flat", flat_color=OBSTACLE),
                                  "/truth/objects": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
                              }))
     narration = fl.LogPanel(title="the executor's steps", config=fl.LogConfig(topic_to_render="/narration"))

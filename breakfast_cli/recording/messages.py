@@ -146,6 +146,15 @@ def laser_scan(t: float, frame_id: str, ranges, spec) -> fm.LaserScan:
                         ranges=r.tolist())
 
 
+def point_cloud(t: float, frame_id: str, points) -> fm.PointCloud:
+    """N x 3 points (x, y, z float32, little-endian, 12 bytes each) in ``frame_id``."""
+    xyz = np.ascontiguousarray(np.asarray(points, dtype="<f4").reshape(-1, 3))
+    f32 = fm.PackedElementFieldNumericType.Float32
+    fields = [fm.PackedElementField(name=n, offset=4 * i, type=f32) for i, n in enumerate("xyz")]
+    return fm.PointCloud(timestamp=stamp(t), frame_id=frame_id, pose=pose(np.eye(4)), point_stride=12,
+                         fields=fields, data=xyz.tobytes())
+
+
 def odometry(t: float, odom_pose) -> fm.Odometry:
     return fm.Odometry(timestamp=stamp(t), frame_id="odom", body_frame_id="base_link", pose=pose(planar(odom_pose)))
 

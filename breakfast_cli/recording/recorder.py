@@ -34,6 +34,8 @@ Topics (Fetch's names where Fetch has them), all stamped in simulated time:
     /objects/estimated                      SceneUpdate              the object poses it estimated
                                                                      (all so far, in each update)
     /map                                    SceneUpdate              its map: tables and walls
+    /obstacle_map                           PointCloud (map)         the obstacle voxels its arm plans
+                                                                     around (1 cm centres), after each look
     /narration                              Log                      the executor's current step
     /truth/tf                               FrameTransforms          map->truth/base_link,
                                                                      truth/base_link->truth/head_camera...
@@ -79,6 +81,7 @@ TOPICS = {
     "/base_pose": "PoseInFrameChannel",
     "/objects/estimated": "SceneUpdateChannel",
     "/map": "SceneUpdateChannel",
+    "/obstacle_map": "PointCloudChannel",
     "/narration": "LogChannel",
     "/truth/tf": "FrameTransformsChannel",
     "/truth/base_pose": "PoseInFrameChannel",
@@ -310,6 +313,8 @@ class McapRecorder:
                                                              (*obj.colour, ESTIMATE_ALPHA), f"{data['item']} (estimated)")
             # every estimate so far in each update: a viewer that seeks shows the latest message only
             self._log("/objects/estimated", t, m.scene_update(self._estimates.values()))
+        elif topic == "obstacle_map":
+            self._log("/obstacle_map", t, m.point_cloud(t, "map", data["points"]))
         elif topic == "belief_check":
             self._log("/base_pose", t, m.pose_in_frame(t, "map", m.planar(data["base"])))
             self._truth_base(t)

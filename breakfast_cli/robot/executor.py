@@ -419,6 +419,8 @@ class Executor:
         explained = [(d.position, r, obj.size[2]) for d in dets if d.label == a.item and d.position is not None]
         self.omap.integrate(frame, explained)
         self.costs["map_cpu_s"] += time.thread_time() - t0
+        # one way, a plain copy: a recording's /obstacle_map (what the arm plans around)
+        self.hw.publish("obstacle_map", {"points": self.omap.occupied_points().astype(np.float32)})
 
     def _take_view(self, st: Step, a: ObjectReport, k: int, mode: str = SCAN_MODE):
         """One frame and its detections: seen objects become proxies, the depth goes into the map."""
