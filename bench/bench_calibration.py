@@ -41,10 +41,10 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
-    from breakfast_cli.calibration_session import run_calibration
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.episode import default_detector, run_setup
-    from breakfast_cli.scene import load_scene
+    from breakfast_cli.sessions.calibration import run_calibration
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.sessions.episode import default_detector, run_setup
+    from breakfast_cli.house.scene import load_scene
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -139,7 +139,7 @@ def previous_pool(previous: Path, seeds: list[int], days: int, workers: int) -> 
 
 
 def main() -> None:
-    from breakfast_cli.cli_support import parse_seed_range
+    from breakfast_cli.command_line.support import parse_seed_range
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", default="0..7")

@@ -24,7 +24,7 @@ from pathlib import Path
 
 
 def distinct_sets(n: int) -> list[list[str]]:
-    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.house.catalog import load_catalog
 
     import itertools
 
@@ -42,7 +42,7 @@ def distinct_sets(n: int) -> list[list[str]]:
 def worker(home: str, index: int, teaches: int, sets_path: str, log_path: str, seed: int) -> None:
     from typer.testing import CliRunner
 
-    from breakfast_cli.cli import app
+    from breakfast_cli.command_line.app import app
 
     sets = json.loads(Path(sets_path).read_text())
     rng = random.Random(seed)
@@ -83,9 +83,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
 
-    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.memory import episodic, stm
-    from breakfast_cli.store import Store
+    from breakfast_cli.memory.store import Store
 
     with tempfile.TemporaryDirectory(prefix="bench-conc-") as tmp:
         root = Path(tmp)

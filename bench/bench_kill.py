@@ -51,7 +51,7 @@ def main() -> None:
     args = ap.parse_args()
     rng = random.Random(args.seed)
 
-    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.house.catalog import load_catalog
 
     foods, others = load_catalog().foods, load_catalog().names
     sets = [sorted({f, a}) for f in foods for a in others if a != f]

@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def largest_catalog(path: Path) -> int:
     """MAX_OBJECTS objects, each a full entry (label and all), padded to just under the byte limit."""
-    from breakfast_cli.limits import MAX_OBJECTS
-    from breakfast_cli.yamlio import CATALOG_LIMITS
+    from breakfast_cli.base.limits import MAX_OBJECTS
+    from breakfast_cli.base.yamlio import CATALOG_LIMITS
 
     lines = ["schema_version: 1", "objects:"]
     for i in range(MAX_OBJECTS):
@@ -41,8 +41,8 @@ def largest_catalog(path: Path) -> int:
 
 def largest_preset(path: Path, catalog) -> int:
     """MAX_BREAKFASTS distinct breakfasts over the catalog's objects, under the byte limit."""
-    from breakfast_cli.limits import MAX_BREAKFASTS
-    from breakfast_cli.yamlio import BREAKFASTS_LIMITS
+    from breakfast_cli.base.limits import MAX_BREAKFASTS
+    from breakfast_cli.base.yamlio import BREAKFASTS_LIMITS
 
     names = catalog.foods + catalog.utensils  # bit 0, always set, is a food: every set is a breakfast
     lines = ["schema_version: 1", "breakfasts:"]
@@ -61,7 +61,7 @@ def largest_scene(path: Path) -> int:
     MAX_ON_TABLE distractors on each kitchen table (every pair of footprints checked)."""
     import yaml
 
-    from breakfast_cli.scene import MAX_ON_TABLE, MAX_ROOM_M, MAX_SLOTS, MAX_TABLES
+    from breakfast_cli.house.scene import MAX_ON_TABLE, MAX_ROOM_M, MAX_SLOTS, MAX_TABLES
 
     tables, distractors = [], []
     side = 1.6  # a table 1.6 m square holds 64 distractors of 0.1 m on a 0.2 m grid
@@ -121,11 +121,11 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
 
-    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.memory import episodic
-    from breakfast_cli.resources import DEFAULT_CATALOG
-    from breakfast_cli.scene import load_scene
-    from breakfast_cli.store import Store
+    from breakfast_cli.house.resources import DEFAULT_CATALOG
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.memory.store import Store
 
     with tempfile.TemporaryDirectory(prefix="bench-load-") as tmp:
         tmp = Path(tmp)

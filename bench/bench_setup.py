@@ -37,9 +37,9 @@ def main(argv=None) -> int:
                     help="a seeded random 4 of the catalog's graspable objects per run instead of the fixed list")
     args = ap.parse_args(argv)
 
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.scene import load_scene
-    from breakfast_cli.episode import default_detector, run_setup
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

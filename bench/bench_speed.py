@@ -64,9 +64,9 @@ def worker(tree: str) -> int:
     sys.path.insert(0, tree)
     physics = _count_physics()
     import breakfast_cli
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.episode import default_detector, run_setup
-    from breakfast_cli.scene import load_scene
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.sessions.episode import default_detector, run_setup
+    from breakfast_cli.house.scene import load_scene
 
     src = str(Path(breakfast_cli.__file__).resolve().parent.parent)
     catalog = load_catalog()

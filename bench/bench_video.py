@@ -45,9 +45,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.episode import default_detector, run_setup
-    from breakfast_cli.scene import load_scene
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.sessions.episode import default_detector, run_setup
+    from breakfast_cli.house.scene import load_scene
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     variants = ["none"] + formats

@@ -1,3 +1,3 @@
-from breakfast_cli.entry import main
+from breakfast_cli.command_line.entry import main
 
 main()

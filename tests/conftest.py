@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from breakfast_cli.cli import app
+from breakfast_cli.command_line.app import app
 
 
 @pytest.fixture(autouse=True, scope="session")

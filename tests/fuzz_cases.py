@@ -30,9 +30,9 @@ def build_template(root: Path) -> dict[str, Path]:
     """A taught store (paper-7, two days logged) and valid input files, under ``root``."""
     import numpy as np
 
-    from breakfast_cli.cli_support import AppState
+    from breakfast_cli.sessions.app_state import AppState
     from breakfast_cli.memory import episodic, stm
-    from breakfast_cli.resources import preset_path
+    from breakfast_cli.house.resources import preset_path
 
     root.mkdir(parents=True, exist_ok=True)
     store_dir = root / "store"
@@ -171,7 +171,7 @@ def leaf_commands():
     """(path, click command) for every command of the app."""
     import typer.main
 
-    from breakfast_cli.cli import app
+    from breakfast_cli.command_line.app import app
 
     def walk(cmd, path):
         if hasattr(cmd, "commands"):
@@ -482,7 +482,7 @@ def run_in_process(args: list[str], home: Path, cwd: Path, hang_s: float = HANG_
     """`breakfast ARGS` in this process (BREAKFAST_HOME=home, in cwd), judged."""
     from typer.testing import CliRunner
 
-    from breakfast_cli.cli import app
+    from breakfast_cli.command_line.app import app
 
     before = snapshot(home)
     old_cwd = os.getcwd()

@@ -40,7 +40,7 @@ def build_extras(root: Path, files: dict) -> dict:
     """A valid shard (two seeds of two days of user-fetched breakfasts) and its preset."""
     from typer.testing import CliRunner
 
-    from breakfast_cli.cli import app
+    from breakfast_cli.command_line.app import app
 
     files["fetch_preset"] = root / "fetch.yaml"
     files["fetch_preset"].write_text(FETCH_ONLY)
@@ -293,9 +293,9 @@ def _preset_text(n: int, names: list[str], twice: bool = False) -> str:
 
 
 def run_large_case(rng, files, work) -> fc.Outcome:
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.limits import MAX_BREAKFASTS, MAX_OBJECTS
-    from breakfast_cli.yamlio import CATALOG_LIMITS
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.base.limits import MAX_BREAKFASTS, MAX_OBJECTS
+    from breakfast_cli.base.yamlio import CATALOG_LIMITS
 
     home, scratch = fc.fresh_home(files, work), fc.fresh_scratch(work)
     kind = rng.choice(["catalog", "preset", "memory", "seeds"])

@@ -17,7 +17,7 @@ def _synthetic_views(x_true, n=6, noise_px=0.0, seed=0):
     """Views of the card as a camera at T_model @ x_true would see them (no renderer)."""
     from breakfast_cli.robot.calibration import View, _predict
     from breakfast_cli.robot.camera_correction import rotvec_to_matrix, transform
-    from breakfast_cli.world.camera import FETCH_HEAD
+    from breakfast_cli.body.camera import FETCH_HEAD
 
     rng = np.random.default_rng(seed)
     views = []
@@ -36,7 +36,7 @@ def _synthetic_views(x_true, n=6, noise_px=0.0, seed=0):
 def test_the_solve_recovers_a_known_correction():
     from breakfast_cli.robot.calibration import solve_correction
     from breakfast_cli.robot.camera_correction import rotation_angle, rotvec_to_matrix, transform
-    from breakfast_cli.world.camera import FETCH_HEAD
+    from breakfast_cli.body.camera import FETCH_HEAD
 
     x_true = transform(rotvec_to_matrix(np.radians([0.3, -0.4, 0.6])), [0.004, -0.003, 0.005])
     x, res = solve_correction(_synthetic_views(x_true), FETCH_HEAD.K)
@@ -63,8 +63,8 @@ def test_correction_round_trip_and_apply():
 
 
 def test_the_card_is_visual_only():
-    from breakfast_cli.pb_client import connect_direct
-    from breakfast_cli.robot.spec import BOARD_LINK, URDF
+    from breakfast_cli.base.pb_client import connect_direct
+    from breakfast_cli.body.spec import BOARD_LINK, URDF
 
     c = connect_direct()
     try:
@@ -78,9 +78,9 @@ def test_the_card_is_visual_only():
 
 
 def test_calibration_reduces_the_camera_error():
-    from breakfast_cli.calibration_session import run_calibration
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.scene import load_scene
+    from breakfast_cli.sessions.calibration import run_calibration
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
     from breakfast_cli.world.flaws import RobotFlaws
 
     catalog = load_catalog()
@@ -137,8 +137,8 @@ def test_bad_calibration_file_stops_a_sim_run(run, taught, text, message):
 
 
 def test_matching_calibration_file_is_accepted(run, taught):
-    from breakfast_cli.calibration_file import load_correction
-    from breakfast_cli.store import Store
+    from breakfast_cli.memory.calibration_file import load_correction
+    from breakfast_cli.memory.store import Store
 
     (taught / "calibration.yaml").write_text(GOOD)
     assert load_correction(Store(taught), 4)["translation_m"] == [0.001, 0.0, 0.0]

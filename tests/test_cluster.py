@@ -98,7 +98,7 @@ def flaky(task):
 
 
 def test_a_task_that_raises_on_dask_is_named_and_the_others_finish(dask_cluster):
-    from breakfast_cli.errors import TasksFailed
+    from breakfast_cli.base.errors import TasksFailed
     from breakfast_cli.orchestration.blas import thread_settings
     from breakfast_cli.orchestration.dask_engine import DaskEngine
     from breakfast_cli.orchestration.runner import run_tasks

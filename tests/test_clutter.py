@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from breakfast_cli.catalog import load_catalog
-from breakfast_cli.scene import load_scene
+from breakfast_cli.house.catalog import load_catalog
+from breakfast_cli.house.scene import load_scene
 from breakfast_cli.world.layouts import cluttered_layout, fixed_layout, write_layout
 
 CATALOG = load_catalog()
@@ -25,7 +25,7 @@ def _bottle(name, at, height=0.25, radius=0.03, table="kitchen-1"):
 
 
 def _run(tmp_path, objects, distractors, items, seed, detect=None):
-    from breakfast_cli.episode import run_setup
+    from breakfast_cli.sessions.episode import run_setup
 
     path = write_layout(fixed_layout(objects, distractors), tmp_path / f"scene-{seed}.yaml")
     scene = load_scene(path, CATALOG)
@@ -35,7 +35,7 @@ def _run(tmp_path, objects, distractors, items, seed, detect=None):
 # -- the obstacle map, on its own ---------------------------------------------------------------
 def _frame_of_box(centre, half, eye=(2.2, -1.8, 1.4)):
     """A synthetic depth frame of one box on kitchen-1 (tidy map) from a camera looking at it."""
-    from breakfast_cli.world.camera import CameraPose, Frame, Intrinsics
+    from breakfast_cli.body.camera import CameraPose, Frame, Intrinsics
 
     intr = Intrinsics(160, 120, 138.6, 138.6)
     target = np.array([3.0, -1.8, 0.75])
@@ -167,7 +167,7 @@ def test_a_lookalike_swap_is_caught_before_the_grasp(tmp_path):
     320x240 frames): the close look at 640x480 sees what stands there, and the robot never closes
     its fingers on the juice."""
     pytest.importorskip("pybullet")
-    from breakfast_cli.episode import default_detector
+    from breakfast_cli.sessions.episode import default_detector
 
     base = default_detector(CATALOG)
     swap = {"milk": "juice", "juice": "milk"}

@@ -8,7 +8,7 @@ import pytest
 
 from conftest import snapshot
 
-from breakfast_cli.catalog import load_catalog
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.creativity import learn_rules
 
 CAT = load_catalog()

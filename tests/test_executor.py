@@ -14,9 +14,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from breakfast_cli.catalog import load_catalog
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.planning.planner import Step, plan
-from breakfast_cli.scene import load_scene
+from breakfast_cli.house.scene import load_scene
 from breakfast_cli.robot.navigation import BASE_RADIUS, Navigator, OccupancyGrid
 
 pytest.importorskip("pybullet")
@@ -98,7 +98,7 @@ def test_grid_paths_keep_clear_of_tables(scene):
 
 
 def test_unreachable_goal_is_a_failure_not_a_teleport(scene):
-    from breakfast_cli.episode import robot_in
+    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.world.world import open_world
 
     with open_world(scene, load_catalog(), seed=0) as world, robot_in(world, "ideal") as (_, _, _, robot):
@@ -114,7 +114,7 @@ def test_unreachable_goal_is_a_failure_not_a_teleport(scene):
 def test_robot_drives_between_tables(scene, catalog, kind):
     """The base goes where its estimate says it should: exactly (ideal) or within what
     odometry and the laser allow (realistic), and the truth is not far from the belief."""
-    from breakfast_cli.episode import robot_in
+    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.world.world import open_world
 
     tol = 0.01 if kind == "ideal" else 0.05
@@ -139,7 +139,7 @@ def test_robot_drives_between_tables(scene, catalog, kind):
 # -- executor ---------------------------------------------------------------------------------
 
 def _run(items, scene, catalog, seed=0, detect=None, robot="ideal", steps=None):
-    from breakfast_cli.episode import execute_in
+    from breakfast_cli.sessions.episode import execute_in
     from breakfast_cli.world.world import open_world
 
     steps = steps or plan(catalog.canonical(items), catalog, scene)
@@ -224,7 +224,7 @@ def test_an_unreachable_table_is_a_reported_failure(scene, catalog):
 
 def test_the_shipped_detector_is_the_default(scene, catalog):
     """End to end with perception's trained detector (run_setup's default)."""
-    from breakfast_cli.episode import run_setup
+    from breakfast_cli.sessions.episode import run_setup
 
     result = run_setup(["cup", "spoon"], seed=5, catalog=catalog, scene=scene)
     by = {o.item: o for o in result.objects}

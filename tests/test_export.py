@@ -12,10 +12,10 @@ import pytest
 pytest.importorskip("pybullet")
 cv2 = pytest.importorskip("cv2")
 
-from breakfast_cli.catalog import load_catalog  # noqa: E402
-from breakfast_cli.perception.export import captures  # noqa: E402
-from breakfast_cli.resources import household_scene_path  # noqa: E402
-from breakfast_cli.scene import load_scene  # noqa: E402
+from breakfast_cli.house.catalog import load_catalog  # noqa: E402
+from breakfast_cli.synthetic.export import captures  # noqa: E402
+from breakfast_cli.house.household import household_scene_path  # noqa: E402
+from breakfast_cli.house.scene import load_scene  # noqa: E402
 from breakfast_cli.world.world import open_world  # noqa: E402
 from conftest import snapshot  # noqa: E402
 
@@ -155,7 +155,7 @@ def test_bad_export_input(run, args, message, tmp_path, home, monkeypatch):
 
 
 def test_an_interrupted_export_leaves_nothing_at_out(tmp_path):
-    from breakfast_cli.perception.export import export_dataset
+    from breakfast_cli.synthetic.export import export_dataset
 
     out = tmp_path / "ds"
 

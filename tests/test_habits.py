@@ -8,7 +8,7 @@ import stat
 import pytest
 from typer.testing import CliRunner
 
-from breakfast_cli.cli import app
+from breakfast_cli.command_line.app import app
 
 
 def test_shell_completion_is_offered(run):
@@ -76,9 +76,9 @@ def test_tables_fit_80_columns(run, home, monkeypatch, args):
 
 
 def test_sim_tables_fit_80_columns(monkeypatch, capsys):
-    from breakfast_cli.commands.reproduce_cmds import _rich, table3_rows
-    from breakfast_cli.commands.serve_cmds import print_outcome
-    from breakfast_cli.cli_support import console
+    from breakfast_cli.command_line.commands.reproduce_cmds import _rich, table3_rows
+    from breakfast_cli.command_line.commands.serve_cmds import print_outcome
+    from breakfast_cli.command_line.support import console
 
     monkeypatch.setenv("COLUMNS", "80")
     objects = [{"item": n, "delivered": i % 2 == 0, "pe": i == 1, "me": i % 2 == 1, "ge": False, "user_fetch": i == 4,

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from breakfast_cli.resources import ROOT
+from breakfast_cli.house.resources import ROOT
 from conftest import snapshot
 
 EXAMPLES = ROOT / "docs" / "examples"
@@ -170,10 +170,10 @@ def test_in_place_needs_home(run, home):
 def test_scene_resolution_is_one_function_with_household_choices(tmp_path, monkeypatch):
     """resolve_scene_path(store, record, --scene, --household): the order --scene > --household >
     $BREAKFAST_SCENE > the store's > shipped; --household NAME picks a shipped scene file."""
-    from breakfast_cli.errors import BreakfastError
-    from breakfast_cli.household import resolve_scene_path
-    from breakfast_cli.resources import DEFAULT_SCENE
-    from breakfast_cli.store import Store
+    from breakfast_cli.base.errors import BreakfastError
+    from breakfast_cli.house.household import resolve_scene_path
+    from breakfast_cli.house.resources import DEFAULT_SCENE
+    from breakfast_cli.memory.store import Store
 
     store = Store(tmp_path / "h")
     record = {"scene": {"path": "/elsewhere/mine.yaml", "copy": "scene.yaml"}}

@@ -13,7 +13,7 @@ def modules_after(args, home):
         f"""
         import json, sys
         sys.argv = ["breakfast", *{list(map(str, args))!r}]
-        from breakfast_cli.cli import main
+        from breakfast_cli.command_line.entry import main
         try:
             main()
         except SystemExit:

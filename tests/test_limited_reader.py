@@ -8,8 +8,8 @@ import time
 
 import pytest
 
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.yamlio import Limits, parse_json, parse_yaml, read_doc
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.yamlio import Limits, parse_json, parse_yaml, read_doc
 from conftest import snapshot
 
 
@@ -179,7 +179,7 @@ def test_a_png_whose_chunk_lies_about_its_length_never_reaches_opencv(tmp_path):
 
 def test_a_scene_object_whose_table_is_a_mapping(run, taught, tmp_path):
     """Found by bench_fuzz (file: scene, 1 of 1,000): `table: {…}` raised TypeError (unhashable)."""
-    from breakfast_cli.resources import DEFAULT_SCENE
+    from breakfast_cli.house.resources import DEFAULT_SCENE
 
     scene = tmp_path / "scene.yaml"
     scene.write_text(DEFAULT_SCENE.read_text().replace("banana:        {table: kitchen-2,",

@@ -19,10 +19,10 @@ import pytest
 
 p = pytest.importorskip("pybullet")
 
-from breakfast_cli import floor_map as fm  # noqa: E402
+from breakfast_cli.house import floor_map as fm  # noqa: E402
 from breakfast_cli.robot.localisation import LikelihoodField, Localiser, ParticleFilter  # noqa: E402
-from breakfast_cli.scene import load_scene  # noqa: E402
-from breakfast_cli import house_geometry  # noqa: E402
+from breakfast_cli.house.scene import load_scene  # noqa: E402
+from breakfast_cli.house import geometry as house_geometry  # noqa: E402
 from breakfast_cli.robot.navigation import Navigator  # noqa: E402
 from breakfast_cli.robot.routes import drive_route, setup_route  # noqa: E402
 from breakfast_cli.world import world as sim_world  # noqa: E402
@@ -142,8 +142,8 @@ def test_casting_only_the_filters_beams_reads_what_the_full_scan_reads(world):
 def test_a_sensor_observer_gets_whole_scans_and_the_robot_what_it_asked_for():
     """The port's laser casts the filter's beams alone; a recording watching the sensors is
     handed every beam, and the robot's reading is the same as with nobody watching."""
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.episode import build_hardware
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.world.driver import serve_hardware
 
     class Watcher:
@@ -314,7 +314,7 @@ def test_tracking_along_a_driven_route_beats_odometry():
     """The realistic robot drives by its own estimate from the start to the milk on kitchen-1
     and on to its dining slot; the test (not the robot) compares belief and truth at every
     stop, beside dead reckoning on the same odometry."""
-    from breakfast_cli.episode import robot_in
+    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.robot.estimator import OdometryLocaliser
 
     seed = 0

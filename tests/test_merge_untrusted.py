@@ -24,7 +24,7 @@ def shard_doc(tmp_path_factory):
     """A real shard of a two-seed, two-day protocol of user-fetched breakfasts (seconds to run)."""
     from typer.testing import CliRunner
 
-    from breakfast_cli.cli import app
+    from breakfast_cli.command_line.app import app
 
     d = tmp_path_factory.mktemp("shard")
     preset = d / "fetch.yaml"
@@ -148,7 +148,7 @@ def test_a_good_merge_writes_results_and_an_existing_out_keeps_its_other_files(r
 def test_a_merge_that_fails_writing_leaves_out_as_it_was(run, shard_doc, tmp_path, monkeypatch):
     import errno
 
-    import breakfast_cli.outputs as outputs
+    import breakfast_cli.base.outputs as outputs
 
     shard = tmp_path / "s.json"
     shard.write_text(json.dumps(shard_doc))
@@ -160,7 +160,7 @@ def test_a_merge_that_fails_writing_leaves_out_as_it_was(run, shard_doc, tmp_pat
         return real(path, data, *a, **kw)
 
     monkeypatch.setattr(outputs, "write_file", full)
-    import breakfast_cli.commands.reproduce_cmds as rc
+    import breakfast_cli.command_line.commands.reproduce_cmds as rc
 
     monkeypatch.setattr(rc, "write_file", full)
     out = tmp_path / "report"

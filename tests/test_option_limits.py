@@ -7,8 +7,9 @@ import time
 
 import pytest
 
-from breakfast_cli import cli_support as cs
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base import outputs
+from breakfast_cli.command_line import support as cs
+from breakfast_cli.base.errors import BreakfastError
 from conftest import snapshot
 
 LONG = "x" * 300
@@ -94,27 +95,27 @@ def test_validators():
 
 
 def test_output_validators(tmp_path):
-    assert cs.check_output_dir(tmp_path / "a" / "b", "--video-dir") == tmp_path / "a" / "b"
+    assert outputs.check_output_dir(tmp_path / "a" / "b", "--video-dir") == tmp_path / "a" / "b"
     assert not (tmp_path / "a").exists()  # checking creates nothing
     assert list(tmp_path.iterdir()) == []
     (tmp_path / "f").write_text("x")
     with pytest.raises(BreakfastError, match="exists and is not a directory"):
-        cs.check_output_dir(tmp_path / "f", "--captures")
+        outputs.check_output_dir(tmp_path / "f", "--captures")
     with pytest.raises(BreakfastError, match="is not a directory"):
-        cs.check_output_dir(tmp_path / "f" / "sub", "--captures")
-    assert cs.check_output_file(tmp_path / "f", "--video") == tmp_path / "f"
-    assert cs.check_output_file(tmp_path / "new.mp4", "--video") == tmp_path / "new.mp4"
+        outputs.check_output_dir(tmp_path / "f" / "sub", "--captures")
+    assert outputs.check_output_file(tmp_path / "f", "--video") == tmp_path / "f"
+    assert outputs.check_output_file(tmp_path / "new.mp4", "--video") == tmp_path / "new.mp4"
     with pytest.raises(BreakfastError, match="does not exist"):
-        cs.check_output_file(tmp_path / "no" / "x.mp4", "--video")
+        outputs.check_output_file(tmp_path / "no" / "x.mp4", "--video")
     with pytest.raises(BreakfastError, match="is a directory"):
-        cs.check_output_file(tmp_path, "--video")
+        outputs.check_output_file(tmp_path, "--video")
     with pytest.raises(BreakfastError, match="longer than 255 bytes"):
-        cs.check_output_file(tmp_path / ("é" * 200), "--video")  # 400 bytes in UTF-8
+        outputs.check_output_file(tmp_path / ("é" * 200), "--video")  # 400 bytes in UTF-8
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
     t0 = time.perf_counter()
     with pytest.raises(BreakfastError, match="is a FIFO, not a regular file"):
-        cs.check_output_file(fifo, "--out")  # never opened (it could block), never replaced
+        outputs.check_output_file(fifo, "--out")  # never opened (it could block), never replaced
     assert time.perf_counter() - t0 < 1
 
 
@@ -123,4 +124,4 @@ def test_read_only_directory_is_refused(tmp_path):
     ro = tmp_path / "ro"
     ro.mkdir(mode=0o500)
     with pytest.raises(BreakfastError, match="cannot write"):
-        cs.check_output_dir(ro / "x", "--captures")
+        outputs.check_output_dir(ro / "x", "--captures")

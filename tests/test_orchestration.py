@@ -61,11 +61,11 @@ def legacy_protocol(preset, seeds, days, stm_every, k):
     import tempfile
     from pathlib import Path
 
-    from breakfast_cli.cli_support import AppState
+    from breakfast_cli.sessions.app_state import AppState
     from breakfast_cli.experiments.sim_days import day_seed, sim_executor
     from breakfast_cli.memory import episodic
-    from breakfast_cli.serving import serve_once
-    from breakfast_cli.episode import default_detector
+    from breakfast_cli.planning.serving import serve_once
+    from breakfast_cli.sessions.episode import default_detector
 
     base = AppState()
     detect = default_detector(base.catalog)
@@ -194,7 +194,7 @@ def test_missing_cluster_extra_names_it(run, monkeypatch, tmp_path):
 
 
 def test_a_failing_task_is_named_the_others_finish_exit_1(run, fetch_preset, tmp_path, monkeypatch):
-    import breakfast_cli.episode as executor
+    import breakfast_cli.sessions.episode as executor
     from breakfast_cli.experiments.sim_days import day_seed
 
     real, ran = executor.run_setup, []
@@ -232,7 +232,7 @@ def test_pool_workers_run_one_blas_thread_and_report_failures():
 
 
 def test_detector_is_loaded_once_per_process():
-    from breakfast_cli.catalog import load_catalog
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.orchestration.tasks import cached_detector
 
     assert cached_detector(load_catalog()) is cached_detector(load_catalog())

@@ -181,8 +181,8 @@ def test_a_full_disk_after_the_simulation_is_one_line(run, full_disk, tmp_path):
 
 
 def test_write_file_on_enospc_keeps_the_old_file_and_no_temporary(tmp_path, monkeypatch):
-    from breakfast_cli import outputs
-    from breakfast_cli.errors import BreakfastError
+    from breakfast_cli.base import outputs
+    from breakfast_cli.base.errors import BreakfastError
 
     target = tmp_path / "out.txt"
     target.write_text("old")
@@ -255,13 +255,13 @@ def imp(name, *a, **kw):
         os.kill(os.getpid(), signal.SIGINT)
     return real(name, *a, **kw)
 builtins.__import__ = imp
-from breakfast_cli.entry import main
+from breakfast_cli.command_line.entry import main
 sys.argv[0] = "breakfast"
 main()
 """
 
 
-@pytest.mark.parametrize("module", ["typer", "breakfast_cli.cli", "breakfast_cli.commands.memory_cmds",
+@pytest.mark.parametrize("module", ["typer", "breakfast_cli.command_line.app", "breakfast_cli.command_line.commands.memory_cmds",
                                     "breakfast_cli.memory"])
 def test_ctrl_c_while_starting_is_exit_130_without_a_traceback(tmp_path, module):
     proc = subprocess.run([sys.executable, "-c", SIGINT_ON_IMPORT, module, "--home", str(tmp_path / "h"), "memory",
@@ -342,8 +342,8 @@ def test_an_unwritable_texture_cache_with_its_fallback_blocked_is_one_line(run, 
 
 
 def test_export_into_a_link_to_an_empty_directory_and_a_second_export_racing_in(run, tmp_path):
-    from breakfast_cli.errors import BreakfastError
-    from breakfast_cli.perception.export import _publish
+    from breakfast_cli.base.errors import BreakfastError
+    from breakfast_cli.synthetic.export import _publish
 
     target = tmp_path / "empty"
     target.mkdir()

@@ -208,8 +208,8 @@ def test_simulate_days_records_one_file_per_seed_and_day(run, milk_home, tmp_pat
 def test_reproduce_all_record_marks_the_report_setup_of_each_run(tmp_path):
     """reproduce all --record: the setup whose final table the report shows first is recorded, it alone
     (the report links OUT[/ROBOT-HOUSEHOLD]/recordings/seed-S-day-01.mcap)."""
-    from breakfast_cli.cli_support import AppState
-    from breakfast_cli.commands.reproduce_cmds import _config, _recordings
+    from breakfast_cli.sessions.app_state import AppState
+    from breakfast_cli.command_line.commands.reproduce_cmds import _config, _recordings
     from breakfast_cli.experiments.robot_runs import build_plan
 
     state = AppState(tmp_path / "home").detached()
@@ -245,8 +245,8 @@ def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path
 
 def test_a_failing_recorder_leaves_the_run_alone_and_says_so_after(tmp_path, monkeypatch):
     """A full disk mid-run: the robot finishes its setup untouched; then the recording's error, and no file."""
-    from breakfast_cli.episode import run_setup
-    from breakfast_cli.errors import BreakfastError
+    from breakfast_cli.sessions.episode import run_setup
+    from breakfast_cli.base.errors import BreakfastError
     from breakfast_cli.recording import messages
     from breakfast_cli.recording.setup import setup_outcome
 
@@ -292,7 +292,7 @@ BAD = [
 
 @pytest.mark.parametrize("args, message", BAD)
 def test_bad_record_input_is_one_line_before_any_run(run, milk_home, tmp_path, monkeypatch, args, message):
-    import breakfast_cli.episode as episode
+    import breakfast_cli.sessions.episode as episode
 
     out = tmp_path / "out"
     out.mkdir()
@@ -308,7 +308,7 @@ def test_bad_record_input_is_one_line_before_any_run(run, milk_home, tmp_path, m
 
 
 def test_record_without_the_extra_names_it(run, milk_home, tmp_path, monkeypatch):
-    import breakfast_cli.episode as episode
+    import breakfast_cli.sessions.episode as episode
 
     monkeypatch.setitem(sys.modules, "foxglove", None)  # import foxglove now raises ImportError
     monkeypatch.setattr(episode, "run_setup", lambda *a, **k: pytest.fail("the run started"))

@@ -13,14 +13,14 @@ import pytest
 
 p = pytest.importorskip("pybullet")
 
-from breakfast_cli.catalog import CatalogObject  # noqa: E402
+from breakfast_cli.house.catalog import CatalogObject  # noqa: E402
 from breakfast_cli.planning.motion import (box_sampler, euclidean, interpolate_extend,  # noqa: E402
                                            plan_motion, rrt_connect)
 from breakfast_cli.robot import grasping as G  # noqa: E402
 from breakfast_cli.robot.estimator import MocapLocaliser  # noqa: E402
 from breakfast_cli.robot.robot import Robot as Mind  # noqa: E402
-from breakfast_cli.robot.spec import ARM_JOINTS, GRIPPER_MAX, SIDE, TUCK, WORK_TORSO  # noqa: E402
-from breakfast_cli.scene import Scene, Table  # noqa: E402
+from breakfast_cli.body.spec import ARM_JOINTS, GRIPPER_MAX, SIDE, TUCK, WORK_TORSO  # noqa: E402
+from breakfast_cli.house.scene import Scene, Table  # noqa: E402
 from breakfast_cli.world.body import RobotBody  # noqa: E402
 from breakfast_cli.world.driver import serve_hardware  # noqa: E402
 from breakfast_cli.world.hardware import Hardware  # noqa: E402
@@ -74,7 +74,7 @@ def test_robot_loads_and_stands(bare):
 
 
 def test_camera_pose_matches_head_model(bare):
-    from breakfast_cli.world import camera
+    from breakfast_cli.body import camera
     c, _, _ = bare
     robot = Robot(c, start=(1.0, 2.0, 0.5), torso=0.2, head=(0.3, 0.6))
     a = camera.head_camera_pose((1.0, 2.0, 0.5), 0.3, 0.6, 0.2)

@@ -1,7 +1,8 @@
 """The robot's mind cannot reach the world's truth (issue: the realistic robot, part 5).
 
-Statically: no module of breakfast_cli.robot imports the world (only the camera's pose
-geometry) or the episode that owns both.  Dynamically: a real setup (and a camera
+Statically, the import-linter contract "mind" (pyproject.toml, run by tests/test_layers.py):
+no module of breakfast_cli.robot imports the world or the sessions that own both sides, not
+even through another module.  Dynamically: a real setup (and a camera
 calibration) runs with every pybullet function wrapped, and no call made from a robot module
 may touch the world's physics client: the robot plans on its own model client and senses
 through the Hardware.
@@ -9,16 +10,12 @@ through the Hardware.
 
 from __future__ import annotations
 
-import ast
 import sys
-from pathlib import Path
 
 import pytest
 
 pb = pytest.importorskip("pybullet")
 
-ROBOT_DIR = Path(__file__).resolve().parent.parent / "breakfast_cli" / "robot"
-ALLOWED_FROM_WORLD = {"breakfast_cli.world.camera"}  # CameraPose: geometry, no client, no truth
 # pybullet's pure maths: these take a client id but read no client's state
 PURE_MATH = {"getQuaternionFromEuler", "getEulerFromQuaternion", "getMatrixFromQuaternion", "multiplyTransforms",
              "invertTransform", "getDifferenceQuaternion", "getAxisAngleFromQuaternion",
@@ -26,28 +23,8 @@ PURE_MATH = {"getQuaternionFromEuler", "getEulerFromQuaternion", "getMatrixFromQ
              "computeProjectionMatrixFOV", "computeViewMatrixFromYawPitchRoll", "calculateVelocityQuaternion"}
 
 
-def _imports(path: Path):
-    tree = ast.parse(path.read_text())
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.module:
-            yield node.module
-        elif isinstance(node, ast.Import):
-            for alias in node.names:
-                yield alias.name
-
-
-def test_robot_modules_do_not_import_the_world():
-    bad = []
-    for path in sorted(ROBOT_DIR.glob("*.py")):
-        for mod in _imports(path):
-            if (mod.startswith("breakfast_cli.world") and mod not in ALLOWED_FROM_WORLD) or \
-                    mod.startswith("breakfast_cli.episode") or mod.startswith("breakfast_cli.sim"):
-                bad.append(f"{path.name} imports {mod}")
-    assert not bad, bad
-
-
 def _run_wrapped(monkeypatch, robot="realistic", job=None):
-    from breakfast_cli.episode import run_setup
+    from breakfast_cli.sessions.episode import run_setup
 
     world_clients: set[int] = set()
     offending: list[str] = []
@@ -108,9 +85,9 @@ def test_a_setup_never_touches_the_world_from_the_robot(monkeypatch):
 
 
 def test_calibration_never_touches_the_world_from_the_robot(monkeypatch):
-    from breakfast_cli.calibration_session import run_calibration
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.scene import load_scene
+    from breakfast_cli.sessions.calibration import run_calibration
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -133,7 +133,7 @@ def test_a_peer_that_hangs_up_is_one_line(run, peer, tmp_path):
 def test_bounded_gives_up_on_a_call_that_never_returns():
     import threading as th
 
-    from breakfast_cli.errors import BreakfastError
+    from breakfast_cli.base.errors import BreakfastError
     from breakfast_cli.orchestration.dask_engine import bounded
 
     never = th.Event()

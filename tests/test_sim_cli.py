@@ -50,7 +50,7 @@ def test_bad_robot_options_are_one_line_errors(run, taught, args, message):
 
 
 def test_household_and_scene_together_is_an_error(run, taught, tmp_path):
-    from breakfast_cli.resources import DEFAULT_SCENE
+    from breakfast_cli.house.resources import DEFAULT_SCENE
 
     err = run("--scene", DEFAULT_SCENE, "serve", "milk-in-a-cup", "--sim", "--household", "tidy", code=2).stderr
     assert "--household or --scene, not both" in err

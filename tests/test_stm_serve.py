@@ -2,7 +2,7 @@ from collections import Counter
 
 import pytest
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.memory.stm import Day, ShortTermMemory, least_eaten
 
 

@@ -10,9 +10,9 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 import yaml
 
-from breakfast_cli.catalog import load_catalog
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.memory import episodic
-from breakfast_cli.store import Store
+from breakfast_cli.memory.store import Store
 from conftest import cli_subprocess
 
 # 200 distinct item sets: a food, with at most one utensil and one more food, enumerated deterministically
@@ -77,7 +77,7 @@ def test_killed_writer_leaves_previous_file_intact(tmp_path):
             time.sleep(60)
         os.replace = stalled
         sys.argv = ["breakfast", "--home", {str(home)!r}, "teach", "late", "--items", "juice,glass"]
-        from breakfast_cli.cli import main
+        from breakfast_cli.command_line.entry import main
         main()
         """
     )
@@ -100,7 +100,7 @@ def test_failed_write_removes_its_temp_file(tmp_path, monkeypatch):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(os, "fsync", boom)
-    from breakfast_cli.errors import BreakfastError
+    from breakfast_cli.base.errors import BreakfastError
 
     with pytest.raises(BreakfastError, match="No space left"):
         with store.locked():

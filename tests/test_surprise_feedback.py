@@ -13,10 +13,10 @@ import yaml
 
 from conftest import snapshot
 
-from breakfast_cli.catalog import load_catalog
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.creativity import learn_rules, surprise
 from breakfast_cli.memory.episodic import load_preset
-from breakfast_cli.resources import preset_path
+from breakfast_cli.house.resources import preset_path
 
 CAT = load_catalog()
 PAPER7 = [b.items for b in load_preset(preset_path("paper-7"), CAT)]
@@ -167,8 +167,8 @@ def test_a_failed_surprise_proposes_nothing(run, home):
 WORKER = textwrap.dedent(
     """
     import os, sys, time
-    from breakfast_cli.cli import main
-    import breakfast_cli.memory.surprises, breakfast_cli.catalog, filelock, yaml  # noqa: F401
+    from breakfast_cli.command_line.entry import main
+    import breakfast_cli.memory.surprises, breakfast_cli.house.catalog, filelock, yaml  # noqa: F401
     print("ready", flush=True)
     while not os.path.exists(sys.argv[1]):
         time.sleep(0.0005)

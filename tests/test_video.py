@@ -67,8 +67,8 @@ def test_compose_puts_the_head_view_in_its_inset_and_a_caption():
 def test_recorder_films_every_half_second_of_stepping_and_moves_nothing(tmp_path):
     """Through the body's own stepping: a frame at the start, one per 0.5 simulated s, one at
     the end; the body ends where it ends without a recorder.  Written as MP4 when the extra is there."""
-    from breakfast_cli.episode import build_hardware
-    from breakfast_cli.video import open_video
+    from breakfast_cli.sessions.episode import build_hardware
+    from breakfast_cli.recording.video import open_video
     from breakfast_cli.world.recorder import Recorder
     from breakfast_cli.world.world import open_world
 
@@ -170,7 +170,7 @@ BAD = [
 
 @pytest.mark.parametrize("args, message", BAD)
 def test_bad_video_input_is_one_line_before_any_run(run, milk_home, tmp_path, monkeypatch, args, message):
-    import breakfast_cli.episode as episode
+    import breakfast_cli.sessions.episode as episode
 
     out = tmp_path / "out"
     out.mkdir()
@@ -185,7 +185,7 @@ def test_bad_video_input_is_one_line_before_any_run(run, milk_home, tmp_path, mo
 
 
 def test_mp4_without_the_extra_names_it(run, milk_home, tmp_path, monkeypatch):
-    import breakfast_cli.episode as episode
+    import breakfast_cli.sessions.episode as episode
 
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import imageio_ffmpeg now raises ImportError
     monkeypatch.setattr(episode, "run_setup", lambda *a, **k: pytest.fail("the run started"))

@@ -1,4 +1,5 @@
 """Creating new breakfast options (paper, "Creating New Breakfast Options").
+May import memory, body, port, house, base; pure numpy, never world, robot or above.
 
 Public API (pure numpy; no pybullet, cv2 or scipy):
 

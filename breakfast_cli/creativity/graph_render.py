@@ -22,7 +22,7 @@ def to_tree(graph: KnowledgeGraph):
     """A rich Tree of the rules."""
     from rich.tree import Tree
 
-    from breakfast_cli.text import plural
+    from breakfast_cli.base.text import plural
 
     root = Tree(f"[bold]knowledge graph[/bold] ({plural(len(graph.memory), 'taught breakfast')}, "
                 f"{plural(len(graph.rules), 'food')})")
@@ -118,7 +118,7 @@ def to_png(graph: KnowledgeGraph, path) -> None:
         fontsize=9,
     )
     fig.tight_layout()
-    from breakfast_cli.outputs import save_figure
+    from breakfast_cli.base.outputs import save_figure
 
     try:
         save_figure(fig, path, "--out", dpi=110, fmt="png")  # staged beside it, renamed when complete; exactly this name

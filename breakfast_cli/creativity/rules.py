@@ -56,8 +56,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from breakfast_cli.catalog import Catalog
-from breakfast_cli.encoding import encode_many
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.memory.encoding import encode_many
 
 Combos = tuple[tuple[str, ...], ...]
 

@@ -43,8 +43,8 @@ import math
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.limits import MAX_JITTER
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.limits import MAX_JITTER
 
 # Chosen by leave-one-out recall (docs/creativity.md, "Choosing the jitter").
 DEFAULT_JITTER = 0.01

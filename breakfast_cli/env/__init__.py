@@ -1,4 +1,5 @@
 """The breakfast robot as a Gymnasium environment: ``breakfast/SetTable-v0``.
+May import sessions, world, robot and everything below; never orchestration or the layers above.
 
     import gymnasium
     import breakfast_cli.env                      # registers breakfast/SetTable-v0

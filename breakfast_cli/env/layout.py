@@ -48,7 +48,7 @@ class Layout:
 
     @classmethod
     def of(cls, catalog, scene, camera: str = "qvga") -> "Layout":
-        from breakfast_cli.world.camera import CAMERA_MODES
+        from breakfast_cli.body.camera import CAMERA_MODES
 
         intr = CAMERA_MODES[camera]
         return cls(tuple(scene.tables), tuple(catalog.names), len(scene.dining.slots), scene.dining.name,
@@ -66,7 +66,7 @@ class Layout:
     def observation_space(self):
         from gymnasium import spaces
 
-        from breakfast_cli.world.camera import MAX_RANGE
+        from breakfast_cli.body.camera import MAX_RANGE
 
         c, k, inf = len(self.objects), MAX_DETECTIONS, np.inf
         return spaces.Dict({

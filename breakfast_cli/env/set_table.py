@@ -8,7 +8,7 @@
     obs, reward, terminated, truncated, info = env.step(action)
     env.unwrapped.plan   # the task planner's Steps for the request (what PlannerAgent replays)
 
-Like breakfast_cli.episode (whose executor_in it calls), the environment holds both sides:
+Like breakfast_cli.sessions.episode (whose executor_in it calls), the environment holds both sides:
 the World, and the robot's mind (the Executor) with only a port onto its Hardware.  Each action is one
 of the executor's own task-level methods (navigate, look, pick, place, ask_user), so the robot
 acts exactly as in `serve --sim`: same seed, same world, same sensor noise.  The observation
@@ -52,7 +52,7 @@ import gymnasium
 import numpy as np
 
 from breakfast_cli.env.layout import MAX_DETECTIONS, Layout
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.planning.planner import Step
 
 CAMERAS = ("qvga", "vga")
@@ -66,10 +66,10 @@ class BreakfastEnv(gymnasium.Env):
     def __init__(self, robot: str = "realistic", household: str | None = None, recovery: bool = True,
                  robot_seed: int = 0, camera: str = "qvga", max_steps: int = 100, render_mode: str | None = None,
                  catalog=None, scene=None, detect=None, camera_correction: dict | None = None):
-        from breakfast_cli.catalog import load_catalog
-        from breakfast_cli.cli_support import check_robot_seed
-        from breakfast_cli.episode import check_robot
-        from breakfast_cli.scene import load_scene
+        from breakfast_cli.house.catalog import load_catalog
+        from breakfast_cli.sessions.app_state import check_robot_seed
+        from breakfast_cli.sessions.episode import check_robot
+        from breakfast_cli.house.scene import load_scene
 
         check_robot(robot)
         check_robot_seed(robot_seed)
@@ -98,7 +98,7 @@ class BreakfastEnv(gymnasium.Env):
 
     # -- episode ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        from breakfast_cli.episode import close_executor, default_detector, executor_in
+        from breakfast_cli.sessions.episode import close_executor, default_detector, executor_in
         from breakfast_cli.planning.planner import plan
         from breakfast_cli.robot.executor import object_tasks
         from breakfast_cli.world.world import open_world
@@ -394,14 +394,15 @@ class BreakfastEnv(gymnasium.Env):
     def _head_view(self):
         """The head camera now, rendered apart from the robot's own frames (its own noise
         stream, not counted, not logged), so observing changes nothing the robot does."""
-        from breakfast_cli.world.camera import CAMERA_MODES, CameraPose, render_rgbd
+        from breakfast_cli.world.camera import render_rgbd
+        from breakfast_cli.body.camera import CAMERA_MODES, CameraPose
 
         pose = CameraPose.from_eye_forward_up(*self._body.true_camera_pose())
         return render_rgbd(self._body.client, pose, seed=[self.world_seed, 0x0B5E, self._steps],
                            intrinsics=CAMERA_MODES[self.camera])
 
     def _observe(self) -> dict:
-        from breakfast_cli.world.camera import MAX_RANGE
+        from breakfast_cli.body.camera import MAX_RANGE
 
         lay, hw = self.layout, self.ex.hw
         frame = self._head_view()
@@ -438,7 +439,7 @@ class BreakfastEnv(gymnasium.Env):
 def _household_path(household: str | None):
     if household is None:
         return None
-    from breakfast_cli.household import households
+    from breakfast_cli.house.household import households
 
     named = households()
     if household not in named:

@@ -22,12 +22,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from breakfast_cli.catalog import Catalog
+from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.creativity.create import Creator
 from breakfast_cli.creativity.sampler import DEFAULT_JITTER, row_keys
-from breakfast_cli.encoding import encode_many
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.limits import MAX_JITTERS, MAX_SAMPLES
+from breakfast_cli.memory.encoding import encode_many
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.limits import MAX_JITTERS, MAX_SAMPLES
 
 PRESETS = ("paper-7", "large-20", "unconventional-12")
 COUNTS = ("same_as_memory", "invalid_repaired", "duplicates", "distinct_new")
@@ -46,7 +46,7 @@ DEFAULT_SWEEP = (0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3)
 def load_presets(names, catalog: Catalog) -> dict[str, list[tuple[str, ...]]]:
     """Item tuples of each preset, by name ('all' for the three of the paper)."""
     from breakfast_cli.memory.episodic import load_preset
-    from breakfast_cli.resources import preset_path
+    from breakfast_cli.house.resources import preset_path
 
     chosen: list[str] = []
     for n in names or ["all"]:
@@ -239,7 +239,7 @@ def plot_sweep(sweeps: dict[str, list[dict]], path) -> None:
     axes[0].legend(fontsize=8)
     fig.suptitle("Effect of the covariance jitter (mean ± sd over seeds; dotted: default)")
     fig.tight_layout()
-    from breakfast_cli.outputs import save_figure
+    from breakfast_cli.base.outputs import save_figure
 
     try:
         save_figure(fig, path, "--plot", dpi=110)  # staged beside it, renamed when complete; exactly this name

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import random
 
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.limits import MAX_DAYS
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.limits import MAX_DAYS
 from breakfast_cli.memory import episodic
-from breakfast_cli.serving import Served, serve_once
+from breakfast_cli.planning.serving import Served, serve_once
 
 
 def check_protocol(days: int, stm_every: int) -> None:

@@ -22,7 +22,7 @@ import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.experiments.sim_days import day_seed
 from breakfast_cli.orchestration.tasks import SETUP, SURPRISE, TEACH, Task, World
 
@@ -60,7 +60,7 @@ class RunConfig:
 def resolve_memory(state, preset: str | None, use_home_memory: bool) -> list[dict]:
     """The breakfasts a protocol teaches: --home's memory when given without --preset, else the preset."""
     from breakfast_cli.memory.episodic import load_preset
-    from breakfast_cli.resources import preset_path
+    from breakfast_cli.house.resources import preset_path
 
     if use_home_memory and state.home_option is not None and preset is None:
         memory = [b.to_json() for b in state.memory()]
@@ -183,7 +183,7 @@ def _mark_report_video(tasks: list[Task], path: Path, field: str = "video") -> N
 def schedule_days(state, memory, seed: int, days: int, stm_every: int, k: int) -> list[dict]:
     """One seed's protocol, symbolically: requested days (seeded) and STM days, in a temporary store."""
     from breakfast_cli.memory import episodic
-    from breakfast_cli.serving import serve_once
+    from breakfast_cli.planning.serving import serve_once
 
     names = [b.name for b in memory]
     rng = random.Random(seed)
@@ -203,7 +203,7 @@ def schedule_surprises(state, memory, seed: int, count: int) -> list[tuple[dict,
     """Create ``count`` surprises from memory (Table III) and serve each symbolically."""
     from breakfast_cli.creativity import learn_rules, surprise
     from breakfast_cli.memory import episodic
-    from breakfast_cli.serving import serve_items
+    from breakfast_cli.planning.serving import serve_items
 
     graph = learn_rules(memory, state.catalog)
     found = surprise(memory, state.catalog, seed=seed, count=count)

@@ -21,7 +21,7 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
     ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there;
     ``record``: an MCAP recording of it, breakfast_cli.recording)."""
-    from breakfast_cli.episode import run_setup
+    from breakfast_cli.sessions.episode import run_setup
     from breakfast_cli.recording.setup import setup_outcome
 
     detect = detect or state.detector().detect  # the store's own model when it has one
@@ -39,7 +39,7 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
             return setup_outcome(run(None), record, labels)
         import tempfile
 
-        from breakfast_cli.outputs import publish_files
+        from breakfast_cli.base.outputs import publish_files
 
         # the pictures are taken in a scratch directory, then copied one file at a time (atomically) into
         # --captures: a full disk there is one line (ENOSPC), never an empty DIR after libpng's warnings

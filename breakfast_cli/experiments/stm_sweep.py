@@ -29,9 +29,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.experiments.users import MODELS, SATISFIED_TOL, Population, UserModel
-from breakfast_cli.limits import MAX_DAYS
+from breakfast_cli.base.limits import MAX_DAYS
 
 DISTINCT_WINDOW = 30
 PAPER_K = 5
@@ -297,7 +297,7 @@ def plot(result: SweepResult, path, recommended: int, title: str) -> None:
                   ha="center", transform=flat[-1].transAxes, fontsize=9)
     fig.suptitle(title)
     fig.tight_layout()
-    from breakfast_cli.outputs import save_figure
+    from breakfast_cli.base.outputs import save_figure
 
     try:
         save_figure(fig, path, "--plot", dpi=100)  # staged beside it, renamed when complete; exactly this name

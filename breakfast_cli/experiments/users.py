@@ -49,7 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 CHUNK = 64  # days of noise drawn at a time per person (independent streams, so chunking never changes a result)
 SATISFIED_TOL = 1e-9  # equal worths (the uniform user) count as satisfied despite rounding
@@ -91,7 +91,7 @@ def check_users(text: str) -> list[str]:
     for n in names:
         if n not in MODELS:
             raise BreakfastError(f"unknown user model '{n}' (choose from {', '.join(MODELS)})")
-    from breakfast_cli.errors import twice as doubled_names
+    from breakfast_cli.base.errors import twice as doubled_names
 
     twice = doubled_names(names)
     if twice:

@@ -1,4 +1,5 @@
 """`breakfast gui`: the paper's graphical interface, a local web page over the store.
+May import sessions, synthetic, world, robot and everything below; never command_line.
 
     breakfast gui [--sim] [--host 127.0.0.1] [--port 8765] [--token T]
 

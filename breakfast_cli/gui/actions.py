@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 MAX_ITEMS = 64  # more than any catalog's objects; a bigger list is refused before it is read
 
@@ -40,7 +40,7 @@ class Settings:
 
     def state(self, sim: bool | None = None):
         """A fresh AppState, as one CLI command gets (with the robot options applied)."""
-        from breakfast_cli.cli_support import AppState, apply_sim_options
+        from breakfast_cli.sessions.app_state import AppState, apply_sim_options
 
         state = AppState(self.home, self.catalog, self.scene)
         apply_sim_options(state, self.robot, self.household, True, self.robot_seed,
@@ -136,12 +136,12 @@ def teach(checked) -> dict:
         episodic.teach(state.store, state.catalog, [what])
         return {"name": name, "items": list(what.items), "source": "items"}
     from breakfast_cli.gui.live import boxes_doc, jpeg_b64
-    from breakfast_cli.perception import teaching
+    from breakfast_cli.sessions.teaching import see_sim_placement
 
     looked = LookedAt(state.detector())
     opts = state.setup_options
-    result = teaching.see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts["robot"],
-                                        robot_seed=opts["robot_seed"], camera_correction=opts.get("camera_correction"))
+    result = see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts["robot"],
+                               robot_seed=opts["robot_seed"], camera_correction=opts.get("camera_correction"))
     views = [{"jpeg": jpeg_b64(rgb), **boxes_doc(dets, rgb.shape[1], rgb.shape[0])} for rgb, dets in looked.views]
     doc = {"name": name, "placed": result.placed, "seen": result.seen, "learning_error": result.learning_error,
            "missed": result.missed, "extra": result.extra, "source": "sim", "views": views}
@@ -188,7 +188,7 @@ def check_bring(settings: Settings, inputs: dict):
 
 def bring(settings: Settings, checked, view_for=None, detect_tap=None) -> dict:
     """serve [NAME] [--sim]; ``view_for(items)``: the page's observer for the robot's run."""
-    from breakfast_cli.serving import serve_once
+    from breakfast_cli.planning.serving import serve_once
 
     state, name, _ = checked
     execute = sim_execute(settings, state, view_for, detect_tap) if settings.sim else None
@@ -198,7 +198,7 @@ def bring(settings: Settings, checked, view_for=None, detect_tap=None) -> dict:
 
 def sim_execute(settings: Settings, state, view_for, detect_tap):
     """serve --sim's executor, with the page's observer beside the robot."""
-    from breakfast_cli.episode import run_setup
+    from breakfast_cli.sessions.episode import run_setup
 
     detect = state.detector().detect
     if detect_tap is not None:
@@ -265,7 +265,7 @@ def check_surprise_bring(settings: Settings):
 def surprise_bring(settings: Settings, checked, view_for=None, detect_tap=None) -> dict:
     """surprise --sim for the pending surprise: set up, logged in STM, still awaiting an answer."""
     from breakfast_cli.memory import surprises as feedback
-    from breakfast_cli.serving import serve_items
+    from breakfast_cli.planning.serving import serve_items
 
     state, items = checked
     execute = sim_execute(settings, state, view_for, detect_tap) if settings.sim else None

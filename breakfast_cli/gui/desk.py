@@ -15,7 +15,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 
 class Busy(BreakfastError):

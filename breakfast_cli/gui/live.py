@@ -127,7 +127,7 @@ class LiveView:
         self.cpu_spent = 0.0  # thread CPU seconds this view's own work took
         self._cpu0 = 0.0
 
-    # -- the observer interface (episode.py) -------------------------------------------------
+    # -- the observer interface (sessions/episode.py) -------------------------------------------------
     def attach(self, world, body) -> None:
         from breakfast_cli.world.room_camera import room_camera
 

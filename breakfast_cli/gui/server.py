@@ -1,7 +1,7 @@
 """The page's server: Starlette routes over gui/actions.py, one robot job at a time, SSE.
 
     app = make_app(settings, token=None, hosts={"127.0.0.1:8765", ...})
-    uvicorn.Server(uvicorn.Config(app, ...)).run(sockets=[sock])     (commands/gui_cmds.py)
+    uvicorn.Server(uvicorn.Config(app, ...)).run(sockets=[sock])     (command_line/commands/gui_cmds.py)
 
 Routes (JSON in and out; the page is static/index.html):
 
@@ -38,7 +38,7 @@ from starlette.responses import HTMLResponse, JSONResponse, Response, StreamingR
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.gui import actions
 from breakfast_cli.gui.desk import Busy, Desk
 from breakfast_cli.gui.guard import MAX_BODY, Guard

@@ -31,7 +31,7 @@ def now() -> str:
 
 class StudyLog:
     def __init__(self, home: Path):
-        from breakfast_cli.store import Store
+        from breakfast_cli.memory.store import Store
 
         self.store = Store(home)  # its atomic writer only; no household hook, no store lock
         self.path = self.store.path(FILE)

@@ -1,1 +1,3 @@
-"""Long-term episodic memory and the k-day short-term memory."""
+"""The knowledge store and what it remembers: episodic memory, the STM, surprises, encoding, calibration.
+May import body, port, house, base only.
+"""

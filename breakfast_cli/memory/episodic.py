@@ -15,11 +15,11 @@ import re
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
-from breakfast_cli.catalog import Catalog
-from breakfast_cli.errors import BreakfastError, closest, twice
-from breakfast_cli.store import Store
-from breakfast_cli.limits import MAX_BREAKFASTS
-from breakfast_cli.yamlio import BREAKFASTS_LIMITS, SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.base.errors import BreakfastError, closest, twice
+from breakfast_cli.memory.store import Store
+from breakfast_cli.base.limits import MAX_BREAKFASTS
+from breakfast_cli.base.yamlio import BREAKFASTS_LIMITS, SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
 
 FILE = "memory.yaml"
 SOURCES = ("items", "preset", "sim", "image", "surprise")
@@ -55,7 +55,7 @@ def check_name(name) -> str:
     if name != name.strip():
         raise BreakfastError(f"breakfast name {name!r} has leading or trailing spaces")
     if _BAD_NAME.search(name) or name in (".", "..") or _invisible(name):
-        from breakfast_cli.text import one_line
+        from breakfast_cli.base.text import one_line
 
         raise BreakfastError(f"breakfast name '{one_line(name)}' must not contain path separators, control or "
                              "format characters, or bytes that are not UTF-8")
@@ -109,7 +109,7 @@ def parse_memory(text: str | None, source: str, catalog: Catalog) -> list[Breakf
 
 
 def load(store: Store, catalog: Catalog) -> list[Breakfast]:
-    from breakfast_cli.yamlio import BREAKFASTS_LIMITS
+    from breakfast_cli.base.yamlio import BREAKFASTS_LIMITS
 
     return parse_memory(store.read_text(FILE, BREAKFASTS_LIMITS), str(store.path(FILE)), catalog)
 
@@ -171,7 +171,7 @@ def forget(store: Store, catalog: Catalog, name: str) -> Breakfast:
 
 def load_preset(path, catalog: Catalog) -> list[Breakfast]:
     """Breakfasts from a preset file (same format as memory.yaml)."""
-    from breakfast_cli.yamlio import read_yaml
+    from breakfast_cli.base.yamlio import read_yaml
 
     doc = check_schema(read_yaml(path, BREAKFASTS_LIMITS), str(path), "breakfasts")
     raw = doc.get("breakfasts")

@@ -13,10 +13,10 @@ from collections import Counter
 from dataclasses import dataclass
 from datetime import datetime, timezone
 
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.limits import MAX_DAYS
-from breakfast_cli.store import Store
-from breakfast_cli.yamlio import SCHEMA_VERSION, check_schema
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.limits import MAX_DAYS
+from breakfast_cli.memory.store import Store
+from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema
 
 FILE = "stm.json"
 DEFAULT_K = 5

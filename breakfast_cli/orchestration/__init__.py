@@ -1,4 +1,5 @@
 """Running the robot experiments' setups as independent tasks, here or on a cluster.
+May import sessions and everything below; never env, experiments, gui or command_line.
 
     tasks.py    the one task function every engine runs (a setup, a teaching trial)
     engines.py  where tasks run: in this process, a local process pool, or Dask (dask_engine.py)

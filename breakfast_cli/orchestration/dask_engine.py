@@ -13,7 +13,7 @@ import logging
 import os
 import uuid
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 CONNECT_TIMEOUT_S = 5  # the scheduler must answer within this; the whole error comes well inside 10 s
 CLIENT_START_S = 15  # connect + handshake + the client's registration, however Dask spends it

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import contextlib
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 def check_engine_options(scheduler: str | None, workers: int | None, shard: str | None) -> str | None:
     """Validate --scheduler/--workers/--shard together; returns the scheduler address (or None)."""

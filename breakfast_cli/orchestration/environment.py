@@ -24,12 +24,12 @@ def software_versions() -> dict[str, str | None]:
 
 
 def file_digest(path) -> str:
-    from breakfast_cli.yamlio import read_bytes  # the limited reader: a missing file is a one-line error
+    from breakfast_cli.base.yamlio import read_bytes  # the limited reader: a missing file is a one-line error
 
     return hashlib.sha256(read_bytes(Path(path))).hexdigest()
 
 
 def household_digests(state) -> dict[str, str]:
-    """sha256 of the catalog and scene files a run uses (as household.py resolved them: an
+    """sha256 of the catalog and scene files a run uses (as house/household.py resolved them: an
     option, an environment variable, the store's or the shipped ones)."""
     return {"catalog": file_digest(state.catalog.source), "scene": file_digest(state.scene_choice.path)}

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.orchestration.engines import check_engine_options, open_engine
 from breakfast_cli.orchestration.runner import run_tasks
 from breakfast_cli.orchestration.shards import check_out_file, parse_shard, select, write_shard

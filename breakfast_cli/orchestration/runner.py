@@ -13,7 +13,7 @@ from collections import Counter
 
 import typer
 
-from breakfast_cli.errors import TasksFailed
+from breakfast_cli.base.errors import TasksFailed
 from breakfast_cli.orchestration.tasks import run_task
 
 
@@ -37,7 +37,7 @@ class SeedTally:
 
 def run_tasks(tasks, engine, quiet: bool, fn=run_task, on_result=None) -> dict[str, dict]:
     """Run every task; ``on_result(task, result)`` sees each success as it arrives."""
-    from breakfast_cli.cli_support import progress_bar
+    from breakfast_cli.base.progress import progress_bar
 
     results: dict[str, dict] = {}
     failures: list[tuple] = []

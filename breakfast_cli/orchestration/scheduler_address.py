@@ -28,7 +28,7 @@ import socket
 import struct
 import time
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 DEFAULT_PORT = 8786
 CONNECT_TIMEOUT_S = 5.0

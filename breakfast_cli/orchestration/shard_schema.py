@@ -2,7 +2,7 @@
 
 Shards come from other machines (CI artifacts), so a merge treats them as untrusted input:
 every value is checked for its type and range, the run's configuration against the same caps
-the commands apply (limits.py), task keys against the configuration, results against what
+the commands apply (base/limits.py), task keys against the configuration, results against what
 ``run_task`` returns, and picture names against plain file names.  A fault is one line naming
 the shard and the field: ``SHARD: results["setup/0/1"].outcome.sim_seconds: must be a number ...``.
 
@@ -20,8 +20,8 @@ import binascii
 import math
 import re
 
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.limits import MAX_COUNT, MAX_DAYS, MAX_SEED, MAX_SEEDS, MAX_SIM_SEEDS, NAME_MAX
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.limits import MAX_COUNT, MAX_DAYS, MAX_SEED, MAX_SEEDS, MAX_SIM_SEEDS, NAME_MAX
 
 COMMANDS = ("simulate-days", "table1", "table2", "table3", "all")
 MAX_BREAKFASTS = 10_000  # a preset or memory of this many breakfasts still plans in seconds

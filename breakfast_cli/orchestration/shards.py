@@ -17,7 +17,7 @@ import os
 from collections import defaultdict
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 FORMAT = "breakfast-cli shard"
 FORMAT_VERSION = 1
@@ -45,7 +45,7 @@ def check_out_file(out: Path | None, what: str = "--shard") -> Path:
     """A shard's --out: a file path (its directory is created when the shard is written)."""
     if out is None:
         raise BreakfastError(f"{what} needs --out FILE: the shard's JSON file")
-    from breakfast_cli.cli_support import check_output_dir, check_output_file, check_path_names
+    from breakfast_cli.base.outputs import check_output_dir, check_output_file, check_path_names
 
     out = Path(out)
     check_path_names(out, "--out")
@@ -86,7 +86,7 @@ def write_shard(path: Path, config, k: int, n: int, tasks: list, results: dict) 
         "tasks": [t.key for t in tasks],
         "results": {t.key: _encode(t, results[t.key]) for t in tasks},
     }
-    from breakfast_cli.outputs import os_error, write_file
+    from breakfast_cli.base.outputs import os_error, write_file
 
     path = Path(path)
     try:
@@ -98,13 +98,13 @@ def write_shard(path: Path, config, k: int, n: int, tasks: list, results: dict) 
 
 
 def _shard_limits():
-    from breakfast_cli.yamlio import Limits
+    from breakfast_cli.base.yamlio import Limits
 
     return Limits(max_bytes=SHARD_LIMITS_BYTES)
 
 
 def read_shard(path: Path) -> dict:
-    from breakfast_cli.yamlio import read_json
+    from breakfast_cli.base.yamlio import read_json
 
     path = Path(path)
     if not os.path.lexists(path):

@@ -17,7 +17,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.orchestration.blas import pin_blas_threads
 
 SETUP, TEACH, SURPRISE = "setup", "teach", "surprise"
@@ -27,7 +27,7 @@ KINDS = (SETUP, TEACH, SURPRISE)
 @dataclass(frozen=True)
 class World:
     """The household a task builds: the catalog and the scene (shipped by value, a few kB), and
-    the perception model's directory when the store has its own (household.py; None: shipped)."""
+    the perception model's directory when the store has its own (house/household.py; None: shipped)."""
 
     catalog: object
     scene: object
@@ -85,7 +85,7 @@ def run_task(task: Task) -> dict:
 
 
 def _setup(task: Task) -> dict:
-    from breakfast_cli.episode import run_setup
+    from breakfast_cli.sessions.episode import run_setup
     from breakfast_cli.recording.setup import setup_outcome
 
     world = task.world
@@ -110,7 +110,7 @@ def _setup(task: Task) -> dict:
 
 
 def _teach(task: Task) -> dict:
-    from breakfast_cli.perception.teaching import see_sim_placement
+    from breakfast_cli.sessions.teaching import see_sim_placement
 
     world = task.world
     robot = {k: v for k, v in task.setup_options.items() if k in ("robot", "robot_seed", "camera_correction")}
@@ -125,7 +125,7 @@ def write_captures(root: Path, task: Task, result: dict) -> None:
     if not pictures or task.capture_dir is None:
         return
     from breakfast_cli.orchestration.shard_schema import Fault, check_picture_name
-    from breakfast_cli.outputs import os_error, write_file
+    from breakfast_cli.base.outputs import os_error, write_file
 
     where = Path(root) / task.capture_dir
     try:

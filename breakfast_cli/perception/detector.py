@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.perception.detection import NMS_RADIUS, Detection, check_image, nms
-from breakfast_cli.resources import DATA_DIR, is_file
+from breakfast_cli.house.resources import DATA_DIR, is_file
 
 MODEL_DIR = DATA_DIR / "perception"
 META_FILE = "model.json"
@@ -175,7 +175,7 @@ def save_model(forest, classes, offsets, meta, model_dir: Path = MODEL_DIR) -> N
 
     import cv2
 
-    from breakfast_cli.outputs import os_error
+    from breakfast_cli.base.outputs import os_error
 
     doc = {"format": MODEL_FORMAT, "classes": classes, "offsets": {k: [round(float(x), 5) for x in v]
                                                                    for k, v in offsets.items()}, **meta}
@@ -219,7 +219,7 @@ def load_builtin(model_dir: Path | None = None, catalog=None, retrain: str = RET
     for path in (meta_path, forest_path):
         if not is_file(path):
             raise BreakfastError(f"perception model file {path} is missing: {retrain}")
-    from breakfast_cli.yamlio import read_json
+    from breakfast_cli.base.yamlio import read_json
 
     try:
         meta = read_json(meta_path)
@@ -282,7 +282,7 @@ def load_detector(spec: str | None = None, catalog=None, model_dir: Path | None 
 
         lm = None
         if label_map is not None:
-            from breakfast_cli.catalog import load_catalog
+            from breakfast_cli.house.catalog import load_catalog
             from breakfast_cli.perception.label_map import load_label_map
 
             lm = load_label_map(label_map, catalog if catalog is not None else load_catalog())

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 MAX_IMAGE_BYTES = 256 * 2**20
 MAX_SIDE = 16384  # pixels; the camera files' own bound
@@ -93,7 +93,7 @@ def decode_image(path: Path, flags: int, what: str) -> np.ndarray:
     """An image file decoded by OpenCV, or a one-line BreakfastError naming ``what`` (--image, --depth)."""
     import cv2
 
-    from breakfast_cli.yamlio import Limits, read_bytes
+    from breakfast_cli.base.yamlio import Limits, read_bytes
 
     try:
         data = read_bytes(path, Limits(max_bytes=MAX_IMAGE_BYTES))
@@ -118,7 +118,7 @@ def decode_image(path: Path, flags: int, what: str) -> np.ndarray:
 
 def load_npy(path: Path, what: str) -> np.ndarray:
     """A numeric 2-D .npy array of at most MAX_SIDE a side, as float32."""
-    from breakfast_cli.yamlio import Limits, check_file
+    from breakfast_cli.base.yamlio import Limits, check_file
 
     try:
         check_file(path, Limits(max_bytes=MAX_IMAGE_BYTES))

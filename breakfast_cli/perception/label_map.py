@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError, closest
+from breakfast_cli.base.errors import BreakfastError, closest
 
 # COCO's names (the stock coco.names of Darknet and ultralytics) for what a breakfast table
 # holds, 1:1 onto the shipped catalog's names.  A catalog of your own without one of them just
@@ -53,8 +53,8 @@ def load_label_map(spec: str, catalog) -> LabelMap:
             raise BreakfastError(f"--label-map {spec}: the catalog {catalog.source} has none of its objects "
                                  f"({', '.join(BUILTIN[spec].values())})")
         return LabelMap(mapping, spec, True)
-    from breakfast_cli.resources import is_file
-    from breakfast_cli.yamlio import read_yaml
+    from breakfast_cli.house.resources import is_file
+    from breakfast_cli.base.yamlio import read_yaml
 
     path = Path(spec)
     if not is_file(path):

@@ -1,9 +1,9 @@
 """Look at a whole table from where the robot stands, in a few head poses, and fuse what is seen.
 
     views = table_views(table)                 # [(base_pose, pan, tilt, torso)] from its approach
-    result = observe_table(world, "dining", detector, seed=0)
-    result.objects   # fused Detections (one per physical object), world positions
-    result.views     # [(Frame, [Detection])] per head pose
+    objects = fuse([detections of view 1, detections of view 2, ...])   # one Detection per object
+
+(`breakfast capture` renders such a sweep from the world: breakfast_cli.synthetic.capture.)
 
 The paper's robot moved its head until it found what it looked for; here the head sweeps a
 table in a few head poses (table_views) from the table's approach pose, torso up, and detections from
@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from breakfast_cli.body.camera import Frame, look_at
 from breakfast_cli.perception.detection import Detection
-from breakfast_cli.world.camera import Frame, head_camera_pose, look_at, render_rgbd
 
 FUSE_RADIUS = 0.05
 TORSO = 0.35
@@ -71,16 +71,6 @@ def fuse(per_view: list[list[Detection]]) -> list[Detection]:
         fused.append(Detection(label, totals[label] / len(c), best.box, pos))
     return fused
 
-
-def observe_table(world, table_name: str, detector, seed: int = 0, n_views: int = 3) -> Observation:
-    table = world.table(table_name)
-    views = []
-    for i, (base, pan, tilt, torso) in enumerate(table_views(table, n_views)):
-        pose = head_camera_pose(base, pan, tilt, torso)
-        frame = render_rgbd(world.client, pose, seed=seed * 7919 + i)
-        dets = detector.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
-        views.append((frame, dets))
-    return Observation(table_name, fuse([d for _, d in views]), views)
 
 
 def annotate(rgb: np.ndarray, dets: list[Detection]) -> np.ndarray:

@@ -1,45 +1,26 @@
-"""Teaching from what the robot sees: `teach --sim-place` and `teach --image`.
+"""Teaching from what the robot sees: `teach --image` here, and the checks `teach --sim-place` shares.
 
-    seen = see_sim_placement(scene, catalog, ["milk", "cup"], seed=0)   # SimTeach
     seen = see_image(Path("rgb.png"), Path("depth.npy"), catalog)       # list of labels
+    items = check_placement(["milk", "cup"], scene, catalog)            # before any simulation
 
-The user "places" the objects on the dining slots in the simulated household (physics
-settles them), the robot stands at the dining table's approach and looks with its own head
-camera (a head sweep; breakfast_cli.teaching_session), and perception reports what it
-detected, from the camera pose the robot believes.  What was seen, not what was placed,
+For `--sim-place` (breakfast_cli.sessions.teaching) the user "places" the objects on the dining
+slots in the simulated household (physics settles them), the robot stands at the dining
+table's approach and looks with its own head camera (a head sweep), and perception reports
+what it detected, from the camera pose the robot believes.  What was seen, not what was placed,
 is what gets taught; a difference between the two is the paper's learning error (LE).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 
-@dataclass
-class SimTeach:
-    placed: list[str]
-    seen: list[str]  # catalog order, each label once
-    detections: list  # fused Detections
 
-    @property
-    def learning_error(self) -> bool:
-        return sorted(self.placed) != sorted(self.seen)
-
-    @property
-    def missed(self) -> list[str]:
-        return [p for p in self.placed if p not in self.seen]
-
-    @property
-    def extra(self) -> list[str]:
-        return [s for s in self.seen if s not in self.placed]
-
-
-def _unique_in_catalog_order(labels, catalog) -> list[str]:
+def unique_in_catalog_order(labels, catalog) -> list[str]:
     return sorted(set(labels), key=catalog.index)
 
 
@@ -51,22 +32,6 @@ def check_placement(items: list[str], scene, catalog) -> list[str]:
         raise BreakfastError(f"{len(canon)} objects do not fit the dining table's {slots} place slots")
     return canon
 
-
-def see_sim_placement(scene, catalog, items, seed: int = 0, detector=None, robot: str = "realistic",
-                      robot_seed: int = 0, camera_correction: dict | None = None) -> SimTeach:
-    """The user places `items` on the dining table; the robot looks with its own camera
-    (breakfast_cli.teaching_session: the pose it believes, its calibration error included)."""
-    from breakfast_cli.perception.detector import load_detector
-    from breakfast_cli.teaching_session import look_at_placement
-    from breakfast_cli.world.world import open_world
-
-    items = check_placement(items, scene, catalog)
-    det = detector if detector is not None else load_detector(None, catalog)
-    with open_world(scene, catalog, seed=seed) as world:
-        world.place_on_dining(items, np.random.default_rng(seed))
-        seen = look_at_placement(world, det, robot=robot, seed=seed, robot_seed=robot_seed,
-                                 camera_correction=camera_correction)
-    return SimTeach(items, _unique_in_catalog_order([d.label for d in seen], catalog), seen)
 
 
 def read_rgb(path: Path) -> np.ndarray:
@@ -102,7 +67,7 @@ def read_depth(path: Path, shape) -> np.ndarray:
 def default_teach_pose(scene):
     """The camera pose the robot teaches from: the dining table's approach, torso up, head at the centre."""
     from breakfast_cli.perception.observe import TORSO
-    from breakfast_cli.world.camera import head_camera_pose, look_at
+    from breakfast_cli.body.camera import head_camera_pose, look_at
 
     t = scene.dining
     return head_camera_pose(t.approach, *look_at(t.approach, (*t.center, t.size[2]), TORSO), TORSO)
@@ -111,7 +76,7 @@ def default_teach_pose(scene):
 def see_image(rgb_path: Path, depth_path: Path | None, scene, catalog, detector_spec=None, camera_json=None):
     """Labels seen in an image file (with depth for the built-in detector)."""
     from breakfast_cli.perception.detector import load_detector
-    from breakfast_cli.world.camera import FETCH_HEAD, Intrinsics
+    from breakfast_cli.body.camera import FETCH_HEAD, Intrinsics
 
     # a loaded detector, or a spec; a missing model fails before the image is read
     det = detector_spec if hasattr(detector_spec, "detect") else load_detector(detector_spec, catalog)
@@ -126,14 +91,14 @@ def see_image(rgb_path: Path, depth_path: Path | None, scene, catalog, detector_
         intr = Intrinsics(rgb.shape[1], rgb.shape[0], FETCH_HEAD.fx * rgb.shape[1] / FETCH_HEAD.width,
                           FETCH_HEAD.fy * rgb.shape[0] / FETCH_HEAD.height)
     dets = det.detect(rgb, depth, intr, pose)
-    return _unique_in_catalog_order([d.label for d in dets], catalog), dets
+    return unique_in_catalog_order([d.label for d in dets], catalog), dets
 
 
 def _camera_from_json(path: Path, shape):
     """Intrinsics and pose from a camera file (a detections.json from `breakfast capture`), checked:
     positive finite intrinsics, a rotation matrix and a finite position."""
-    from breakfast_cli.world.camera import CameraPose, Intrinsics
-    from breakfast_cli.yamlio import read_json
+    from breakfast_cli.body.camera import CameraPose, Intrinsics
+    from breakfast_cli.base.yamlio import read_json
 
     doc = read_json(path)
     bad = BreakfastError(f"--camera {path}: not a camera file (detections.json from `breakfast capture`)")

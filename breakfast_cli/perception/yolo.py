@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.perception.detection import Detection, check_image, nms
-from breakfast_cli.resources import is_file
+from breakfast_cli.house.resources import is_file
 
 CONF_THRESHOLD = 0.4
 NMS_IOU = 0.45
@@ -29,7 +29,7 @@ NMS_IOU = 0.45
 
 def _read_names(path: Path, catalog, label_map=None) -> list[str]:
     """The names file's classes; without a label map every one must be a catalog object."""
-    from breakfast_cli.yamlio import read_text
+    from breakfast_cli.base.yamlio import read_text
 
     names = [line.strip() for line in read_text(path).splitlines() if line.strip()]
     if not names:
@@ -87,7 +87,7 @@ def load_yolo(kind: str, rest: str, catalog=None, label_map=None) -> "YoloDetect
 
 
 def _darknet_size(cfg: Path) -> tuple[int, int]:
-    from breakfast_cli.yamlio import read_text
+    from breakfast_cli.base.yamlio import read_text
 
     w = h = 416
     for line in read_text(cfg).splitlines():

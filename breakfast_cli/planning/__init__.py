@@ -1,1 +1,3 @@
-"""Task planning: breakfast -> robot task plan (pure logic, no physics)."""
+"""Task planning (breakfast -> task plan), motion planning on plain callables, serving one breakfast.
+May import memory, body, port, house, base; no physics, never world, robot or above.
+"""

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from breakfast_cli.catalog import Catalog
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.scene import Scene
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.house.scene import Scene
 
 
 @dataclass(frozen=True)

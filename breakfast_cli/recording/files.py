@@ -17,7 +17,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 
 EXTENSION = ".mcap"
 RECORD_MISSING = "recordings need the Foxglove SDK and mcap: pip install 'breakfast-cli[record]'"
@@ -41,7 +41,7 @@ def _check_extension(path: Path, name: str) -> None:
 
 def check_record_file(path: Path, name: str = "--record") -> Path:
     """A recording we can write: not a directory, ends in .mcap, a writable place, the extra installed."""
-    from breakfast_cli.cli_support import check_output_file, check_path_names
+    from breakfast_cli.base.outputs import check_output_file, check_path_names
 
     path = Path(path)
     check_path_names(path, name)  # before any stat: a name over 255 bytes is an OSError there
@@ -55,7 +55,7 @@ def check_record_file(path: Path, name: str = "--record") -> Path:
 
 def check_record_dir(path: Path, name: str = "--record") -> Path:
     """A directory for one recording per setup: it exists or can be created, and is writable."""
-    from breakfast_cli.cli_support import check_output_dir, check_path_names
+    from breakfast_cli.base.outputs import check_output_dir, check_path_names
 
     path = Path(path)
     check_path_names(path, name)
@@ -83,8 +83,8 @@ def partial_path(path: Path) -> Path:
 
 def rename_target(path: Path) -> Path | None:
     """Where the finished file is renamed to: the path, or the regular file a symbolic link
-    names (the link stays, as breakfast_cli.outputs does); None for /dev/null (discarded)."""
-    from breakfast_cli.outputs import is_devnull
+    names (the link stays, as breakfast_cli.base.outputs does); None for /dev/null (discarded)."""
+    from breakfast_cli.base.outputs import is_devnull
 
     path = Path(path)
     if is_devnull(path):
@@ -95,7 +95,7 @@ def rename_target(path: Path) -> Path | None:
 def publish_file(tmp: Path, target: Path | None) -> int:
     """fsync the finished partial file and rename it onto ``target`` (None: /dev/null, the file is
     dropped); its size in bytes."""
-    from breakfast_cli.outputs import rename_durably
+    from breakfast_cli.base.outputs import rename_durably
 
     size = Path(tmp).stat().st_size
     if target is None:

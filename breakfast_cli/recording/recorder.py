@@ -2,12 +2,12 @@
 beside what was true, for Foxglove.
 
     rec = McapRecorder(Path("run.mcap"), labels={"items": "milk,cup"})
-    result = run_setup(items, ..., observers=[rec])     # episode.py feeds it, then rec.finish()
+    result = run_setup(items, ..., observers=[rec])     # sessions/episode.py feeds it, then rec.finish()
     info = rec.close(result.to_json())    # outcome into the metadata, file renamed into place:
                                           # {"path", "format", "bytes", "messages", "topics"}
     rec.discard()                         # instead, after a failed run: no file left
 
-It is an observer (episode.py): it is handed the robot's camera frames, laser scans, odometry
+It is an observer (sessions/episode.py): it is handed the robot's camera frames, laser scans, odometry
 and joint readings as the Hardware produces them, and what the robot's mind publishes (its
 narration, its pose belief and particles, its believed camera, its detections, the object
 poses it estimated, the belief it acted on at each look and place).  It returns nothing to
@@ -55,7 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.recording.files import partial_path, publish_file, rename_target, require_record
 
 ODOM_HZ = 20.0  # /odom, odom->base_link and the true base pose (the odometry arrives every physics step)
@@ -112,7 +112,7 @@ class McapRecorder:
         self._next_odom = 0.0
         self._next_objects = 0.0
 
-    # -- the observer's hooks (episode.py); none returns anything to the robot -----------------
+    # -- the observer's hooks (sessions/episode.py); none returns anything to the robot -----------------
     def attach(self, world, body) -> None:
         import foxglove
 
@@ -138,7 +138,7 @@ class McapRecorder:
         self._guard(self._published, t, topic, data)
 
     def finish(self) -> None:
-        """The run is over (episode.py): nothing more is written until close() adds the outcome."""
+        """The run is over (sessions/episode.py): nothing more is written until close() adds the outcome."""
         self._done = True
 
     def close(self, outcome: dict | None = None) -> dict:
@@ -215,7 +215,7 @@ class McapRecorder:
 
     # -- what it writes -------------------------------------------------------------------------
     def _start(self, t: float) -> None:
-        from breakfast_cli.house_geometry import table_boxes, wall_boxes
+        from breakfast_cli.house.geometry import table_boxes, wall_boxes
         from breakfast_cli.recording import messages as m
 
         tables = []

@@ -10,7 +10,7 @@ A hand-held-target calibration, as Fetch's robot_calibration package or the PR2'
 (Pradeep, Konolige, Berger, ISER 2010) do it, with the robot's own senses only (a Hardware's
 frames and encoders and the robot's self-model; never the world):
 
-  1. hold the card (breakfast_cli.robot.spec BOARD_*) up at `poses` places in front of the head,
+  1. hold the card (breakfast_cli.body.spec BOARD_*) up at `poses` places in front of the head,
      each chosen on the self-model: reachable by IK, collision-free, the card facing the camera
      and not hidden behind the arm (rays cast in the model's own client);
   2. point the head at the card, always arriving from the same side (its gears' play is then
@@ -42,7 +42,7 @@ import numpy as np
 from breakfast_cli.robot.camera_correction import (camera_matrix, correction_dict, matrix_to_quat, quat_to_matrix,
                                                    rotation_angle, rotvec_to_matrix, transform)
 from breakfast_cli.robot.grasping import PlanningScene, arm_collision_fn, plan_arm, retreat
-from breakfast_cli.robot.spec import BOARD_CARD, BOARD_LINK, BOARD_SQUARES, TUCK, board_corners
+from breakfast_cli.body.spec import BOARD_CARD, BOARD_LINK, BOARD_SQUARES, TUCK, board_corners
 
 PATTERN = (BOARD_SQUARES[1] - 1, BOARD_SQUARES[0] - 1)  # OpenCV's (per row, rows): rows run along y
 MIN_VIEWS = 3  # fewer poses with the card found and there is nothing to average
@@ -295,7 +295,7 @@ def _point_head_from_one_side(robot, pan: float, tilt: float) -> None:
 
 def calibrate(robot, poses: int = 8, rng=None, on_view=None) -> CalibrationResult:
     """Run the procedure (the robot stands where it is); the arm is tucked again after."""
-    from breakfast_cli.world.camera import FETCH_HEAD
+    from breakfast_cli.body.camera import FETCH_HEAD
 
     rng = rng if rng is not None else np.random.default_rng(0)
     k = FETCH_HEAD.K  # the head camera's intrinsics (the robot's own datasheet)

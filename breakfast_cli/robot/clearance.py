@@ -27,7 +27,8 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from breakfast_cli.robot.spec import GRIPPER_MAX, URDF
+from breakfast_cli.body.spec import GRIPPER_MAX, URDF
+from breakfast_cli.robot.grasp_plan import _wrap, closing_width, plan_grasp
 
 SPACING = 0.015  # m between sample points in a link's volume (the map grows obstacles by 1 cm)
 ROUND_STEP = math.radians(30)  # closing directions tried for a round object
@@ -171,8 +172,6 @@ def grasp_candidates(obj, xyz, yaw, table_z: float, base_yaw: float) -> list:
     """Top-down grasps of a perceived object, the usual one first, then the others by wrist
     twist: a box's other pair of faces when the open hand spans it, a round object's closing
     directions every ROUND_STEP."""
-    from breakfast_cli.robot.grasping import _wrap, plan_grasp
-
     first = plan_grasp(obj, xyz, yaw, table_z, base_yaw)
     out = [first]
     span = 2 * GRIPPER_MAX - 0.015  # the widest side the open fingers close on with room to spare
@@ -194,8 +193,6 @@ def grasp_candidates(obj, xyz, yaw, table_z: float, base_yaw: float) -> list:
 
 
 def _keep_untwisted(psi: float, base_yaw: float) -> float:
-    from breakfast_cli.robot.grasping import _wrap
-
     while _wrap(psi - base_yaw) > math.pi / 2:
         psi -= math.pi
     while _wrap(psi - base_yaw) < -math.pi / 2:
@@ -204,8 +201,6 @@ def _keep_untwisted(psi: float, base_yaw: float) -> float:
 
 
 def _box_width(obj, yaw, phi: float, base_yaw: float) -> float:
-    from breakfast_cli.robot.grasping import closing_width
-
     ref = yaw if yaw is not None else base_yaw
     return closing_width(obj, phi - ref)
 
@@ -236,8 +231,6 @@ def grasp_obstruction(omap, g, pad: float | None = None) -> int:
 
 def grasp_axis(g) -> str:
     """The closing direction relative to the robot: across it, along its heading, or between."""
-    from breakfast_cli.robot.grasping import _wrap
-
     rel = abs(_wrap(g.psi - g.base_yaw))  # 0: fingers close across the robot's lateral axis
     rel = min(rel, math.pi - rel)
     if rel < math.radians(20):

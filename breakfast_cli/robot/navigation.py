@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from breakfast_cli.robot.spec import BASE_RADIUS
-from breakfast_cli.scene import Scene, Table
+from breakfast_cli.body.spec import BASE_RADIUS
+from breakfast_cli.house.scene import Scene, Table
 
 MARGIN = 0.08  # planning clearance beyond the base radius
 DOCK_CLEARANCE = 0.025  # closest the base's edge comes to a table edge when docked

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from breakfast_cli.robot.model import KinematicModel
-from breakfast_cli.robot.spec import (ARM_JOINTS, ARM_MAX_VEL, FINGERS, GRIP_FORCE, GRIPPER_MAX, HEAD_JOINTS)
+from breakfast_cli.body.spec import (ARM_JOINTS, ARM_MAX_VEL, FINGERS, GRIP_FORCE, GRIPPER_MAX, HEAD_JOINTS)
 
 SENSED_JOINTS = ARM_JOINTS + ("torso_lift",) + HEAD_JOINTS + FINGERS
 # an open finger held at its opening by its servo, loaded by a push of this many newtons
@@ -148,7 +148,7 @@ class Robot:
     def frame(self, mode: str = "vga"):
         """A head-camera frame ("vga" 640x480 or "qvga" 320x240), stamped with where the robot
         believes its camera was."""
-        from breakfast_cli.world.camera import CameraPose
+        from breakfast_cli.body.camera import CameraPose
 
         frame = self.hw.camera_frame(mode)
         frame = dataclasses.replace(frame, pose=CameraPose.from_eye_forward_up(*self.camera_pose()))

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from breakfast_cli.robot.spec import (ARM_FORCES, ARM_JOINTS, BASE_JOINTS, BOARD_LINK, FINGER_FRICTION, FINGERS,
+from breakfast_cli.body.spec import (ARM_FORCES, ARM_JOINTS, BASE_JOINTS, BOARD_LINK, FINGER_FRICTION, FINGERS,
                                       GRIPPER_MAX, TUCK, URDF, WORK_TORSO)
 from breakfast_cli.world.calibration_target import print_card
 from breakfast_cli.world.flaws import RobotFlaws

@@ -4,7 +4,7 @@
 
 The card (calibration_plate_link in sim_scenes/robot/fetch_like.urdf) is a visual-only quad
 on the back of the gripper whose UVs cover the texture (u along the card's x, v along its
-y).  The pattern comes from the robot's design (breakfast_cli.robot.spec BOARD_*): the same
+y).  The pattern comes from the robot's design (breakfast_cli.body.spec BOARD_*): the same
 numbers the robot's calibration uses for the corners' positions, as a real robot's
 calibration is told the target it holds.  Squares are drawn by their geometric extent, so
 a corner lies exactly where board_corners() says, up to a texel (0.3 mm).
@@ -18,7 +18,7 @@ import tempfile
 
 import numpy as np
 
-from breakfast_cli.robot.spec import BOARD_CARD, BOARD_SQUARE, BOARD_SQUARES
+from breakfast_cli.body.spec import BOARD_CARD, BOARD_SQUARE, BOARD_SQUARES
 
 TEXELS_PER_M = 3200  # 0.31 mm texels: far finer than a camera pixel on the card (~1 mm at 0.5 m)
 INK, PAPER = 25, 235  # printed black and white (not the renderer's pure extremes)

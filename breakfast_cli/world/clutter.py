@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from breakfast_cli.footprint import footprint, overhang, separation
-from breakfast_cli.scene import MIN_GAP
+from breakfast_cli.house.footprint import footprint, overhang, separation
+from breakfast_cli.house.scene import MIN_GAP
 
 MAX_DRAWS = 12
 

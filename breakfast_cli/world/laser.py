@@ -1,6 +1,6 @@
 """The simulated base laser (world side): a planar scan by PyBullet ray casts.
 
-    spec = FETCH_LASER                                  # breakfast_cli.sensors_spec, re-exported here
+    spec = FETCH_LASER                                  # breakfast_cli.body.sensors, re-exported here
     ranges = scan(client, true_base_pose, spec, rng, ignore_body=robot.body)
     # float ranges (m), one per beam_angles(spec); exactly spec.max_range where nothing returned
     ranges = scan(client, true_base_pose, spec, rng, ignore_body=robot.body, beams=[0, 22, ...])
@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from breakfast_cli.sensors_spec import FETCH_LASER, LaserSpec, beam_angles
+from breakfast_cli.body.sensors import FETCH_LASER, LaserSpec, beam_angles
 
 __all__ = ["FETCH_LASER", "LaserSpec", "beam_angles", "scan"]
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.footprint import footprint, overhang, separation
+from breakfast_cli.house.footprint import footprint, overhang, separation
 
 MIN_GAP_DRAWN = 0.012  # m between drawn footprints (a lived-in table, but a hand can get in)
 EDGE_KEEP = 0.03  # m from the table's edge

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from breakfast_cli.catalog import CatalogObject
+from breakfast_cli.house.catalog import CatalogObject
 
 HOLLOW_STAVES = 14  # wall segments of a hollow container (pybullet allows at most 16 visual parts)
 FRICTION = 0.7  # lateral friction of object surfaces

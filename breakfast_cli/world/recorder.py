@@ -1,7 +1,7 @@
 """A video of a run, recorded on the world's side: the room camera, the head view, the step.
 
-    recorder = Recorder(open_video(path))                # breakfast_cli.video's writers
-    run_setup(..., observers=[recorder])                 # an observer (breakfast_cli.episode):
+    recorder = Recorder(open_video(path))                # breakfast_cli.recording.video's writers
+    run_setup(..., observers=[recorder])                 # an observer (breakfast_cli.sessions.episode):
       recorder.attach(world, body)                       # a frame now and every 0.5 simulated s
       recorder.on_frame(t, frame)                        # the robot's latest head-camera frame
       recorder.on_publish(t, "narration", {"text"})      # what the robot is doing, as a caption
@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.video import FRAME_INTERVAL
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.recording.video import FRAME_INTERVAL
 
 INSET = (96, 72)  # the head view's inset, w x h (the head camera's 4:3)
 INSET_MARGIN = 4
@@ -100,7 +100,7 @@ class Recorder:
         t = self._body.sim_time if self._body is not None else 0.0
         self.captions.append((round(t, 3), self._caption))
 
-    # -- as an observer (breakfast_cli.episode) ------------------------------------------------
+    # -- as an observer (breakfast_cli.sessions.episode) ------------------------------------------------
     def attach(self, world, body) -> None:
         self.attach_to(world.client, world.scene, body)
 

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from breakfast_cli.world.camera import CameraPose, Intrinsics, project
+from breakfast_cli.body.camera import CameraPose, Intrinsics, project
 
 ROOM_SIZE = (320, 240)  # the video's frame
 # A fixed light from above, behind the camera.  Every light setting is passed on each call:

@@ -14,7 +14,7 @@ Per graspable object:
       a PE (and an ME), not a GE;
   ME  it did not end upright (tilt < UPRIGHT_TOL; a sphere has no up) within SLOT_TOL (5 cm) of
       its slot on the dining table, for any reason.
-Also per object: `mistaken_for`, a look-alike (breakfast_cli.catalog.Catalog.lookalikes)
+Also per object: `mistaken_for`, a look-alike (breakfast_cli.house.catalog.Catalog.lookalikes)
 whose true place a pick's perceived position was nearer than the object's own, within
 MISTAKE_RADIUS; and per setup `contacts` (breakfast_cli.world.contacts): what the robot's
 links touched that they must not, and what was knocked over or moved.

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from breakfast_cli.catalog import CatalogObject
+from breakfast_cli.house.catalog import CatalogObject
 
 GENERATOR_VERSION = 1  # bump when the painting changes: old cache files are then ignored
 ATLAS_W, ATLAS_H = 512, 256
@@ -375,7 +375,7 @@ def texture_file(obj: CatalogObject) -> Path:
             return path
         except OSError:
             continue  # an unwritable cache: try the temporary directory
-    from breakfast_cli.errors import BreakfastError
+    from breakfast_cli.base.errors import BreakfastError
 
     raise BreakfastError(f"cannot write the label texture of '{obj.name}' in {cache_dir()} or in "
                          f"{Path(tempfile.gettempdir()) / 'breakfast-cli-textures'}: set BREAKFAST_CACHE to a "

@@ -35,11 +35,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from breakfast_cli.catalog import Catalog
-from breakfast_cli.errors import BreakfastError
-from breakfast_cli.scene import Scene, Table
-from breakfast_cli.house_geometry import table_boxes, wall_boxes
-from breakfast_cli.pb_client import connect_direct
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.house.scene import Scene, Table
+from breakfast_cli.house.geometry import table_boxes, wall_boxes
+from breakfast_cli.base.pb_client import connect_direct
 from breakfast_cli.world.clutter import LayoutJitter, add_distractors
 from breakfast_cli.world.objects import Part, create_object_body, create_parts_body
 
@@ -149,7 +149,8 @@ class World:
         and the table."""
         import cv2
 
-        from breakfast_cli.world.camera import CameraPose, render_rgbd
+        from breakfast_cli.world.camera import render_rgbd
+        from breakfast_cli.body.camera import CameraPose
 
         dining = self.scene.dining
         ax, ay, _ = dining.approach
@@ -243,8 +244,8 @@ def build_world(scene: Scene, catalog: Catalog, seed: int, client_id: int, settl
 @contextlib.contextmanager
 def open_world(scene: Scene | None = None, catalog: Catalog | None = None, seed: int = 0, settle: float = 0.25):
     """Connect a DIRECT PyBullet client, build the household, yield the World, disconnect."""
-    from breakfast_cli.catalog import load_catalog
-    from breakfast_cli.scene import load_scene
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
 
     catalog = catalog or load_catalog()
     scene = scene or load_scene(catalog=catalog)

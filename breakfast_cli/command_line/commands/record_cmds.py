@@ -1,0 +1,85 @@
+"""record info: what a recording (serve --sim --record run.mcap) holds; record layout: a Foxglove layout for it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from breakfast_cli.command_line.support import command, console, emit_json
+
+record_app = typer.Typer(help="Recordings of simulated runs (MCAP, for Foxglove): what they hold.",
+                         rich_markup_mode=None, pretty_exceptions_enable=False, no_args_is_help=True)
+
+
+def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
+    @command(record_app, "info")
+    def info(
+        path: Path = typer.Argument(..., help="A recording (.mcap) written with --record."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """The topics, their message counts and schemas, the duration, and the setup's outcome."""
+        from rich.table import Table
+
+        from breakfast_cli.recording.reader import recording_info
+
+        doc = recording_info(path)
+        if json_out:
+            emit_json(doc)
+            return
+        out = console()
+        table = Table(title=f"{doc['path']}: {doc['messages']} messages over {doc['duration_s']:.1f} simulated s "
+                            f"({doc['bytes'] / 1e6:.1f} MB)")
+        for col in ("topic", "schema", "messages"):
+            table.add_column(col, overflow="fold")
+        for t in doc["topics"]:
+            table.add_row(t["topic"], t["schema"] or "", str(t["messages"]))
+        out.print(table)
+        run = doc["run"]
+        if run:
+            out.print("run: " + ", ".join(f"{k} {v}" for k, v in sorted(run.items()) if k != "writer"))
+        outcome = doc["outcome"]
+        if outcome is None:
+            out.print("no outcome stored (the run did not finish scoring)")
+            return
+        from breakfast_cli.command_line.commands.serve_cmds import print_outcome
+
+        print_outcome(outcome)
+
+    @command(record_app, "layout", outputs={"out": "file"})
+    def layout(
+        out: Path = typer.Option(..., "--out", help="The layout file to write (.json); import it in Foxglove."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """A Foxglove layout for the recordings: camera and detections, depth, the 3D scene with the
+        belief beside the truth, the narration, the believed and true base position over time."""
+        from breakfast_cli.recording.layout import layout_json
+
+        _write_atomic(out, layout_json() + "\n")
+        if json_out:
+            emit_json({"out": str(out)})
+            return
+        typer.echo(f"layout written to {out} (in Foxglove: Layouts > Import from file)")
+
+    app.add_typer(record_app, name="record")
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    import os
+    import tempfile
+
+    from breakfast_cli.base.errors import BreakfastError
+
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.absolute().parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+    except OSError as exc:
+        raise BreakfastError(f"{path}: cannot write it ({exc.strerror or exc})") from None

@@ -1,0 +1,238 @@
+"""What every command module shares: the app state, error handling, output helpers,
+and the validators every option goes through before a command's body runs.
+
+Validators (reuse them for new options: ``--robot-seed``, ``--video``, ``--shard``, ...)
+-----------------------------------------------------------------------------------------
+Each raises BreakfastError (one line, exit 2) naming the option and the bound:
+
+* ``check_seed(value, name="--seed")``: None or an integer 0 <= seed <= MAX_SEED (2**32 - 1:
+  numpy's and random's seeds, and ``seed * 1000 + day`` stays exact);
+* ``check_count(name, value, cap, minimum=1)``: an integer in [minimum, cap];
+* ``check_float(name, value, lo, hi)``: a finite number in [lo, hi] (NaN and inf refused);
+* ``parse_seed_range(text, name="--seeds", cap=MAX_SEEDS)``: "A..B", "N" or "A,B,C" -> seeds,
+  each a valid seed, no seed twice, at most ``cap`` of them (checked before a list is built);
+* ``check_output_dir(path, name)``: a directory that exists or can be created, and is writable
+  (probed with a temporary entry that is removed at once: os.access is no answer for root
+  under /proc), never an existing file, every name at most 255 bytes;
+* ``check_output_file(path, name)``: a file whose directory exists and is writable, not a
+  directory, not a device, FIFO or socket (but /dev/null, which discards: base/outputs.py), its
+  name at most 255 bytes.
+
+``command()`` applies them before the body runs: every numeric option by its parameter name
+(``OPTION_BOUNDS``: a new option named ``robot_seed``, ``shard`` or ``images`` is covered by
+adding one line there), and output paths declared per command with
+``@command(app, "capture", outputs={"out": "dir"})`` (``"file"`` for a file; ``"video"`` for
+a video file: a known extension and, for .mp4, its extra installed; ``"video-dir"`` for a
+directory of videos; ``"record"`` and ``"record-dir"`` likewise for MCAP recordings).  The caps are documented in the README ("Limits").
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+from pathlib import Path
+
+import typer
+
+from breakfast_cli.base.errors import BreakfastError, TasksFailed
+from breakfast_cli.base.outputs import check_output_dir, check_output_file
+from breakfast_cli.sessions.app_state import AppState, check_robot_seed
+
+
+
+def get_state(ctx: typer.Context) -> AppState:
+    root = ctx.find_root()
+    if not isinstance(root.obj, AppState):
+        root.obj = AppState()
+    return root.obj
+
+
+def fail(message: str) -> None:
+    """Print a one-line error and exit 2."""
+    from breakfast_cli.base.text import one_line
+
+    typer.echo(f"error: {one_line(message)}", err=True)
+    raise typer.Exit(2)
+
+
+def command(app: typer.Typer, name: str | None = None, outputs: dict[str, str] | None = None, **kwargs):
+    """app.command() that checks every option first (OPTION_BOUNDS by parameter name, the
+    ``outputs`` paths as "dir" or "file") and turns a BreakfastError into one line on stderr
+    and exit 2."""
+
+    def decorate(fn):
+        @functools.wraps(fn)
+        def wrapper(*args, **kw):
+            try:
+                check_options(kw, outputs or {})
+                return fn(*args, **kw)
+            except BreakfastError as exc:
+                fail(str(exc))
+            except TasksFailed as exc:
+                for line in exc.lines:
+                    typer.echo(f"  {line}", err=True)
+                typer.echo(f"error: {exc}", err=True)
+                raise typer.Exit(exc.exit_code) from None
+            except KeyboardInterrupt:  # Ctrl-C: work unwound (atomic writes removed their temporaries)
+                typer.echo("interrupted", err=True)
+                raise typer.Exit(130) from None
+            except OSError as exc:  # the last net: a file fault no check above foresaw is one line, not a traceback
+                where = f"{exc.filename}: " if exc.filename else ""
+                fail(f"{where}{exc.strerror or type(exc).__name__}")
+
+        return app.command(name, **kwargs)(wrapper)
+
+    return decorate
+
+
+def emit_json(obj) -> None:
+    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
+
+
+def console():
+    from rich.console import Console
+
+    return Console()
+
+
+
+def split_items(text: str) -> list[str]:
+    """'milk, cup' -> ['milk', 'cup'] (empty pieces kept so validation can name them)."""
+    return [piece.strip() for piece in text.split(",")]
+
+
+from breakfast_cli.base.limits import (  # noqa: E402  (re-exported: commands import the caps from here)
+    MAX_COUNT, MAX_DAYS, MAX_IMAGES, MAX_JITTER, MAX_SAMPLES, MAX_SEED, MAX_SEEDS, MAX_SIM_SEEDS, MAX_VIEWS,
+    MAX_WORKERS,
+)
+
+# parameter name -> (check, bound): applied by command() to every command that has the option
+OPTION_BOUNDS = {
+    "seed": ("seed", None),
+    "robot_seed": ("robot_seed", None),
+    "count": ("count", MAX_COUNT),
+    "samples": ("count", MAX_SAMPLES),
+    "loo_samples": ("count", MAX_SAMPLES),
+    "days": ("count", MAX_DAYS),
+    # stm_days: memory.stm.check_k (the same cap, with the message users know)
+    "stm_every": ("count", MAX_DAYS),
+    "workers": ("count", MAX_WORKERS),
+    "images": ("count", MAX_IMAGES),
+    "views": ("count", MAX_VIEWS),
+    "jitter": ("float", MAX_JITTER),
+}
+
+
+def _flag(param: str) -> str:
+    return "--" + param.replace("_", "-")
+
+
+def check_seed(value, name: str = "--seed") -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
+        raise BreakfastError(f"{name} must be a whole number from 0 to {MAX_SEED} (got {value})")
+    return value
+
+
+def check_count(name: str, value, cap: int, minimum: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise BreakfastError(f"{name} must be at least {minimum} (a whole number; got {value})")
+    if value > cap:
+        raise BreakfastError(f"{name} must be at most {cap} (got {value})")
+    return value
+
+
+def check_float(name: str, value, lo: float, hi: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise BreakfastError(f"{name} must be a number (got {value!r})") from None
+    if not math.isfinite(v) or not lo <= v <= hi:
+        raise BreakfastError(f"{name} must be a finite number from {lo:g} to {hi:g} (got {value})")
+    return v
+
+
+def check_options(values: dict, outputs: dict[str, str]) -> None:
+    """Every bounded option and declared output path of one command invocation."""
+    for param, value in values.items():
+        if value is None or param not in OPTION_BOUNDS:
+            continue
+        kind, cap = OPTION_BOUNDS[param]
+        if kind == "seed":
+            check_seed(value, _flag(param))
+        elif kind == "robot_seed":
+            check_robot_seed(value)
+        elif kind == "count":
+            check_count(_flag(param), value, cap)
+        else:
+            check_float(_flag(param), value, 0.0, cap)
+    for param, kind in outputs.items():
+        if values.get(param) is None:
+            continue
+        if kind in ("video", "video-dir"):  # breakfast_cli.recording.video: a known format, .mp4's extra installed
+            from breakfast_cli.recording.video import check_video_dir, check_video_file
+
+            (check_video_file if kind == "video" else check_video_dir)(Path(values[param]), _flag(param))
+        elif kind in ("record", "record-dir"):  # breakfast_cli.recording: .mcap, the [record] extra installed
+            from breakfast_cli.recording.files import check_record_target
+
+            check_record_target(Path(values[param]), kind, _flag(param))
+        else:
+            (check_output_dir if kind == "dir" else check_output_file)(Path(values[param]), _flag(param))
+
+
+def parse_seed_range(text: str, name: str = "--seeds", cap: int = MAX_SEEDS) -> list[int]:
+    """'0..4' -> [0, 1, 2, 3, 4]; '3' -> [3]; '1,5,7' -> [1, 5, 7]; bounded before a list is built."""
+    shape = BreakfastError(f"{name} must look like A..B, N or A,B,C (got '{text[:40]}')")
+    try:
+        if ".." in text:
+            lo, hi = (int(p) for p in text.split("..", 1))
+            if hi < lo:
+                raise BreakfastError(f"{name} must look like A..B with A <= B (got '{text[:40]}')")
+            bounds = (lo, hi)
+        else:
+            seeds = [int(p) for p in text.split(",")]
+            bounds = (min(seeds), max(seeds))
+    except ValueError:
+        raise shape from None
+    for s in bounds:
+        check_seed(s, f"each seed of {name}")
+    n = bounds[1] - bounds[0] + 1 if ".." in text else len(seeds)
+    if n > cap:
+        raise BreakfastError(f"{name} holds {n} seeds; at most {cap}")
+    if ".." in text:
+        return list(range(bounds[0], bounds[1] + 1))
+    from breakfast_cli.base.errors import twice
+
+    doubled = twice(seeds)
+    if doubled:
+        raise BreakfastError(f"{name}: seed {doubled[0]} is listed twice")
+    return seeds
+
+
+
+# The simulated robot's options, shared by every --sim command and the robot tables.
+ROBOT_OPTION = typer.Option("realistic", "--robot", help="realistic (estimates its own pose; a per-robot camera "
+                            "mount error) or ideal (perfect self-knowledge, for comparison).")
+HOUSEHOLD_OPTION = typer.Option(None, "--household", help="Shipped household: tidy (default) or cluttered "
+                                "(distractors, occlusion, tight spacing); --scene FILE for your own.")
+RECOVERY_OPTION = typer.Option(True, "--recovery/--no-recovery", help="Retry (after a fresh look) an empty pick, "
+                               "a drop or a bad set-down.")
+ROBOT_SEED_OPTION = typer.Option(0, "--robot-seed", help="Which realistic robot (its calibration flaws are drawn "
+                                 "from this, like a serial number).")
+
+
+
+def callback(typer_app: typer.Typer, **kwargs):
+    """typer_app.callback() with command()'s error handling: for a group that also runs on its
+    own (``breakfast surprise`` beside ``breakfast surprise accept``)."""
+
+    class _Callback:  # command() registers through .command(); route that to .callback()
+        @staticmethod
+        def command(_name, **kw):
+            return typer_app.callback(**kw)
+
+    return command(_Callback, None, invoke_without_command=True, **kwargs)

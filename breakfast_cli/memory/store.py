@@ -1,0 +1,165 @@
+"""The knowledge store: a home directory of plain files.
+
+Home: ``--home`` > ``$BREAKFAST_HOME`` > the platform's user data dir.
+Every write is atomic (temp file in the same dir, fsync, os.replace) and done
+under a cross-process lock on ``<home>/.lock``, so concurrent commands never
+lose an update and a killed writer leaves the previous file intact.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.outputs import _fsync_dir, _mode_for, check_path_names
+
+ENV_HOME = "BREAKFAST_HOME"
+LOCK_TIMEOUT_S = 60
+
+
+_COMMITS = [0]  # store files replaced by this process (the CLI says so when stdout fails afterwards)
+
+
+def committed_writes() -> int:
+    return _COMMITS[0]
+
+
+def default_home() -> Path:
+    env = os.environ.get(ENV_HOME)
+    if env:
+        check_path_names(Path(env), f"${ENV_HOME}")  # as --home is: a NUL or a name over 255 bytes is one line
+        return Path(env)
+    import platformdirs
+
+    return Path(platformdirs.user_data_dir("breakfast-cli", appauthor=False))
+
+
+class Store:
+    def __init__(self, home: Path | str, durable: bool = True):
+        self.home = Path(home).expanduser()
+        # durable=False: a temporary store (a protocol's scratch copy) skips the fsyncs, which are
+        # most of a write's time on a busy disk; atomicity (rename) and the lock stay
+        self.durable = durable
+        self._depth = 0  # re-entrant: a command may hold the lock around library calls that take it too
+        # called once, inside the lock, before the first write (the CLI records the household there)
+        self.before_first_write = None
+
+    def path(self, name: str) -> Path:
+        return self.home / name
+
+    def _ensure_home(self) -> list[Path]:
+        """Create the home if need be; returns the directories this call created (outermost first)."""
+        if self.home.exists() and not self.home.is_dir():
+            raise BreakfastError(f"home {self.home} exists and is not a directory")
+        created = []
+        p = self.home.absolute()
+        while not os.path.lexists(p) and p != p.parent:
+            created.insert(0, p)
+            p = p.parent
+        try:
+            self.home.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise BreakfastError(f"cannot create home {self.home}: {exc.strerror or exc}") from None
+        if not os.access(self.home, os.W_OK | os.X_OK):
+            raise BreakfastError(f"home {self.home} is not writable")
+        return created
+
+    def _remove_new_home(self, created: list[Path]) -> None:
+        """A home made by a command whose writes all failed is taken away again (its lock file too,
+        while the lock is still held): a failed first write leaves no empty home behind."""
+        with contextlib.suppress(OSError):
+            if {p.name for p in self.home.iterdir()} <= {".lock"}:
+                (self.home / ".lock").unlink(missing_ok=True)
+                for d in reversed(created):
+                    d.rmdir()
+
+    @contextlib.contextmanager
+    def locked(self):
+        """Hold the store's cross-process write lock (read-modify-write goes inside)."""
+        from filelock import FileLock, Timeout
+
+        if self._depth:
+            self._depth += 1
+            try:
+                yield self
+            finally:
+                self._depth -= 1
+            return
+        created = self._ensure_home()
+        lock = FileLock(str(self.home / ".lock"))
+        try:
+            lock.acquire(timeout=LOCK_TIMEOUT_S)
+        except Timeout:
+            raise BreakfastError(f"{self.home} is locked by another breakfast command; try again") from None
+        except OSError as exc:
+            raise BreakfastError(f"cannot lock home {self.home}: {exc.strerror or exc}") from None
+        self._depth = 1
+        self._sweep_dead_temps()
+        commits = _COMMITS[0]
+        try:
+            yield self
+        finally:
+            self._depth = 0
+            if created and _COMMITS[0] == commits:
+                self._remove_new_home(created)
+            lock.release()
+
+    def _sweep_dead_temps(self) -> None:
+        """Remove temporary files of writers that were killed: only the lock holder writes one, so
+        any found by a new lock holder belongs to a dead process (they are never read either way)."""
+        with contextlib.suppress(OSError):
+            for p in self.home.glob(".*.tmp"):
+                with contextlib.suppress(OSError):
+                    p.unlink()
+
+    def read_text(self, name: str, limits=None) -> str | None:
+        """A store file's text, or None when it does not exist yet (read through yamlio's limits)."""
+        from breakfast_cli.base.yamlio import DEFAULT_LIMITS, read_text
+
+        return read_text(self.path(name), limits or DEFAULT_LIMITS, missing_ok=True)
+
+    def read_json(self, name: str):
+        from breakfast_cli.base.yamlio import STORE_LOG_LIMITS, parse_json
+
+        text = self.read_text(name, STORE_LOG_LIMITS)
+        return None if text is None else parse_json(text, str(self.path(name)), STORE_LOG_LIMITS)
+
+    def write_text(self, name: str, text: str) -> None:
+        """Atomically replace a store file (call inside ``locked()``)."""
+        self._ensure_home()
+        if self.before_first_write is not None:
+            hook, self.before_first_write = self.before_first_write, None
+            hook(self)
+        target = self.path(name)
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.home)
+        except OSError as exc:
+            raise BreakfastError(f"cannot write in {self.home}: {exc.strerror or exc}") from None
+        try:
+            with contextlib.suppress(OSError, AttributeError):  # mkstemp makes 0600: keep the file's own mode
+                os.fchmod(fd, _mode_for(target))
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                if self.durable:
+                    os.fsync(fh.fileno())
+            os.replace(tmp, target)
+            _COMMITS[0] += 1
+        except BaseException as exc:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            if isinstance(exc, OSError):
+                raise BreakfastError(f"cannot write {target}: {exc.strerror or exc}") from None
+            raise
+        if self.durable:
+            _fsync_dir(self.home)
+
+    def write_json(self, name: str, data) -> None:
+        self.write_text(name, json.dumps(data, indent=1) + "\n")
+
+
+

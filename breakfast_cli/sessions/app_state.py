@@ -1,0 +1,182 @@
+"""The state one command (or one GUI request) works in: the store, the household it belongs to
+(catalog, scene, perception model) loaded on first use, and how a --sim run sets up its robot.
+
+The command line and the GUI build the same AppState, so both validate and lock one way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.limits import MAX_SEED
+
+
+DEFAULT_SETUP = {"robot": "realistic", "recovery": True, "robot_seed": 0}
+
+
+@dataclass
+class AppState:
+    """Global options, with the catalog, scene and store loaded on first use.
+
+    ``bound``: the store's household (house/household.py) decides the catalog, scene and
+    perception model unless an option says otherwise.  Commands that do not work on the
+    user's store (``reproduce``: the paper's presets; ``simulate-days`` without --home: a
+    temporary store) use an unbound state: the options, else the shipped files."""
+
+    home_option: Path | None = None  # --home as given (None: env var or platform dir)
+    catalog_path: Path | None = None  # --catalog as given
+    scene_path: Path | None = None  # --scene as given
+    household_option: str | None = None  # --household NAME (a shipped scene), as given
+    bound: bool = True
+    model_dir_override: Path | None = None  # a temporary store running for a bound one uses its model
+    durable: bool = True  # False for temporary stores: no fsync (memory/store.py)
+    _cache: dict = field(default_factory=dict)
+    # how --sim runs set up: run_setup's robot keywords (see apply_sim_options)
+    setup_options: dict = field(default_factory=lambda: dict(DEFAULT_SETUP))
+
+    @property
+    def home(self) -> Path:
+        from breakfast_cli.memory.store import default_home
+
+        return self.home_option if self.home_option is not None else default_home()
+
+    @property
+    def store(self):
+        if "store" not in self._cache:
+            from breakfast_cli.memory.store import Store
+
+            store = Store(self.home, durable=self.durable)
+            store.before_first_write = self._record_household
+            self._cache["store"] = store
+        return self._cache["store"]
+
+    @property
+    def record(self) -> dict | None:
+        """The store's household record (None when unbound or not recorded yet)."""
+        if not self.bound:
+            return None
+        if "record" not in self._cache:
+            from breakfast_cli.house.household import read_record
+
+            self._cache["record"] = read_record(self.store)
+        return self._cache["record"]
+
+    @property
+    def catalog(self):
+        if "catalog" not in self._cache:
+            from breakfast_cli.house.household import load_catalog_for
+
+            self._cache["catalog"] = load_catalog_for(self.store if self.bound else None, self.record, self.catalog_path)
+        return self._cache["catalog"]
+
+    @property
+    def scene_choice(self):
+        from breakfast_cli.house.household import resolve_scene_path
+
+        return resolve_scene_path(self.store if self.bound else None, self.record, self.scene_path, self.household_option)
+
+    @property
+    def scene(self):
+        if "scene" not in self._cache:
+            from breakfast_cli.house.household import load_scene_for
+
+            self._cache["scene"] = load_scene_for(self.scene_choice, self.catalog)
+        return self._cache["scene"]
+
+    @property
+    def model_dir(self) -> Path | None:
+        """The perception model to use: the store's own when it has one (None: the shipped model)."""
+        if self.model_dir_override is not None or not self.bound:
+            return self.model_dir_override
+        from breakfast_cli.house.household import model_dir_of
+
+        return model_dir_of(self.store)
+
+    def train_hint(self) -> str:
+        return f"train one for this household with `breakfast --home {self.home} perception train`"
+
+    def detector(self, spec: str | None = None, label_map: str | None = None):
+        """The detector a --sim command or perception teaching uses (the store's model when there is one)."""
+        from breakfast_cli.perception.detector import load_detector
+
+        return load_detector(spec, self.catalog, self.model_dir, retrain=self.train_hint(), label_map=label_map)
+
+    def memory(self):
+        """The taught breakfasts (validated)."""
+        from breakfast_cli.memory import episodic
+
+        try:
+            return episodic.load(self.store, self.catalog)
+        except BreakfastError as exc:
+            if "unknown object" in str(exc) and self.bound and self.record is None:
+                raise BreakfastError(f"{exc} (was this store taught with --catalog FILE? pass it again)") from None
+            raise
+
+    def _record_household(self, store) -> None:
+        """Before a store's first write: remember its catalog and scene (house/household.py)."""
+        from breakfast_cli.house.household import FILE, load_scene_for, make_record, resolve_catalog_path, write_record
+        from breakfast_cli.memory import episodic
+
+        if store.path(FILE).exists():
+            return
+        catalog = self.catalog
+        scene_choice = self.scene_choice
+        if scene_choice.explicit:
+            load_scene_for(scene_choice, catalog)  # a scene given for this store must fit its catalog
+        if store.path(episodic.FILE).exists():  # a store from before records: only a catalog that reads it
+            try:
+                episodic.load(store, catalog)
+            except BreakfastError:
+                return
+        catalog_choice = resolve_catalog_path(store if self.bound else None, self.record, self.catalog_path)
+        record, copies = make_record(catalog_choice, scene_choice)
+        write_record(store, record, copies)
+        self._cache["record"] = record
+
+    def remember_household(self) -> None:
+        """Record the household now (a command that writes into the store other than through it)."""
+        with self.store.locked():
+            self._record_household(self.store)
+
+    def detached(self) -> "AppState":
+        """The same options, not bound to the store's household."""
+        return AppState(self.home_option, self.catalog_path, self.scene_path, self.household_option, bound=False,
+                        setup_options=dict(self.setup_options))
+
+    def with_home(self, home: Path) -> "AppState":
+        """The same household and robot options over another store (e.g. a temporary one)."""
+        return AppState(home, Path(self.catalog.source), self.scene_choice.path, None, bound=False,
+                        model_dir_override=self.model_dir, durable=False,
+                        _cache={k: v for k, v in self._cache.items() if k in ("catalog", "scene")},
+                        setup_options=dict(self.setup_options))
+
+
+def check_robot_seed(value) -> int:
+    """--robot-seed: a seed like any other (MAX_SEED), in the words its tests know."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
+        raise BreakfastError(f"--robot-seed must be an integer from 0 to {MAX_SEED} (got {value})")
+    return value
+
+
+def apply_sim_options(state: AppState, robot: str, household: str | None, recovery: bool, robot_seed: int,
+                      sim: bool = True) -> None:
+    """Check the robot options and put them (and the household's scene) on the state; for a
+    run of the realistic robot (`sim`), the store's camera calibration too (calibration_file)."""
+    from breakfast_cli.house.household import resolve_scene_path
+
+    if robot not in ("realistic", "ideal"):
+        raise BreakfastError(f"unknown robot '{robot}' (choices: realistic, ideal)")
+    if household is not None:
+        resolve_scene_path(None, None, state.scene_path, household)  # the one place --household is checked
+        state.household_option = household
+        state._cache.pop("scene", None)
+    check_robot_seed(robot_seed)
+    correction = None
+    if sim and robot == "realistic":
+        from breakfast_cli.memory.calibration_file import load_correction
+
+        correction = load_correction(state.store, int(robot_seed))
+    state.setup_options = {"robot": robot, "recovery": bool(recovery), "robot_seed": int(robot_seed),
+                           "camera_correction": correction}

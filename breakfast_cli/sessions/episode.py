@@ -1,0 +1,248 @@
+"""One breakfast set up in simulation: build the world, hand the robot its hardware, score.
+
+    from breakfast_cli.sessions.episode import run_setup, default_detector
+
+    result = run_setup(items, seed=0)                    # realistic robot, scene as given
+    result = run_setup(items, seed=0, catalog=cat, scene=scene, detect=default_detector(cat),
+                       robot="ideal" | "realistic", recovery=True, robot_seed=0,
+                       captures=Path("caps"), camera_correction=None | {...},
+                       video=Path("run.gif") | Path("run.mp4"))   # world/recorder.py
+    result.correct, result.objects, result.sim_seconds, result.wall_seconds, result.cpu_seconds, result.robot
+    result.to_json()  # {"correct", "objects": [{item, delivered, pe, me, ge, user_fetch,
+                      #   pose_error_m, note, attempts, perceived_error_m, recoveries}],
+                      #  "sim_seconds", "wall_seconds", "timing": {wall_seconds, cpu_seconds},
+                      #  "robot": {kind, household, robot_seed,
+                      #   recovery, calibrated, localisation_error_m: {mean, max}, camera_error_m,
+                      #   camera_mount_error_m},
+                      #  "video": {path, format, frames, bytes} only when recorded}
+
+    ex, body, log, info = executor_in(world, detect, seed=0, ...)   # the mind on its hardware,
+                                      # for a caller that drives it step by step (breakfast_cli.env)
+
+This is the only place that holds both sides (with breakfast_cli.env, which builds on it):
+the World (bodies, physics, ground truth) and the robot's mind (breakfast_cli.robot.executor),
+which gets a Hardware and nothing else.
+Each run_setup builds its own DIRECT client and the robot's own model client.
+
+Robots:
+  realistic  base pose from wheel odometry with slip, corrected by a planar laser matched to
+             the map; a head camera with a per-robot extrinsic error and head encoders with
+             offsets and backlash (breakfast_cli.world.flaws, drawn from `robot_seed`)
+  ideal      a motion-capture base pose and a flawless head: today's perfect self-knowledge,
+             kept for comparison
+
+`video`: a recorder (breakfast_cli.world.recorder) films the run from a fixed room camera,
+with the robot's head view and its current step; it is fed by the body's stepping, the
+Hardware's frames and the executor's narration, and feeds nothing back: the same seed gives
+the same outcome with and without it.
+
+`camera_correction` (breakfast_cli.robot.camera_correction; what `breakfast calibrate --sim`
+stores) is handed to the realistic robot's mind, which corrects the camera pose it believes in
+with it ("calibrated": true); the ideal robot has nothing to correct and ignores it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from pathlib import Path
+
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.planning.planner import plan
+from breakfast_cli.house.scene import Scene
+
+ROBOTS = ("realistic", "ideal")
+
+
+def default_detector(catalog: Catalog | None = None):
+    """The perception module's shipped detector's detect method."""
+    from breakfast_cli.perception.detector import load_detector
+
+    return load_detector(None, catalog).detect
+
+
+def check_robot(kind: str) -> str:
+    from breakfast_cli.base.errors import BreakfastError
+
+    if kind not in ROBOTS:
+        raise BreakfastError(f"unknown robot '{kind}' (choices: {', '.join(ROBOTS)})")
+    return kind
+
+
+def build_hardware(world, robot: str, seed: int, robot_seed: int, observers=(), start=None):
+    """The robot's body in the world, and the Hardware its driver serves to the mind
+    (``observers``: a video, a GUI, a recording, handed what the robot senses and says)."""
+    import numpy as np
+
+    from breakfast_cli.world.body import RobotBody
+    from breakfast_cli.world.flaws import RobotFlaws
+    from breakfast_cli.world.hardware import Hardware
+    from breakfast_cli.world.truth_log import TruthLog
+    from breakfast_cli.world.user import User
+
+    realistic = robot == "realistic"
+    flaws = RobotFlaws.from_seed(robot_seed) if realistic else RobotFlaws.none()
+    body = RobotBody(world.client, start=world.scene.robot_start if start is None else start, flaws=flaws)
+    body.sleeper = world.sleep_far_from(body.body)
+    log = TruthLog(world, body)
+    laser = odometry = None
+    if realistic:
+        from breakfast_cli.world.laser import FETCH_LASER
+        from breakfast_cli.world.odometry import FETCH_SLIP, WheelOdometry
+
+        laser = (FETCH_LASER, np.random.default_rng([seed, 0x1A5E]))
+        # the wheels' systematic errors belong to the robot (its seed); the slip to this run
+        odometry = WheelOdometry(body.true_base_pose(), FETCH_SLIP, np.random.default_rng([robot_seed, 0x0D0]),
+                                 slip_rng=np.random.default_rng([seed, 0x0D0]))
+    hw = Hardware(body, world.scene, seed=seed, laser=laser, odometry=odometry, mocap=not realistic, truth_log=log,
+                  observers=observers, user=User(world))
+    return body, hw, log, flaws
+
+
+def told_start(start, robot: str, seed: int):
+    """The start pose the robot is told: the ideal robot exactly; the realistic robot as a
+    person gives it by hand (breakfast_cli.world.user.pose_by_hand)."""
+    from breakfast_cli.world.user import pose_by_hand
+
+    return tuple(start) if robot == "ideal" else pose_by_hand(start, seed)
+
+
+def mind_localiser(world, robot: str, seed: int, start=None):
+    from breakfast_cli.robot.estimator import make_localiser
+
+    start = world.scene.robot_start if start is None else start
+    return make_localiser(robot, world.scene, told_start(start, robot, seed), seed)
+
+
+@contextlib.contextmanager
+def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0, start=None,
+             camera_correction: dict | None = None):
+    """(body, hardware, truth log, the robot's mind) in a built world, the body at `start`
+    (default: the scene's dock): the mind (a Robot) gets only a port onto the hardware; the
+    world side (tests, benches) keeps the Hardware.  The mind's model and the port are closed
+    after."""
+    from breakfast_cli.robot.robot import Robot
+    from breakfast_cli.world.driver import serve_hardware
+
+    check_robot(robot)
+    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed, start=start)
+    port = serve_hardware(hw)
+    try:
+        mind = Robot(port, world.scene, mind_localiser(world, robot, seed, start),
+                     camera_correction if robot == "realistic" else None)
+    except BaseException:
+        port.close()
+        raise
+    try:
+        yield body, hw, log, mind
+    finally:
+        mind.close()
+        port.close()
+
+
+def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
+                robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None,
+                observers=()):
+    """The robot's mind on a port onto its Hardware in a built world: (executor, body, truth
+    log, robot info for the scorer).  `observers` (world/recorder.py, a GUI, a recording) are
+    attached here and fed the robot's frames, sensor readings and what the mind publishes.
+    The caller closes the executor with `close_executor`."""
+    from breakfast_cli.house.resources import household_label
+    from breakfast_cli.robot.executor import Executor
+    from breakfast_cli.world.driver import serve_hardware
+
+    check_robot(robot)
+    scene = world.scene
+    correction = camera_correction if robot == "realistic" else None
+    info = {"kind": robot, "household": household_label(scene.source),
+            "robot_seed": robot_seed if robot == "realistic" else None, "recovery": recovery,
+            "calibrated": correction is not None}
+    body, hw, log, _ = build_hardware(world, robot, seed, robot_seed, observers=observers)
+    for obs in observers:
+        if hasattr(obs, "attach"):
+            obs.attach(world, body)
+    port = serve_hardware(hw)
+    try:
+        ex = Executor(port, scene, world.catalog, detect, mind_localiser(world, robot, seed), seed=seed,
+                      recovery=recovery, captures=Path(captures) if captures else None,
+                      camera_correction=correction)
+    except BaseException:
+        port.close()
+        raise
+    return ex, body, log, info
+
+
+def close_executor(ex) -> None:
+    """Close the mind's model and switch its port off."""
+    try:
+        ex.close()
+    finally:
+        ex.hw.close()
+
+
+def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
+               robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None,
+               video: Path | None = None, observers=()):
+    """Run the robot on `steps` in a built world and score it (the world stays open); with
+    `video`, a recorder films it into that file; `observers` watch (executor_in)."""
+    from breakfast_cli.world.scoring import score
+
+    cpu0 = time.thread_time()
+    recorder = None
+    observers = list(observers)
+    if video is not None:
+        from breakfast_cli.recording.video import open_video
+        from breakfast_cli.world.recorder import Recorder
+
+        recorder = Recorder(open_video(Path(video)))
+        observers.append(recorder)
+    ex, _, log, info = executor_in(world, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
+                                   captures=captures, camera_correction=camera_correction, observers=observers)
+    try:
+        report = ex.execute(steps)
+        hardware_cpu = ex.hw.compute_seconds()
+    except BaseException:
+        for obs in observers:
+            if hasattr(obs, "discard"):
+                obs.discard()
+        raise
+    finally:
+        close_executor(ex)
+    film = recorder.finish() if recorder is not None else None
+    for obs in observers:
+        if obs is not recorder and hasattr(obs, "finish"):
+            obs.finish()
+    if captures:
+        world.capture_dining(Path(captures) / "dining-final.png", seed)
+    result = score(report, log, world, info)
+    result.video = film
+    result.cpu_seconds = time.thread_time() - cpu0 + hardware_cpu
+    result.hardware_cpu_seconds = hardware_cpu
+    return result
+
+
+def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene | None = None, detect=None,
+              captures: Path | None = None, robot: str = "realistic", recovery: bool = True,
+              robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None,
+              observers=()):
+    """Plan, build the household (seeded), run the robot, score.  One DIRECT client per call."""
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.world.world import open_world
+
+    check_robot(robot)
+    w0, cpu0 = time.monotonic(), time.thread_time()
+    catalog = catalog or load_catalog()
+    scene = scene or load_scene(catalog=catalog)
+    items = list(catalog.canonical(items))
+    steps = plan(items, catalog, scene)
+    detect = detect or default_detector(catalog)
+    with open_world(scene, catalog, seed=seed) as world:
+        result = execute_in(world, steps, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
+                            captures=captures, camera_correction=camera_correction, video=video,
+                            observers=observers)
+    result.wall_seconds = time.monotonic() - w0
+    # this thread (world building, the mind) and the hardware's server thread: the setup's
+    # compute however many other threads its process runs (a Dask worker's, a pool's)
+    result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
+    return result
