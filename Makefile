@@ -4,12 +4,12 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install demo demo-symbolic test bench clean
+.PHONY: install demo demo-symbolic test bench docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[test,cluster,video,env,gui,record]'
+	$(BIN)/python -m pip install -q -e '.[test,cluster,video,env,gui,record,docs]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -25,8 +25,12 @@ demo-symbolic: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+# The user guides as a site in site/ (mkdocs; --strict: a broken link or anchor fails).
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict
+
 bench: $(STAMP)
 	for f in bench/bench_*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) .pytest_cache
+	rm -rf $(VENV) .pytest_cache site
