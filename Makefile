@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install demo demo-symbolic test bench docs clean
+.PHONY: install demo demo-symbolic test bench docs docs-examples clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,6 +28,11 @@ test: $(STAMP)
 # The user guides as a site in site/ (mkdocs; --strict: a broken link or anchor fails).
 docs: $(STAMP)
 	$(BIN)/mkdocs build --strict
+
+# Run every example in README.md and docs/ again and write its real output in place (cogapp);
+# the tests fail while a shown output differs from what the command prints.
+docs-examples: $(STAMP)
+	$(BIN)/cog -r -I scripts README.md docs/*.md
 
 bench: $(STAMP)
 	for f in bench/bench_*.py; do $(BIN)/python $$f || exit 1; done
