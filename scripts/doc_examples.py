@@ -68,10 +68,16 @@ class Shell:
     def _run(self, command: str, code: int) -> str:
         argv = shlex.split(command)
         assert argv[0] == "breakfast", command
+        into = None
+        if len(argv) > 2 and argv[-2] == ">":  # `... > FILE`: stdout into a file of the working directory
+            into, argv = self.dir / argv[-1], argv[:-2]
         done = subprocess.run([sys.executable, "-m", "breakfast_cli", *argv[1:]], cwd=self.dir, env=self.env,
                               capture_output=True, text=True, timeout=600)
         if done.returncode != code:
             raise RuntimeError(f"{command!r} exited {done.returncode}, wanted {code}:\n{done.stdout}{done.stderr}")
+        if into is not None:
+            into.write_text(done.stdout)
+            return done.stderr
         return done.stdout + done.stderr
 
     def output(self, command: str, code: int = 0) -> str:
@@ -111,3 +117,33 @@ def md_table(header: list[str], rows: list[list]) -> None:
     cog.outl("|" + "---|" * len(header))
     for row in rows:
         cog.outl("| " + " | ".join(str(c) for c in row) + " |")
+
+
+CREATIVITY_ROWS = [("same_as_memory", "same as memory (discarded)"), ("invalid_repaired", "invalid, repaired"),
+                   ("duplicates", "duplicates"), ("distinct_new", "distinct new"),
+                   ("no_food", "no food (not in paper)"), ("repaired_into_memory", "repaired into memory (not in paper)")]
+
+
+def creativity_table(presets: list[dict], paper: dict | None = None, sd: bool = True) -> None:
+    """The per-run counts of `reproduce creativity --json` as a Markdown table, mean ± sd over its seeds,
+    the paper's figure in bold brackets where it has one (`paper`: experiments.creativity.PAPER)."""
+    import statistics
+
+    header = ["per run (mean ± sd, %d seeds)" % len(presets[0]["runs"]) if sd else "per run (mean)"]
+    header += [f"{p['preset']}, N={p['samples']}" for p in presets]
+    rows = []
+    for key, label in CREATIVITY_ROWS:
+        row = [label]
+        for p in presets:
+            values = [r[key] for r in p["runs"]]
+            cell = f"{statistics.mean(values):.1f}"
+            if sd and len(values) > 1:
+                cell += f" ± {statistics.stdev(values):.1f}"
+            theirs = (paper or {}).get(p["preset"], {}).get(key)
+            if theirs is not None and p["samples"] == paper[p["preset"]]["samples"]:
+                cell += f" **[{theirs}]**"
+            row.append(cell)
+        rows.append(row)
+    rows.append(["new breakfasts reachable at all (`reachable_new`)"]
+                + [f"{p['reachable_new']:,}" if p["reachable_new"] is not None else "not computed" for p in presets])
+    md_table(header, rows)

@@ -108,13 +108,13 @@ def test_training_never_overwrites_the_shipped_model(run, mine):
 
 
 def _walkthrough() -> list[str]:
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("## Your own household", 1)[1].split("\n## ", 1)[0]
+    guide = (ROOT / "docs" / "store.md").read_text()
+    section = guide.split("## Your own household", 1)[1].split("\n## ", 1)[0]
     return [line.strip() for line in section.splitlines() if line.startswith("    breakfast ")]
 
 
 def test_readme_walkthrough_end_to_end(run, home, monkeypatch):
-    """Every `breakfast` line of README's 'Your own household', as written, from the repo root."""
+    """Every `breakfast` line of docs/store.md's 'Your own household', as written, from the repo root."""
     monkeypatch.chdir(ROOT)
     lines = _walkthrough()
     assert len(lines) >= 6 and any("--sim" in line for line in lines)
