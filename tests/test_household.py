@@ -188,3 +188,33 @@ def test_scene_resolution_is_one_function_with_household_choices(tmp_path, monke
         resolve_scene_path(store, record, SCENE, "tidy")
     with pytest.raises(BreakfastError, match="unknown household 'tidyy' \\(choices: tidy, cluttered\\) \\(did you mean 'tidy'"):
         resolve_scene_path(store, record, None, "tidyy")
+
+
+def test_catalog_and_scene_fall_back_the_same_way(tmp_path, monkeypatch):
+    """One fallback chain for both files: the option, else the environment variable, else the
+    store's (its copy, or a shipped file it recorded by name), else the shipped file."""
+    from breakfast_cli.house.household import resolve_catalog_path, resolve_scene_path
+    from breakfast_cli.house.resources import DATA_DIR, DEFAULT_CATALOG, DEFAULT_SCENE
+    from breakfast_cli.memory.store import Store
+
+    monkeypatch.delenv("BREAKFAST_CATALOG", raising=False)
+    monkeypatch.delenv("BREAKFAST_SCENE", raising=False)
+    store = Store(tmp_path / "h")
+    record = {"catalog": {"path": "/elsewhere/objects.yaml", "shipped": "objects.yaml"},
+              "scene": {"path": "/elsewhere/mine.yaml", "copy": "scene.yaml"}}
+    catalog = lambda *a: resolve_catalog_path(*a)  # noqa: E731
+    scene = lambda s, r, option: resolve_scene_path(s, r, option, None)  # noqa: E731
+    for resolve, key, default, env in ((catalog, "catalog", DEFAULT_CATALOG, "BREAKFAST_CATALOG"),
+                                       (scene, "scene", DEFAULT_SCENE, "BREAKFAST_SCENE")):
+        shipped = resolve(store, None, None)
+        assert (shipped.path, shipped.how, shipped.explicit) == (default, "shipped", False)
+        assert resolve(None, record, None).how == "shipped"  # no store: its record is not read
+        stored = resolve(store, record, None)
+        assert stored.how == "store" and not stored.explicit
+        monkeypatch.setenv(env, str(tmp_path / "env.yaml"))
+        assert (resolve(store, record, None).path, resolve(store, record, None).how) == (tmp_path / "env.yaml", f"${env}")
+        given = resolve(store, record, tmp_path / "given.yaml")
+        assert given.path == tmp_path / "given.yaml" and given.explicit and given.how.startswith("--")
+        monkeypatch.delenv(env)
+    assert resolve_catalog_path(store, record, None).path == DATA_DIR / "objects.yaml"  # a shipped file, by name
+    assert resolve_scene_path(store, record, None, None).path == store.path("scene.yaml")  # the store's copy
