@@ -121,15 +121,15 @@ def print_summary(s: dict, label: str) -> None:
 
 def cost(n: int) -> dict:
     """CPU seconds per setup of the obstacle map's updates and of the base views, in-process."""
-    from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.experiments.sim_days import day_seed
-    from breakfast_cli.memory.episodic import load_preset
-    from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.household import household_scene_path
+    from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.robot import executor as ex_mod
     from breakfast_cli.robot import occupancy
-    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(household_scene_path("cluttered"), catalog)
@@ -173,10 +173,10 @@ LAYOUT_OBJECTS = ("milk", "juice", "cup", "cereal", "bowl", "spoon", "banana", "
 def unseen_layouts(n: int) -> dict:
     """Setups on households drawn by world/layouts.py: correct, contacts, notes."""
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
-    from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.house.resources import preset_path
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.memory.episodic import load_preset
+    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.world.layouts import cluttered_layout, write_layout
 
     catalog = load_catalog()

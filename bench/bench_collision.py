@@ -26,11 +26,11 @@ def main(argv=None) -> int:
 
     import numpy as np
 
-    from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.robot.grasping import arm_collision_fn, held_proxy
-    from breakfast_cli.robot.grasp_plan import plan_grasp
     from breakfast_cli.body.spec import ARM_JOINTS
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.robot.grasp_plan import plan_grasp
+    from breakfast_cli.robot.grasping import arm_collision_fn, held_proxy
     from test_collision_batch import docked_model, per_link_collision_fn
 
     catalog = load_catalog()

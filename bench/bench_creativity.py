@@ -18,10 +18,10 @@ import time
 
 import numpy as np
 
-from breakfast_cli.house.catalog import Catalog, CatalogObject, load_catalog
 from breakfast_cli.creativity import DEFAULT_JITTER, Creator, Repairer, learn_rules, surprise
-from breakfast_cli.memory.episodic import load_preset
+from breakfast_cli.house.catalog import Catalog, CatalogObject, load_catalog
 from breakfast_cli.house.resources import preset_path
+from breakfast_cli.memory.episodic import load_preset
 
 
 def best_of(fn, repeat: int) -> float:

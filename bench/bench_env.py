@@ -106,10 +106,10 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
-    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.env import BreakfastEnv
-    from breakfast_cli.sessions.episode import default_detector, run_setup
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -22,9 +22,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 def main() -> None:
     from breakfast_cli.command_line.support import parse_seed_range
-    from breakfast_cli.sessions.app_state import AppState
     from breakfast_cli.experiments import paper_tables as pt
     from breakfast_cli.experiments.robot_runs import simulate
+    from breakfast_cli.sessions.app_state import AppState
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", default="0..9")

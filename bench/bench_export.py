@@ -30,9 +30,9 @@ def main() -> int:
 
     cv2.setNumThreads(1)  # one core
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.synthetic.export import export_dataset
     from breakfast_cli.house.household import household_scene_path
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.synthetic.export import export_dataset
     from breakfast_cli.world.world import open_world
 
     catalog = load_catalog()

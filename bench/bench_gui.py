@@ -105,10 +105,10 @@ def _proc_cpu(pid: int) -> float:
 
 
 def cpu_added(items: list[str], setups: int, seed: int = 0) -> dict:
-    from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.gui.live import Channel, LiveView, tap_detections
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -122,9 +122,9 @@ def main() -> None:
     args = ap.parse_args()
 
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.memory import episodic
     from breakfast_cli.house.resources import DEFAULT_CATALOG
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.memory import episodic
     from breakfast_cli.memory.store import Store
 
     with tempfile.TemporaryDirectory(prefix="bench-load-") as tmp:

@@ -41,10 +41,10 @@ def _stats(values) -> dict:
 
 
 def run_one(seed: int, items):
-    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.robot.estimator import OdometryLocaliser
     from breakfast_cli.robot.navigation import Navigator
     from breakfast_cli.robot.routes import drive_route, setup_route
+    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.world.world import open_world
 
     samples, stops = [], []

@@ -35,13 +35,13 @@ def main() -> int:
     import numpy as np
 
     cv2.setNumThreads(1)  # one core
+    from breakfast_cli.body.camera import CAMERA_MODES
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.synthetic.dataset import eval_seed, household_capture, make_capture
-    from breakfast_cli.perception.detector import load_detector
-    from breakfast_cli.synthetic.train import evaluate
     from breakfast_cli.house.household import household_scene_path
     from breakfast_cli.house.scene import load_scene
-    from breakfast_cli.body.camera import CAMERA_MODES
+    from breakfast_cli.perception.detector import load_detector
+    from breakfast_cli.synthetic.dataset import eval_seed, household_capture, make_capture
+    from breakfast_cli.synthetic.train import evaluate
     from breakfast_cli.world.world import open_world
 
     catalog = load_catalog()

@@ -41,8 +41,8 @@ def beliefs(n: int, seed0: int) -> dict:
     import numpy as np
 
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -54,9 +54,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
-    from breakfast_cli.recording.setup import setup_outcome
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.recording.setup import setup_outcome
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

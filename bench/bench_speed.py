@@ -65,8 +65,8 @@ def worker(tree: str) -> int:
     physics = _count_physics()
     import breakfast_cli
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     src = str(Path(breakfast_cli.__file__).resolve().parent.parent)
     catalog = load_catalog()

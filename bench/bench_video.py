@@ -46,8 +46,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     variants = ["none"] + formats

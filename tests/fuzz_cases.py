@@ -30,9 +30,9 @@ def build_template(root: Path) -> dict[str, Path]:
     """A taught store (paper-7, two days logged) and valid input files, under ``root``."""
     import numpy as np
 
-    from breakfast_cli.sessions.app_state import AppState
-    from breakfast_cli.memory import episodic, stm
     from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.memory import episodic, stm
+    from breakfast_cli.sessions.app_state import AppState
 
     root.mkdir(parents=True, exist_ok=True)
     store_dir = root / "store"

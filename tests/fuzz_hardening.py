@@ -293,9 +293,9 @@ def _preset_text(n: int, names: list[str], twice: bool = False) -> str:
 
 
 def run_large_case(rng, files, work) -> fc.Outcome:
-    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.base.limits import MAX_BREAKFASTS, MAX_OBJECTS
     from breakfast_cli.base.yamlio import CATALOG_LIMITS
+    from breakfast_cli.house.catalog import load_catalog
 
     home, scratch = fc.fresh_home(files, work), fc.fresh_scratch(work)
     kind = rng.choice(["catalog", "preset", "memory", "seeds"])

@@ -15,9 +15,9 @@ pytest.importorskip("cv2")
 
 def _synthetic_views(x_true, n=6, noise_px=0.0, seed=0):
     """Views of the card as a camera at T_model @ x_true would see them (no renderer)."""
+    from breakfast_cli.body.camera import FETCH_HEAD
     from breakfast_cli.robot.calibration import View, _predict
     from breakfast_cli.robot.camera_correction import rotvec_to_matrix, transform
-    from breakfast_cli.body.camera import FETCH_HEAD
 
     rng = np.random.default_rng(seed)
     views = []
@@ -34,9 +34,9 @@ def _synthetic_views(x_true, n=6, noise_px=0.0, seed=0):
 
 
 def test_the_solve_recovers_a_known_correction():
+    from breakfast_cli.body.camera import FETCH_HEAD
     from breakfast_cli.robot.calibration import solve_correction
     from breakfast_cli.robot.camera_correction import rotation_angle, rotvec_to_matrix, transform
-    from breakfast_cli.body.camera import FETCH_HEAD
 
     x_true = transform(rotvec_to_matrix(np.radians([0.3, -0.4, 0.6])), [0.004, -0.003, 0.005])
     x, res = solve_correction(_synthetic_views(x_true), FETCH_HEAD.K)
@@ -78,9 +78,9 @@ def test_the_card_is_visual_only():
 
 
 def test_calibration_reduces_the_camera_error():
-    from breakfast_cli.sessions.calibration import run_calibration
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.calibration import run_calibration
     from breakfast_cli.world.flaws import RobotFlaws
 
     catalog = load_catalog()

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.memory.encoding import decode, encode, encode_many, food_context, from_food_context
-from breakfast_cli.base.errors import BreakfastError
 
 PAPER_OBJECTS = ["milk", "cup", "cereal", "bowl", "spoon", "apple", "orange", "honey", "banana"]
 

@@ -21,11 +21,11 @@ from breakfast_cli.robot.grasping import (
     arm_collision_fn,
     held_proxy,
 )
+from breakfast_cli.body.spec import ARM_JOINTS, WORK_TORSO  # noqa: E402
+from breakfast_cli.house.scene import load_scene  # noqa: E402
 from breakfast_cli.robot.grasp_plan import plan_grasp
 from breakfast_cli.robot.model import KinematicModel  # noqa: E402
 from breakfast_cli.robot.navigation import Navigator  # noqa: E402
-from breakfast_cli.body.spec import ARM_JOINTS, WORK_TORSO  # noqa: E402
-from breakfast_cli.house.scene import load_scene  # noqa: E402
 
 
 def per_link_collision_fn(robot, ps, held=None, ignore=(), margin=COLLISION_MARGIN, held_margin=HELD_MARGIN):

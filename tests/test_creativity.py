@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from breakfast_cli.house.catalog import Catalog, CatalogObject, load_catalog
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.creativity import Creator, GaussianSampler, Repairer, learn_rules, surprise
 from breakfast_cli.creativity.sampler import row_keys
-from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.memory.episodic import load_preset
+from breakfast_cli.house.catalog import Catalog, CatalogObject, load_catalog
 from breakfast_cli.house.resources import preset_path
+from breakfast_cli.memory.episodic import load_preset
 
 CAT = load_catalog()
 

@@ -8,8 +8,8 @@ import pytest
 
 from conftest import snapshot
 
-from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.creativity import learn_rules
+from breakfast_cli.house.catalog import load_catalog
 
 CAT = load_catalog()
 

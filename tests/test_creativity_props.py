@@ -6,9 +6,9 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from breakfast_cli.house.catalog import load_catalog
-from breakfast_cli.creativity import Creator, Repairer, learn_rules, surprise
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.creativity import Creator, Repairer, learn_rules, surprise
+from breakfast_cli.house.catalog import load_catalog
 
 CAT = load_catalog()
 FOODS = CAT.foods

@@ -12,8 +12,8 @@ pytest.importorskip("pybullet")
 @pytest.mark.parametrize("robot", ["realistic", "ideal"])
 def test_the_same_seed_gives_byte_identical_json(robot):
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -64,10 +64,10 @@ def reachable_world_objects(root, limit: int = 2_000_000):
 
 def _setup(household: str, items, seed: int):
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import close_executor, default_detector, executor_in
     from breakfast_cli.house.household import households
-    from breakfast_cli.planning.planner import plan
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.planning.planner import plan
+    from breakfast_cli.sessions.episode import close_executor, default_detector, executor_in
     from breakfast_cli.world.world import open_world
 
     catalog = load_catalog()
@@ -101,9 +101,9 @@ def test_nothing_reachable_from_the_mind_is_a_world_object(household, items):
 
 def test_calibration_mind_reaches_no_world_object():
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import robot_in
-    from breakfast_cli.robot.calibration import calibrate
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.robot.calibration import calibrate
+    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.world.world import open_world
 
     catalog = load_catalog()
@@ -142,9 +142,9 @@ def test_the_env_mind_reaches_no_world_object_and_info_holds_no_truth():
 
 def test_the_port_is_a_fetch_and_nothing_more():
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import build_hardware
-    from breakfast_cli.port.fetch import FetchPort, NoSuchSensor
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.port.fetch import FetchPort, NoSuchSensor
+    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.world.driver import serve_hardware
     from breakfast_cli.world.world import open_world
 
@@ -178,8 +178,8 @@ def test_the_port_is_a_fetch_and_nothing_more():
 
 def test_the_gripper_feels_a_grasp_by_its_stall_and_an_empty_close_by_its_goal():
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.world.world import open_world
 
     catalog = load_catalog()
@@ -197,8 +197,8 @@ def test_the_gripper_feels_a_grasp_by_its_stall_and_an_empty_close_by_its_goal()
 
 def test_the_realistic_robot_is_told_its_start_with_error_and_converges():
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import robot_in, told_start
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import robot_in, told_start
     from breakfast_cli.world.user import BY_HAND_SIGMA
     from breakfast_cli.world.world import open_world
 
@@ -225,9 +225,9 @@ def test_the_start_counts_in_the_localisation_error():
 
 def test_teaching_looks_through_the_believed_camera(monkeypatch):
     from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
     from breakfast_cli.perception.detector import load_detector
     from breakfast_cli.sessions.teaching import see_sim_placement
-    from breakfast_cli.house.scene import load_scene
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

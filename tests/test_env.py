@@ -100,8 +100,8 @@ def test_the_observation_holds_the_robots_beliefs_not_the_truth():
 
 
 def test_bad_requests_and_options_are_one_line_errors():
-    from breakfast_cli.env import BreakfastEnv
     from breakfast_cli.base.errors import BreakfastError
+    from breakfast_cli.env import BreakfastEnv
 
     for kwargs, message in (({"robot": "android"}, "unknown robot"), ({"camera": "4k"}, "unknown camera mode"),
                             ({"max_steps": 0}, "max_steps"), ({"household": "castle"}, "unknown household")):

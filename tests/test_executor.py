@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from breakfast_cli.house.catalog import load_catalog
-from breakfast_cli.planning.planner import Step, plan
 from breakfast_cli.house.scene import load_scene
+from breakfast_cli.planning.planner import Step, plan
 from breakfast_cli.robot.navigation import BASE_RADIUS, Navigator, OccupancyGrid
 
 pytest.importorskip("pybullet")

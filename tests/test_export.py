@@ -13,9 +13,9 @@ pytest.importorskip("pybullet")
 cv2 = pytest.importorskip("cv2")
 
 from breakfast_cli.house.catalog import load_catalog  # noqa: E402
-from breakfast_cli.synthetic.export import captures  # noqa: E402
 from breakfast_cli.house.household import household_scene_path  # noqa: E402
 from breakfast_cli.house.scene import load_scene  # noqa: E402
+from breakfast_cli.synthetic.export import captures  # noqa: E402
 from breakfast_cli.world.world import open_world  # noqa: E402
 from conftest import snapshot  # noqa: E402
 

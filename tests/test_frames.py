@@ -7,8 +7,8 @@ import pytest
 
 pytest.importorskip("pybullet")
 
-from breakfast_cli.world.camera import _neighbour_max_min, render_rgbd
 from breakfast_cli.body.camera import FETCH_HEAD, FETCH_HEAD_QVGA, head_camera_pose, look_at, project
+from breakfast_cli.world.camera import _neighbour_max_min, render_rgbd
 from breakfast_cli.world.world import open_world  # noqa: E402
 
 

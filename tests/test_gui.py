@@ -278,10 +278,10 @@ def test_the_page_changes_no_run():
     import threading
     import time
 
-    from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.gui.live import Channel, LiveView, tap_detections
+    from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.house.resources import DEFAULT_SCENE, HOUSEHOLDS
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.house.household import household_scene_path
+from breakfast_cli.house.resources import DEFAULT_SCENE, HOUSEHOLDS
 from breakfast_cli.house.scene import load_scene
 
 CATALOG = load_catalog()
@@ -164,9 +164,9 @@ def test_the_renderer_shows_the_label(tmp_path, monkeypatch):
     pytest.importorskip("pybullet")
     from dataclasses import replace
 
+    from breakfast_cli.body.camera import CameraPose
     from breakfast_cli.house.catalog import Catalog
     from breakfast_cli.world.camera import NEUTRAL_LIGHT, render_rgbd
-    from breakfast_cli.body.camera import CameraPose
     from breakfast_cli.world.world import open_world
 
     monkeypatch.setenv("BREAKFAST_CACHE", str(tmp_path))

@@ -9,8 +9,8 @@ pytest.importorskip("pybullet")
 cv2 = pytest.importorskip("cv2")
 import numpy as np  # noqa: E402
 
-from breakfast_cli.house.catalog import load_catalog  # noqa: E402
 from breakfast_cli.base.errors import BreakfastError  # noqa: E402
+from breakfast_cli.house.catalog import load_catalog  # noqa: E402
 from breakfast_cli.perception.detector import load_detector  # noqa: E402
 from conftest import snapshot  # noqa: E402
 from test_perception import build_tiny_darknet  # noqa: E402

@@ -20,9 +20,9 @@ import pytest
 p = pytest.importorskip("pybullet")
 
 from breakfast_cli.house import floor_map as fm  # noqa: E402
-from breakfast_cli.robot.localisation import LikelihoodField, Localiser, ParticleFilter  # noqa: E402
-from breakfast_cli.house.scene import load_scene  # noqa: E402
 from breakfast_cli.house import geometry as house_geometry  # noqa: E402
+from breakfast_cli.house.scene import load_scene  # noqa: E402
+from breakfast_cli.robot.localisation import LikelihoodField, Localiser, ParticleFilter  # noqa: E402
 from breakfast_cli.robot.navigation import Navigator  # noqa: E402
 from breakfast_cli.robot.routes import drive_route, setup_route  # noqa: E402
 from breakfast_cli.world import world as sim_world  # noqa: E402
@@ -314,8 +314,8 @@ def test_tracking_along_a_driven_route_beats_odometry():
     """The realistic robot drives by its own estimate from the start to the milk on kitchen-1
     and on to its dining slot; the test (not the robot) compares belief and truth at every
     stop, beside dead reckoning on the same odometry."""
-    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.robot.estimator import OdometryLocaliser
+    from breakfast_cli.sessions.episode import robot_in
 
     seed = 0
     stops = []

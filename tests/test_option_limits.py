@@ -8,8 +8,8 @@ import time
 import pytest
 
 from breakfast_cli.base import outputs
-from breakfast_cli.command_line import support as cs
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line import support as cs
 from conftest import snapshot
 
 LONG = "x" * 300

@@ -61,10 +61,10 @@ def legacy_protocol(preset, seeds, days, stm_every, k):
     import tempfile
     from pathlib import Path
 
-    from breakfast_cli.sessions.app_state import AppState
     from breakfast_cli.experiments.sim_days import day_seed, sim_executor
     from breakfast_cli.memory import episodic
     from breakfast_cli.planning.serving import serve_once
+    from breakfast_cli.sessions.app_state import AppState
     from breakfast_cli.sessions.episode import default_detector
 
     base = AppState()

@@ -1,7 +1,7 @@
-from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.experiments import paper_tables as pt
-from breakfast_cli.memory.episodic import load_preset
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.house.resources import preset_path
+from breakfast_cli.memory.episodic import load_preset
 
 
 def obj(item, pe=False, me=False, ge=False, user=False):

@@ -14,12 +14,12 @@ import pytest
 pytest.importorskip("pybullet")
 cv2 = pytest.importorskip("cv2")
 
-from breakfast_cli.house.catalog import load_catalog  # noqa: E402
 from breakfast_cli.base.errors import BreakfastError  # noqa: E402
+from breakfast_cli.body.camera import head_camera_pose, look_at
+from breakfast_cli.house.catalog import load_catalog  # noqa: E402
 from breakfast_cli.perception.detector import load_detector  # noqa: E402
 from breakfast_cli.synthetic.capture import observe_table  # noqa: E402
 from breakfast_cli.world.camera import render_rgbd  # noqa: E402
-from breakfast_cli.body.camera import head_camera_pose, look_at
 from breakfast_cli.world.world import open_world  # noqa: E402
 
 CATALOG = load_catalog()

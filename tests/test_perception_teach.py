@@ -23,8 +23,8 @@ def test_teach_sim_place_stores_what_was_seen(run, home):
     assert sorted(stored["cereal-morning"]) == sorted(doc["seen"])
     # seeded: the same placement and seed sees the same
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.teaching import see_sim_placement
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.teaching import see_sim_placement
 
     cat = load_catalog()
     again = see_sim_placement(load_scene(catalog=cat), cat, ["cereal", "milk", "bowl", "spoon"], seed=1)

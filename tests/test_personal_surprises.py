@@ -8,9 +8,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.creativity import Creator, surprise
 from breakfast_cli.creativity.sampler import row_keys
+from breakfast_cli.house.catalog import load_catalog
 from conftest import snapshot
 
 CAT = load_catalog()

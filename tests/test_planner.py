@@ -1,9 +1,9 @@
 import pytest
 
-from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.planning.planner import plan
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.house.scene import load_scene
+from breakfast_cli.planning.planner import plan
 
 
 @pytest.fixture(scope="module")

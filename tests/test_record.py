@@ -208,9 +208,9 @@ def test_simulate_days_records_one_file_per_seed_and_day(run, milk_home, tmp_pat
 def test_reproduce_all_record_marks_the_report_setup_of_each_run(tmp_path):
     """reproduce all --record: the setup whose final table the report shows first is recorded, it alone
     (the report links OUT[/ROBOT-HOUSEHOLD]/recordings/seed-S-day-01.mcap)."""
-    from breakfast_cli.sessions.app_state import AppState
     from breakfast_cli.command_line.commands.reproduce_cmds import _config, _recordings
     from breakfast_cli.experiments.robot_runs import build_plan
+    from breakfast_cli.sessions.app_state import AppState
 
     state = AppState(tmp_path / "home").detached()
     config = _config("all", state, [3, 4], 2, teach=True, surprise_seeds=[3], report_pictures=True)
@@ -245,10 +245,10 @@ def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path
 
 def test_a_failing_recorder_leaves_the_run_alone_and_says_so_after(tmp_path, monkeypatch):
     """A full disk mid-run: the robot finishes its setup untouched; then the recording's error, and no file."""
-    from breakfast_cli.sessions.episode import run_setup
     from breakfast_cli.base.errors import BreakfastError
     from breakfast_cli.recording import messages
     from breakfast_cli.recording.setup import setup_outcome
+    from breakfast_cli.sessions.episode import run_setup
 
     def full_disk(*a, **k):
         raise OSError(28, "No space left on device")

@@ -16,11 +16,11 @@ p = pytest.importorskip("pybullet")
 from breakfast_cli.house.catalog import CatalogObject  # noqa: E402
 from breakfast_cli.planning.motion import (box_sampler, euclidean, interpolate_extend,  # noqa: E402
                                            plan_motion, rrt_connect)
+from breakfast_cli.body.spec import ARM_JOINTS, GRIPPER_MAX, SIDE, TUCK, WORK_TORSO  # noqa: E402
+from breakfast_cli.house.scene import Scene, Table  # noqa: E402
 from breakfast_cli.robot import grasping as G  # noqa: E402
 from breakfast_cli.robot.estimator import MocapLocaliser  # noqa: E402
 from breakfast_cli.robot.robot import Robot as Mind  # noqa: E402
-from breakfast_cli.body.spec import ARM_JOINTS, GRIPPER_MAX, SIDE, TUCK, WORK_TORSO  # noqa: E402
-from breakfast_cli.house.scene import Scene, Table  # noqa: E402
 from breakfast_cli.world.body import RobotBody  # noqa: E402
 from breakfast_cli.world.driver import serve_hardware  # noqa: E402
 from breakfast_cli.world.hardware import Hardware  # noqa: E402

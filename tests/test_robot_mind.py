@@ -85,9 +85,9 @@ def test_a_setup_never_touches_the_world_from_the_robot(monkeypatch):
 
 
 def test_calibration_never_touches_the_world_from_the_robot(monkeypatch):
-    from breakfast_cli.sessions.calibration import run_calibration
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.calibration import run_calibration
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)

@@ -8,16 +8,16 @@ import math
 import numpy as np
 import pytest
 
-from breakfast_cli.house.catalog import SHAPES, load_catalog
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.house.catalog import SHAPES, load_catalog
 from breakfast_cli.house.resources import SCENES_DIR
 from breakfast_cli.house.scene import load_scene
 from breakfast_cli.world.objects import object_parts, wall_thickness
 
 pytest.importorskip("pybullet")
 
-from breakfast_cli.world.camera import render_rgbd  # noqa: E402
 from breakfast_cli.body.camera import FETCH_HEAD, head_camera_pose, look_at, project
+from breakfast_cli.world.camera import render_rgbd  # noqa: E402
 from breakfast_cli.world.world import open_world  # noqa: E402
 
 CATALOG = load_catalog()

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from breakfast_cli.house.catalog import load_catalog
-from breakfast_cli.robot.grasping import estimate_square_yaw
 from breakfast_cli.robot.grasp_plan import plan_grasp
+from breakfast_cli.robot.grasping import estimate_square_yaw
 
 
 def _top_face(yaw: float, side: float = 0.07, n: int = 400, noise: float = 0.002, seed: int = 0):

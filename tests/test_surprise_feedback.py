@@ -13,10 +13,10 @@ import yaml
 
 from conftest import snapshot
 
-from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.creativity import learn_rules, surprise
-from breakfast_cli.memory.episodic import load_preset
+from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.house.resources import preset_path
+from breakfast_cli.memory.episodic import load_preset
 
 CAT = load_catalog()
 PAPER7 = [b.items for b in load_preset(preset_path("paper-7"), CAT)]

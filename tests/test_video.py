@@ -67,8 +67,8 @@ def test_compose_puts_the_head_view_in_its_inset_and_a_caption():
 def test_recorder_films_every_half_second_of_stepping_and_moves_nothing(tmp_path):
     """Through the body's own stepping: a frame at the start, one per 0.5 simulated s, one at
     the end; the body ends where it ends without a recorder.  Written as MP4 when the extra is there."""
-    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.recording.video import open_video
+    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.world.recorder import Recorder
     from breakfast_cli.world.world import open_world
 

@@ -14,10 +14,10 @@ from typing import Optional
 import typer
 
 from breakfast_cli import __version__
+from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.outputs import check_path_names
 from breakfast_cli.command_line.support import fail
 from breakfast_cli.sessions.app_state import AppState
-from breakfast_cli.base.outputs import check_path_names
-from breakfast_cli.base.errors import BreakfastError
 
 COMMAND_MODULES = ["memory_cmds", "serve_cmds", "creativity_cmds", "perception_cmds", "reproduce_cmds", "household_cmds",
                    "stm_sweep_cmds", "feedback_cmds", "merge_cmds", "calibrate_cmds", "gui_cmds", "record_cmds"]

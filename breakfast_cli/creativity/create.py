@@ -12,12 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.creativity.repair import Addition, Repairer
 from breakfast_cli.creativity.rules import learn_rules
 from breakfast_cli.creativity.sampler import DEFAULT_JITTER, GaussianSampler, check_jitter, row_keys
+from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.memory.encoding import encode_many
-from breakfast_cli.base.errors import BreakfastError
 
 MAX_ATTEMPTS = 20_000  # raw samples drawn per requested surprise before giving up
 # raw samples drawn at a time by surprise(), doubling from FIRST_BATCH to BATCH (any sizes give the

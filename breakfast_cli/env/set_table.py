@@ -51,8 +51,8 @@ import time
 import gymnasium
 import numpy as np
 
-from breakfast_cli.env.layout import MAX_DETECTIONS, Layout
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.env.layout import MAX_DETECTIONS, Layout
 from breakfast_cli.planning.planner import Step
 
 CAMERAS = ("qvga", "vga")
@@ -67,9 +67,9 @@ class BreakfastEnv(gymnasium.Env):
                  robot_seed: int = 0, camera: str = "qvga", max_steps: int = 100, render_mode: str | None = None,
                  catalog=None, scene=None, detect=None, camera_correction: dict | None = None):
         from breakfast_cli.house.catalog import load_catalog
+        from breakfast_cli.house.scene import load_scene
         from breakfast_cli.sessions.app_state import check_robot_seed
         from breakfast_cli.sessions.episode import check_robot
-        from breakfast_cli.house.scene import load_scene
 
         check_robot(robot)
         check_robot_seed(robot_seed)
@@ -98,9 +98,9 @@ class BreakfastEnv(gymnasium.Env):
 
     # -- episode ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        from breakfast_cli.sessions.episode import close_executor, default_detector, executor_in
         from breakfast_cli.planning.planner import plan
         from breakfast_cli.robot.executor import object_tasks
+        from breakfast_cli.sessions.episode import close_executor, default_detector, executor_in
         from breakfast_cli.world.world import open_world
 
         super().reset(seed=seed)
@@ -394,8 +394,8 @@ class BreakfastEnv(gymnasium.Env):
     def _head_view(self):
         """The head camera now, rendered apart from the robot's own frames (its own noise
         stream, not counted, not logged), so observing changes nothing the robot does."""
-        from breakfast_cli.world.camera import render_rgbd
         from breakfast_cli.body.camera import CAMERA_MODES, CameraPose
+        from breakfast_cli.world.camera import render_rgbd
 
         pose = CameraPose.from_eye_forward_up(*self._body.true_camera_pose())
         return render_rgbd(self._body.client, pose, seed=[self.world_seed, 0x0B5E, self._steps],

@@ -22,12 +22,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from breakfast_cli.house.catalog import Catalog
-from breakfast_cli.creativity.create import Creator
-from breakfast_cli.creativity.sampler import DEFAULT_JITTER, row_keys
-from breakfast_cli.memory.encoding import encode_many
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.limits import MAX_JITTERS, MAX_SAMPLES
+from breakfast_cli.creativity.create import Creator
+from breakfast_cli.creativity.sampler import DEFAULT_JITTER, row_keys
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.memory.encoding import encode_many
 
 PRESETS = ("paper-7", "large-20", "unconventional-12")
 COUNTS = ("same_as_memory", "invalid_repaired", "duplicates", "distinct_new")
@@ -45,8 +45,8 @@ DEFAULT_SWEEP = (0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3)
 
 def load_presets(names, catalog: Catalog) -> dict[str, list[tuple[str, ...]]]:
     """Item tuples of each preset, by name ('all' for the three of the paper)."""
-    from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.memory.episodic import load_preset
 
     chosen: list[str] = []
     for n in names or ["all"]:

@@ -59,8 +59,8 @@ class RunConfig:
 
 def resolve_memory(state, preset: str | None, use_home_memory: bool) -> list[dict]:
     """The breakfasts a protocol teaches: --home's memory when given without --preset, else the preset."""
-    from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.memory.episodic import load_preset
 
     if use_home_memory and state.home_option is not None and preset is None:
         memory = [b.to_json() for b in state.memory()]

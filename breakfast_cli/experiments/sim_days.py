@@ -21,8 +21,8 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
     ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there;
     ``record``: an MCAP recording of it, breakfast_cli.recording)."""
-    from breakfast_cli.sessions.episode import run_setup
     from breakfast_cli.recording.setup import setup_outcome
+    from breakfast_cli.sessions.episode import run_setup
 
     detect = detect or state.detector().detect  # the store's own model when it has one
     options = dict(state.setup_options if setup_options is None else setup_options)

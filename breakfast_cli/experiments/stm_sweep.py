@@ -30,8 +30,8 @@ from fractions import Fraction
 import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.experiments.users import MODELS, SATISFIED_TOL, Population, UserModel
 from breakfast_cli.base.limits import MAX_DAYS
+from breakfast_cli.experiments.users import MODELS, SATISFIED_TOL, Population, UserModel
 
 DISTINCT_WINDOW = 30
 PAPER_K = 5

@@ -50,8 +50,8 @@ def render_object(obj, client: int) -> bytes:
     import cv2
     import pybullet as p
 
-    from breakfast_cli.world.camera import projection_matrix, view_matrix
     from breakfast_cli.body.camera import CameraPose, Intrinsics
+    from breakfast_cli.world.camera import projection_matrix, view_matrix
     from breakfast_cli.world.objects import create_object_body
 
     body = create_object_body(obj, client, (0.0, 0.0, obj.size[2] / 2), yaw=0.5)

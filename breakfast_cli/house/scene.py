@@ -19,10 +19,10 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from breakfast_cli.house.catalog import SHAPES, Catalog, CatalogObject, Label, parse_label
 from breakfast_cli.base.errors import BreakfastError, closest
-from breakfast_cli.house.footprint import footprint, overhang, separation
 from breakfast_cli.base.yamlio import SCENE_LIMITS, check_schema, read_yaml
+from breakfast_cli.house.catalog import SHAPES, Catalog, CatalogObject, Label, parse_label
+from breakfast_cli.house.footprint import footprint, overhang, separation
 
 ROLES = ("kitchen", "dining")
 TOP_LEVEL = {"schema_version", "room", "robot", "tables", "objects", "distractors"}

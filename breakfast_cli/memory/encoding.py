@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.house.catalog import Catalog
 
 
 @dataclass(frozen=True)

@@ -15,11 +15,11 @@ import re
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
-from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.base.errors import BreakfastError, closest, twice
-from breakfast_cli.memory.store import Store
 from breakfast_cli.base.limits import MAX_BREAKFASTS
 from breakfast_cli.base.yamlio import BREAKFASTS_LIMITS, SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.memory.store import Store
 
 FILE = "memory.yaml"
 SOURCES = ("items", "preset", "sim", "image", "surprise")

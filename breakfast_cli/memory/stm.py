@@ -15,8 +15,8 @@ from datetime import datetime, timezone
 
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.limits import MAX_DAYS
-from breakfast_cli.memory.store import Store
 from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema
+from breakfast_cli.memory.store import Store
 
 FILE = "stm.json"
 DEFAULT_K = 5

@@ -21,11 +21,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
-from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema
+from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.memory import episodic, stm
 from breakfast_cli.memory.store import Store
-from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema
 
 FILE = "surprises.json"
 DEFAULT_PREFIX = "surprise"

@@ -85,8 +85,8 @@ def run_task(task: Task) -> dict:
 
 
 def _setup(task: Task) -> dict:
-    from breakfast_cli.sessions.episode import run_setup
     from breakfast_cli.recording.setup import setup_outcome
+    from breakfast_cli.sessions.episode import run_setup
 
     world = task.world
     detect = cached_detector(world.catalog, world.model_dir).detect
@@ -124,8 +124,8 @@ def write_captures(root: Path, task: Task, result: dict) -> None:
     pictures = result.get("captures") or {}
     if not pictures or task.capture_dir is None:
         return
-    from breakfast_cli.orchestration.shard_schema import Fault, check_picture_name
     from breakfast_cli.base.outputs import os_error, write_file
+    from breakfast_cli.orchestration.shard_schema import Fault, check_picture_name
 
     where = Path(root) / task.capture_dir
     try:

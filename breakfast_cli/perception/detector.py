@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.perception.detection import NMS_RADIUS, Detection, check_image, nms
 from breakfast_cli.house.resources import DATA_DIR, is_file
+from breakfast_cli.perception.detection import NMS_RADIUS, Detection, check_image, nms
 
 MODEL_DIR = DATA_DIR / "perception"
 META_FILE = "model.json"

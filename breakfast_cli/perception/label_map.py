@@ -53,8 +53,8 @@ def load_label_map(spec: str, catalog) -> LabelMap:
             raise BreakfastError(f"--label-map {spec}: the catalog {catalog.source} has none of its objects "
                                  f"({', '.join(BUILTIN[spec].values())})")
         return LabelMap(mapping, spec, True)
-    from breakfast_cli.house.resources import is_file
     from breakfast_cli.base.yamlio import read_yaml
+    from breakfast_cli.house.resources import is_file
 
     path = Path(spec)
     if not is_file(path):

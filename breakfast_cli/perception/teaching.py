@@ -66,8 +66,8 @@ def read_depth(path: Path, shape) -> np.ndarray:
 
 def default_teach_pose(scene):
     """The camera pose the robot teaches from: the dining table's approach, torso up, head at the centre."""
-    from breakfast_cli.perception.observe import TORSO
     from breakfast_cli.body.camera import head_camera_pose, look_at
+    from breakfast_cli.perception.observe import TORSO
 
     t = scene.dining
     return head_camera_pose(t.approach, *look_at(t.approach, (*t.center, t.size[2]), TORSO), TORSO)
@@ -75,8 +75,8 @@ def default_teach_pose(scene):
 
 def see_image(rgb_path: Path, depth_path: Path | None, scene, catalog, detector_spec=None, camera_json=None):
     """Labels seen in an image file (with depth for the built-in detector)."""
-    from breakfast_cli.perception.detector import load_detector
     from breakfast_cli.body.camera import FETCH_HEAD, Intrinsics
+    from breakfast_cli.perception.detector import load_detector
 
     # a loaded detector, or a spec; a missing model fails before the image is read
     det = detector_spec if hasattr(detector_spec, "detect") else load_detector(detector_spec, catalog)
@@ -97,8 +97,8 @@ def see_image(rgb_path: Path, depth_path: Path | None, scene, catalog, detector_
 def _camera_from_json(path: Path, shape):
     """Intrinsics and pose from a camera file (a detections.json from `breakfast capture`), checked:
     positive finite intrinsics, a rotation matrix and a finite position."""
-    from breakfast_cli.body.camera import CameraPose, Intrinsics
     from breakfast_cli.base.yamlio import read_json
+    from breakfast_cli.body.camera import CameraPose, Intrinsics
 
     doc = read_json(path)
     bad = BreakfastError(f"--camera {path}: not a camera file (detections.json from `breakfast capture`)")

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.perception.detection import Detection, check_image, nms
 from breakfast_cli.house.resources import is_file
+from breakfast_cli.perception.detection import Detection, check_image, nms
 
 CONF_THRESHOLD = 0.4
 NMS_IOU = 0.45

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.house.scene import Scene
 
 

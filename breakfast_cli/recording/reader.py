@@ -14,8 +14,8 @@ import os
 import stat
 from pathlib import Path
 
-from breakfast_cli.base.outputs import check_path_names
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.outputs import check_path_names
 from breakfast_cli.recording.files import require_record
 
 NS = 1e9

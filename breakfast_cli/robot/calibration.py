@@ -41,8 +41,8 @@ import numpy as np
 
 from breakfast_cli.robot.camera_correction import (camera_matrix, correction_dict, matrix_to_quat, quat_to_matrix,
                                                    rotation_angle, rotvec_to_matrix, transform)
-from breakfast_cli.robot.grasping import PlanningScene, arm_collision_fn, plan_arm, retreat
 from breakfast_cli.body.spec import BOARD_CARD, BOARD_LINK, BOARD_SQUARES, TUCK, board_corners
+from breakfast_cli.robot.grasping import PlanningScene, arm_collision_fn, plan_arm, retreat
 
 PATTERN = (BOARD_SQUARES[1] - 1, BOARD_SQUARES[0] - 1)  # OpenCV's (per row, rows): rows run along y
 MIN_VIEWS = 3  # fewer poses with the card found and there is nothing to average

@@ -86,8 +86,8 @@ class LaserLocaliser:
     def __init__(self, scene, start_pose, seed: int = 0):
         import numpy as np
 
-        from breakfast_cli.robot.localisation import Localiser
         from breakfast_cli.body.sensors import FETCH_LASER
+        from breakfast_cli.robot.localisation import Localiser
 
         self._loc = Localiser(scene, FETCH_LASER, np.random.default_rng([seed, 0xA3C1]), start_pose)
         self._period = 1.0 / FETCH_LASER.rate_hz  # a scan is there to use at the laser's rate only

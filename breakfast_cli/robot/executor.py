@@ -69,8 +69,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from breakfast_cli.house.catalog import Catalog
-from breakfast_cli.planning.planner import Step
 from breakfast_cli.house.scene import Scene
+from breakfast_cli.planning.planner import Step
 
 SLOT_TOL = 0.05  # the robot's own check of a set-down uses the scorer's tolerance
 UPRIGHT_Z_TOL = 0.025  # a set-down object whose centre sits this far from its upright height lies

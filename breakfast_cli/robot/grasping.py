@@ -36,11 +36,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from breakfast_cli.body.spec import CARRY, GRIPPER_MAX, TUCK
 from breakfast_cli.house.catalog import CatalogObject
 from breakfast_cli.planning.motion import box_sampler, euclidean, interpolate_extend, plan_motion
-from breakfast_cli.robot.robot import Robot
-from breakfast_cli.body.spec import CARRY, GRIPPER_MAX, TUCK
 from breakfast_cli.robot.grasp_plan import LIFT_UP, GraspPlan, _wrap, plan_grasp
+from breakfast_cli.robot.robot import Robot
 
 PAD_ABOVE_TCP = 0.035  # the palm's face is this far above the TCP when pointing down
 PLACE_DROP = 0.0  # set the object down on the table top before letting go (a hanging object

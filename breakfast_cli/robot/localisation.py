@@ -28,9 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from breakfast_cli.body.sensors import LaserSpec, beam_angles
 from breakfast_cli.house.floor_map import floor_grid
 from breakfast_cli.house.scene import Scene
-from breakfast_cli.body.sensors import LaserSpec, beam_angles
 
 # The estimator's beliefs, from Fetch's own navigation stack (fetch_ros, fetch_navigation/
 # config/amcl.yaml, odom_model_type "diff-corrected"): odometry noise alpha1..alpha4 = rotation

@@ -22,9 +22,9 @@ import math
 
 import numpy as np
 
-from breakfast_cli.house.geometry import table_boxes, wall_boxes
 from breakfast_cli.base.pb_client import connect_direct
 from breakfast_cli.body.spec import ARM_JOINTS, BASE_JOINTS, IK_REST, URDF
+from breakfast_cli.house.geometry import table_boxes, wall_boxes
 
 
 def _wrap(a: float) -> float:

@@ -9,8 +9,8 @@ grasping, undock, then stage and dock at the object's dining slot, wait, undock.
 
 from __future__ import annotations
 
-from breakfast_cli.robot.navigation import Navigator
 from breakfast_cli.house.scene import Scene
+from breakfast_cli.robot.navigation import Navigator
 
 WORK_PAUSE = 2.0  # simulated s docked at a table (where the robot would look and grasp)
 

@@ -77,8 +77,8 @@ def judge(body, mind, correction: dict) -> tuple[dict, dict]:
 
 def run_calibration(scene, catalog, robot_seed: int = 0, seed: int = 0, poses: int = 8) -> CalibrationReport:
     """Build the household (seeded), let the realistic robot `robot_seed` calibrate, judge it."""
-    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.robot.calibration import calibrate
+    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.world.world import open_world
 
     with open_world(scene, catalog, seed=seed) as world:

@@ -48,8 +48,8 @@ import time
 from pathlib import Path
 
 from breakfast_cli.house.catalog import Catalog
-from breakfast_cli.planning.planner import plan
 from breakfast_cli.house.scene import Scene
+from breakfast_cli.planning.planner import plan
 
 ROBOTS = ("realistic", "ideal")
 

@@ -27,8 +27,8 @@ HEAD_SETTLE_S = 0.3  # after each head move, before the frame (the head's backla
 
 def look_at_placement(world, detector, robot: str = "realistic", seed: int = 0, robot_seed: int = 0,
                       camera_correction: dict | None = None):
-    from breakfast_cli.sessions.episode import robot_in
     from breakfast_cli.perception.observe import TORSO, fuse, sweep_points
+    from breakfast_cli.sessions.episode import robot_in
 
     table = world.table(world.scene.dining.name)
     with robot_in(world, robot, seed=seed, robot_seed=robot_seed, start=table.approach,

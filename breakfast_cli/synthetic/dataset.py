@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from breakfast_cli.world.camera import render_rgbd
 from breakfast_cli.body.camera import FETCH_HEAD, Frame, Intrinsics, head_camera_pose, look_at
+from breakfast_cli.world.camera import render_rgbd
 from breakfast_cli.world.world import World
 
 MIN_VISIBLE_PX = 150  # objects showing fewer pixels are "hidden": not expected to be found

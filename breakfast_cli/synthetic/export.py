@@ -40,8 +40,8 @@ from pathlib import Path
 import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.synthetic.dataset import MIN_VISIBLE_PX, household_capture, make_capture, train_seed
 from breakfast_cli.body.camera import FETCH_HEAD
+from breakfast_cli.synthetic.dataset import MIN_VISIBLE_PX, household_capture, make_capture, train_seed
 
 FORMATS = ("yolo", "coco")
 EXPORT_FORMAT_VERSION = 1

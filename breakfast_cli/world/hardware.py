@@ -166,8 +166,8 @@ class Hardware:
 
     def camera_frame(self, mode: str = "vga"):
         """One RGB-D frame in one of the camera's output modes: "vga" 640x480, "qvga" 320x240."""
-        from breakfast_cli.world.camera import render_rgbd
         from breakfast_cli.body.camera import CAMERA_MODES, CameraPose
+        from breakfast_cli.world.camera import render_rgbd
 
         if mode not in CAMERA_MODES:
             raise ValueError(f"unknown camera mode '{mode}' (modes: {', '.join(CAMERA_MODES)})")

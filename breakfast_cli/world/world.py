@@ -35,11 +35,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.house.scene import Scene, Table
-from breakfast_cli.house.geometry import table_boxes, wall_boxes
 from breakfast_cli.base.pb_client import connect_direct
+from breakfast_cli.house.catalog import Catalog
+from breakfast_cli.house.geometry import table_boxes, wall_boxes
+from breakfast_cli.house.scene import Scene, Table
 from breakfast_cli.world.clutter import LayoutJitter, add_distractors
 from breakfast_cli.world.objects import Part, create_object_body, create_parts_body
 
@@ -149,8 +149,8 @@ class World:
         and the table."""
         import cv2
 
-        from breakfast_cli.world.camera import render_rgbd
         from breakfast_cli.body.camera import CameraPose
+        from breakfast_cli.world.camera import render_rgbd
 
         dining = self.scene.dining
         ax, ay, _ = dining.approach

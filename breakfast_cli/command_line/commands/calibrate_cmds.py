@@ -7,10 +7,10 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_SEED_OPTION
-from breakfast_cli.sessions.app_state import apply_sim_options
-from breakfast_cli.command_line.support import command, console, emit_json, get_state
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_SEED_OPTION
+from breakfast_cli.command_line.support import command, console, emit_json, get_state
+from breakfast_cli.sessions.app_state import apply_sim_options
 
 POSES_RANGE = (3, 30)
 
@@ -39,9 +39,9 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         # robot seed and household checked; the old calibration is not read: this replaces it
         apply_sim_options(state, "realistic", household, True, robot_seed, sim=False)
         check_writable(state.store)
-        from breakfast_cli.sessions.calibration import run_calibration
         from breakfast_cli.house.resources import household_label
         from breakfast_cli.robot.calibration import CalibrationError
+        from breakfast_cli.sessions.calibration import run_calibration
 
         w0 = time.monotonic()
         try:

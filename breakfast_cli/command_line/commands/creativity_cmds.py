@@ -8,11 +8,11 @@ from typing import List, Optional
 
 import typer
 
-from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, RECOVERY_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION
-from breakfast_cli.sessions.app_state import apply_sim_options
-from breakfast_cli.command_line.support import callback, command, console, emit_json, get_state, parse_seed_range
-from breakfast_cli.base.progress import progress_bar
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.progress import progress_bar
+from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, RECOVERY_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION
+from breakfast_cli.command_line.support import callback, command, console, emit_json, get_state, parse_seed_range
+from breakfast_cli.sessions.app_state import apply_sim_options
 
 FORMATS = ("text", "json", "dot", "png")
 JITTER_HELP = "Added to the covariance diagonal (default: chosen by leave-one-out recall; see docs/creativity.md)."

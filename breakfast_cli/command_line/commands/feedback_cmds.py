@@ -6,8 +6,8 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import command, console, emit_json, get_state
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line.support import command, console, emit_json, get_state
 
 WHICH_HELP = "Which pending surprise (its number), when `surprise --count N` proposed several."
 

@@ -7,8 +7,8 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION, command, get_state
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION, command, get_state
 
 TOKEN_CHARS = set("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_.~")
 MIN_TOKEN = 16

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import typer
 
-from breakfast_cli.command_line.support import command, emit_json, get_state
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line.support import command, emit_json, get_state
 
 household_app = typer.Typer(help="The catalog, scene and perception model this store belongs to.",
                             rich_markup_mode=None, no_args_is_help=True)

@@ -7,10 +7,10 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import command, console, emit_json, get_state, split_items
-from breakfast_cli.command_line.commands.perception_cmds import LABEL_MAP_HELP
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.text import plural
+from breakfast_cli.command_line.commands.perception_cmds import LABEL_MAP_HELP
+from breakfast_cli.command_line.support import command, console, emit_json, get_state, split_items
 
 memory_app = typer.Typer(help="List, show, forget and export taught breakfasts.", rich_markup_mode=None, no_args_is_help=True)
 stm_app = typer.Typer(help="The short-term memory: what was eaten on recent days.", rich_markup_mode=None, no_args_is_help=True)
@@ -83,8 +83,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Teach a breakfast option (stored in episodic memory)."""
-        from breakfast_cli.memory import episodic
         from breakfast_cli.house.resources import preset_path
+        from breakfast_cli.memory import episodic
 
         state = get_state(ctx)
         given = [o for o, v in (("--items", items), ("--from-file", from_file), ("--sim-place", sim_place),
@@ -142,8 +142,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Show one breakfast with its object LV and food-context LV."""
-        from breakfast_cli.memory.encoding import encode, food_context
         from breakfast_cli.memory import episodic
+        from breakfast_cli.memory.encoding import encode, food_context
 
         state = get_state(ctx)
         b = episodic.find(state.memory(), name)

@@ -7,8 +7,8 @@ from typing import List
 
 import typer
 
-from breakfast_cli.command_line.support import command, get_state
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line.support import command, get_state
 
 
 def _check_household(config, state, first: str) -> None:
@@ -33,11 +33,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Merge shard files into the report and JSON that one run over all their tasks gives."""
+        from breakfast_cli.base.outputs import staged_dir
         from breakfast_cli.command_line.commands.reproduce_cmds import emit_robot_doc, robot_doc, write_results
         from breakfast_cli.experiments.robot_runs import RunConfig, build_plan
         from breakfast_cli.orchestration.shards import check_same_config, merged_results, read_shard, schedule_keys
         from breakfast_cli.orchestration.tasks import write_captures
-        from breakfast_cli.base.outputs import staged_dir
 
         state = get_state(ctx)
         docs = [read_shard(p) for p in shards]  # each validated against the shard schema (shard_schema.py)

@@ -7,10 +7,10 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import command, console, emit_json, get_state
-from breakfast_cli.base.progress import progress_bar
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.progress import progress_bar
 from breakfast_cli.base.text import plural
+from breakfast_cli.command_line.support import command, console, emit_json, get_state
 
 perception_app = typer.Typer(help="Train and evaluate the object detector on synthetic RGB-D captures.",
                              rich_markup_mode=None, no_args_is_help=True)

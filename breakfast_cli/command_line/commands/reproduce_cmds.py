@@ -21,11 +21,11 @@ from breakfast_cli.command_line.support import (
     get_state,
     parse_seed_range,
 )
-from breakfast_cli.sessions.app_state import apply_sim_options
-from breakfast_cli.base.outputs import check_output_dir
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.outputs import check_output_dir
 from breakfast_cli.base.outputs import write_file
 from breakfast_cli.base.text import plural
+from breakfast_cli.sessions.app_state import apply_sim_options
 from breakfast_cli.command_line.sim_reports import (
     print_shard_written,
     print_sim_protocol,
@@ -95,8 +95,8 @@ def robot_doc(plan, results, state, out: Path | None = None, stage: Path | None 
 
 def _all_doc(config, state, t1, t2, t3, out: Path, stage: Path) -> dict:
     from breakfast_cli.experiments import creativity as cx
-    from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.memory.episodic import load_preset
 
     creativity = []
     for preset, n in (("paper-7", 50), ("large-20", 200), ("unconventional-12", 50)):
@@ -300,8 +300,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     ) -> None:
         """Every table of the paper, ours beside theirs, for each robot and household, into OUT/report.md."""
         from breakfast_cli.experiments.robot_runs import build_plan, video_name
-        from breakfast_cli.recording.files import record_name
         from breakfast_cli.orchestration.execute import engine_options, execute, shard_summary
+        from breakfast_cli.recording.files import record_name
 
         state, seeds_, cseeds = get_state(ctx), parse_seed_range(seeds, cap=MAX_SIM_SEEDS), parse_seed_range(creativity_seeds, "--creativity-seeds")
         opts = engine_options(scheduler, workers, shard, out)  # everything checked before --out is created

@@ -21,10 +21,10 @@ from breakfast_cli.command_line.support import (
     get_state,
     parse_seed_range,
 )
-from breakfast_cli.sessions.app_state import AppState, apply_sim_options
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.text import every, plural
 from breakfast_cli.command_line.sim_reports import print_shard_written, sim_protocol_doc
+from breakfast_cli.sessions.app_state import AppState, apply_sim_options
 
 VIDEO_HELP = ("With --sim: film the setup into this .gif or .mp4 (a room camera at 320x240 every 0.5 simulated s, "
               "the head view inset, the current step; .mp4 needs breakfast-cli[video]).")
@@ -126,8 +126,8 @@ def _protocol_state(state, preset: Optional[str], mode: str):
     """The store a protocol runs in (see check_protocol_store)."""
     import shutil
 
-    from breakfast_cli.memory import episodic
     from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.memory import episodic
 
     if mode == "in-place":
         if preset is not None:

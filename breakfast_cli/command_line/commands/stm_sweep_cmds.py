@@ -8,8 +8,8 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import command, console, emit_json, get_state, parse_seed_range
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line.support import command, console, emit_json, get_state, parse_seed_range
 
 DEFAULT_USERS = "habitual,variety,uniform,drifting"
 COLUMNS = (
@@ -52,8 +52,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         """Beyond the paper: the STM window k against simulated users (variety, repeats, satisfaction, ties)."""
         from breakfast_cli.experiments import stm_sweep as sw
         from breakfast_cli.experiments.users import check_users
-        from breakfast_cli.memory.episodic import load_preset
         from breakfast_cli.house.resources import preset_path
+        from breakfast_cli.memory.episodic import load_preset
 
         state = get_state(ctx)
         ks = sw.parse_k_range(k)
