@@ -237,6 +237,14 @@ def console():
     return Console()
 
 
+def titled_table(title: str, **kwargs):
+    """A rich Table at least as wide as its title: rich wraps a title to the table's width, so a
+    narrow table split its title mid-phrase even in 80 columns (the console still caps the width)."""
+    from rich.table import Table
+
+    return Table(title=title, min_width=len(title), **kwargs)
+
+
 @contextlib.contextmanager
 def progress_bar(total: int, label: str, quiet: bool):
     """A rich progress bar on a terminal; nothing when quiet (--json) or not a terminal.

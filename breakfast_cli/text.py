@@ -21,6 +21,14 @@ def one_line(text: str) -> str:
     return "".join(shown(c) for c in text)
 
 
+def yes_no(flag) -> str:
+    """The one spelling of a yes/no cell in every table and report: 'yes' or 'no' (the paper's
+    "Yes" too, when its rows are shown beside ours)."""
+    if isinstance(flag, str):
+        flag = flag.strip().lower() in ("yes", "true", "1")
+    return "yes" if flag else "no"
+
+
 def plural(n: int, word: str, many: str | None = None) -> str:
     """'1 breakfast', '0 breakfasts', '2 breakfasts' (``many`` for a word that is not word + s)."""
     return f"{n} {word if n == 1 else (many or _IRREGULAR.get(word, word + 's'))}"

@@ -91,8 +91,10 @@ def test_coco_export_of_the_cluttered_household(run, tmp_path):
     assert [c["name"] for c in doc["categories"]] == CATALOG.names
     assert [c["id"] for c in doc["categories"]] == list(range(1, len(CATALOG.names) + 1))
     images = {i["id"]: i for i in doc["images"]}
-    assert len(images) == 2 and all((out / i["file_name"]).is_file() and (out / i["depth_file"]).is_file()
-                                    for i in images.values())
+    root = out / doc["info"]["image_root"]  # file_name under the image root, as COCO readers expect
+    assert len(images) == 2 and all(Path(i["file_name"]).name == i["file_name"] and (root / i["file_name"]).is_file()
+                                    and (out / i["depth_file"]).is_file() for i in images.values())
+    assert {"description", "version"} <= set(doc["info"])
     scene = load_scene(household_scene_path("cluttered"), CATALOG)
     with open_world(scene, CATALOG, seed=0, settle=0) as world:
         caps = list(captures(world, 2, 0, "household"))
@@ -166,3 +168,21 @@ def test_an_interrupted_export_leaves_nothing_at_out(tmp_path):
         with pytest.raises(KeyboardInterrupt):
             export_dataset(world, 3, "yolo", out, progress=interrupt)
     assert list(tmp_path.iterdir()) == []  # neither OUT nor the hidden partial directory
+
+
+def test_yolo_coordinates_stay_in_the_unit_square_at_the_image_edge():
+    """An object cut by the border (its box ends on the last pixel) and a box that overhangs it:
+    every YOLO value in [0, 1], the overhang cut off at the edge."""
+    from breakfast_cli.perception.export import labelled_objects, yolo_line
+
+    w, h = 64, 48
+    mask = np.zeros((h, w), dtype=np.int32)
+    mask[30:48, 50:64] = 7  # the bottom-right corner
+    (obj,) = labelled_objects(mask, {7: "milk"})
+    assert obj["truncated"] and obj["box"] == [50, 30, 14, 18]
+    for box, right, bottom in ((obj["box"], w, h), ([50, 30, 20, 25], w, h), ([-6, -4, 10, 8], 4, 4)):
+        cls, cx, cy, bw, bh = yolo_line(3, box, w, h).split()
+        values = [float(v) for v in (cx, cy, bw, bh)]
+        assert cls == "3" and all(0.0 <= v <= 1.0 for v in values), values
+        assert (cx_right := (values[0] + values[2] / 2) * w) == pytest.approx(right, abs=1e-4), cx_right
+        assert (values[1] + values[3] / 2) * h == pytest.approx(bottom, abs=1e-4)

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.cli_support import command, console, emit_json, get_state, split_items
+from breakfast_cli.cli_support import command, console, emit_json, get_state, split_items, titled_table
 from breakfast_cli.commands.perception_cmds import LABEL_MAP_HELP
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.text import plural
@@ -22,11 +22,16 @@ def _items_table(title: str, breakfasts):
     table = Table(title=title)
     table.add_column("breakfast", style="bold")
     table.add_column("items")
-    table.add_column("source", style="dim")
-    table.add_column("origin", style="dim")
+    table.add_column("taught from", style="dim")  # one column: an accepted surprise is 'surprise', once
     for b in breakfasts:
-        table.add_row(b.name, ", ".join(b.items), b.source, b.origin)
+        table.add_row(b.name, ", ".join(b.items), taught_from(b))
     return table
+
+
+def taught_from(b) -> str:
+    """How a breakfast came to be known: its source (items, preset, sim, image), or 'surprise'
+    for an accepted surprise (whose source says the same, or how a re-taught export arrived)."""
+    return "surprise" if b.origin == "surprise" else b.source
 
 
 def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed, label_map=None):
@@ -252,16 +257,14 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if json_out:
             emit_json(doc)
             return
-        from rich.table import Table
-
         out = console()
-        days = Table(title=f"short-term memory: last {plural(short.k, 'day')} (next is day {short.next_day})")
+        days = titled_table(f"short-term memory: last {plural(short.k, 'day')} (next is day {short.next_day})")
         for col in ("day", "breakfast", "how"):
             days.add_column(col)
         for d in short.window():
             days.add_row(str(d.day), d.breakfast, d.reason)
         out.print(days)
-        eaten = Table(title="times eaten in the window")
+        eaten = titled_table("times eaten in the window")
         eaten.add_column("breakfast")
         eaten.add_column("eaten", justify="right")
         for n, c in counts.items():

@@ -14,7 +14,7 @@ from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY
                                        emit_json, get_state, parse_seed_range)
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.outputs import write_file
-from breakfast_cli.text import plural
+from breakfast_cli.text import plural, yes_no
 
 SEEDS_HELP = "Seeds, A..B: each seed is one 15-day household history."
 WORKERS_HELP = "Setups run in this many local processes (with --scheduler local: Dask workers)."
@@ -177,15 +177,16 @@ def table2_rows(rows):
 
 def table3_rows(doc):
     headers = ["seed", "breakfast option (ours)", "valid?", "repaired?", "LE", "PE", "ME", "correct"]
-    rows = [[r["seed"], ", ".join(r["items"]), "Yes" if r["valid"] else "No", "yes" if r["repaired"] else "no",
-             r["learning_error"], r["pe"], r["me"], "yes" if r["correct"] else "no"] for r in doc["rows"]]
+    rows = [[r["seed"], ", ".join(r["items"]), yes_no(r["valid"]), yes_no(r["repaired"]),
+             r["learning_error"], r["pe"], r["me"], yes_no(r["correct"])] for r in doc["rows"]]
     return headers, rows
 
 
 def paper_table3_rows():
     from breakfast_cli.experiments.paper_tables import PAPER_TABLE3
 
-    return ["paper's breakfast option", "valid?", "LE", "PE", "ME"], [list(r) for r in PAPER_TABLE3]
+    # the paper prints "Yes"; shown beside ours in our one spelling (its JSON keeps the paper's text)
+    return ["paper's breakfast option", "valid?", "LE", "PE", "ME"], [[r[0], yes_no(r[1]), *r[2:]] for r in PAPER_TABLE3]
 
 
 def summary_lines(accuracy, timing) -> list[str]:

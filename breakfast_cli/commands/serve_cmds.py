@@ -13,7 +13,7 @@ from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY
                                        ROBOT_SEED_OPTION, AppState, apply_sim_options, command, console, emit_json,
                                        get_state, parse_seed_range)
 from breakfast_cli.errors import BreakfastError
-from breakfast_cli.text import every, plural
+from breakfast_cli.text import every, plural, yes_no
 
 VIDEO_HELP = ("With --sim: film the setup into this .gif or .mp4 (a room camera at 320x240 every 0.5 simulated s, "
               "the head view inset, the current step; .mp4 needs breakfast-cli[video]).")
@@ -54,7 +54,7 @@ def print_outcome(outcome: dict) -> None:
     table = Table(title="what the robot did (scored against the simulator's ground truth)")
     for col in ("object", "result", "PE", "ME", "GE", "slot error", "seen off by", "tries"):
         table.add_column(col, overflow="fold")  # wrapped, never cut off with '…' in 80 columns
-    mark = lambda flag: "[red]yes[/red]" if flag else "no"  # noqa: E731
+    mark = lambda flag: f"[red]{yes_no(flag)}[/red]" if flag else yes_no(flag)  # noqa: E731
     for o in outcome["objects"]:
         if o["user_fetch"]:
             table.add_row(o["item"], "[dim]fetched by the user[/dim]", "", "", "", "", "", "")

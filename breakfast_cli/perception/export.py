@@ -9,7 +9,7 @@ leaves no half dataset at OUT):
     yolo:  images/NNNNNN.png  labels/NNNNNN.txt ("cls cx cy w h", normalised to the image)
            data.yaml (ultralytics), obj.names + obj.data + train.txt (Darknet)
     coco:  images/NNNNNN.png  instances.json (images, annotations with bbox [x, y, w, h] in
-           pixels, categories)
+           pixels, categories); file_name "NNNNNN.png" under info.image_root ("images")
     both:  depth/NNNNNN.png (16-bit, millimetres, 0 = no reading), cameras/NNNNNN.json
            (intrinsics and the world <- camera pose: the file `teach --camera` reads),
            export.json (what was rendered: seeds, tables, class list, the labelling rule)
@@ -44,7 +44,8 @@ from breakfast_cli.perception.dataset import MIN_VISIBLE_PX, household_capture, 
 from breakfast_cli.world.camera import FETCH_HEAD
 
 FORMATS = ("yolo", "coco")
-EXPORT_FORMAT_VERSION = 1
+COCO_IMAGE_ROOT = "images"  # instances.json's image directory, beside it
+EXPORT_FORMAT_VERSION = 2  # 2: COCO file_name relative to info.image_root (1: "images/NNNNNN.png")
 
 
 def check_format(fmt: str) -> str:
@@ -83,8 +84,14 @@ def labelled_objects(mask: np.ndarray, body_to_name: dict[int, str]) -> list[dic
 
 
 def yolo_line(cls: int, box, w: int, h: int) -> str:
+    """"cls cx cy w h", normalised, of the box's part inside the image: every value in [0, 1], as
+    YOLO trainers require (a box over the border is cut at it, as its object's visible part is)."""
     x, y, bw, bh = box
-    return f"{cls} {(x + bw / 2) / w:.6f} {(y + bh / 2) / h:.6f} {bw / w:.6f} {bh / h:.6f}"
+    x0, x1 = min(max(x, 0), w), min(max(x + bw, 0), w)
+    y0, y1 = min(max(y, 0), h), min(max(y + bh, 0), h)
+    unit = lambda v: min(max(v, 0.0), 1.0)  # noqa: E731  (and no float rounding past an edge)
+    return (f"{cls} {unit((x0 + x1) / 2 / w):.6f} {unit((y0 + y1) / 2 / h):.6f} "
+            f"{unit((x1 - x0) / w):.6f} {unit((y1 - y0) / h):.6f}")
 
 
 def _write_png(path: Path, image) -> None:
@@ -151,7 +158,7 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
                 lines = [yolo_line(cls_of[o["name"]], o["box"], w, h) for o in objs]
                 (tmp / "labels" / f"{stem}.txt").write_text("".join(line + "\n" for line in lines), encoding="utf-8")
             else:
-                coco_images.append({"id": k + 1, "file_name": f"images/{stem}.png", "width": w, "height": h,
+                coco_images.append({"id": k + 1, "file_name": f"{stem}.png", "width": w, "height": h,
                                     "depth_file": f"depth/{stem}.png", "camera_file": f"cameras/{stem}.json"})
                 for o in objs:
                     coco_anns.append({"id": len(coco_anns) + 1, "image_id": k + 1,
@@ -166,8 +173,12 @@ def export_dataset(world, images: int, fmt: str, out: Path, seed: int = 0, proto
         if fmt == "yolo":
             _write_yolo_meta(tmp, names, images, out.absolute())
         else:
+            # file_name is relative to the image root (COCO's convention: pycocotools, torchvision and
+            # detectron2 take the image directory apart), which info names, relative to instances.json
             doc = {"info": {"description": f"breakfast-cli synthetic RGB-D captures, {household} household",
-                            "version": str(EXPORT_FORMAT_VERSION)},
+                            "version": str(EXPORT_FORMAT_VERSION), "image_root": COCO_IMAGE_ROOT,
+                            "files": "file_name is relative to image_root; depth_file and camera_file to the "
+                                     "directory of instances.json; image_root too"},
                    "images": coco_images, "annotations": coco_anns,
                    "categories": [{"id": k + 1, "name": n, "supercategory": world.catalog.get(n).kind}
                                   for k, n in enumerate(names)]}
