@@ -15,12 +15,13 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 # Experiment 1: the (realistic) robot lays 15 breakfasts in the simulated household (a few minutes).
+# BREAKFAST_HOME= : the demo runs on built-in defaults, never on a store the shell names.
 demo: $(STAMP)
-	$(BIN)/breakfast simulate-days --sim --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seeds 0..0
+	BREAKFAST_HOME= $(BIN)/breakfast simulate-days --sim --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seeds 0..0
 
 # The same protocol without physics (a second).
 demo-symbolic: $(STAMP)
-	$(BIN)/breakfast simulate-days --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seed 0
+	BREAKFAST_HOME= $(BIN)/breakfast simulate-days --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seed 0
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -51,8 +51,8 @@ class AppState:
 
     ``bound``: the store's household (household.py) decides the catalog, scene and
     perception model unless an option says otherwise.  Commands that do not work on the
-    user's store (``reproduce``: the paper's presets; ``simulate-days`` without --home: a
-    temporary store) use an unbound state: the options, else the shipped files."""
+    user's store (``reproduce``: the paper's presets; ``simulate-days`` without --home or
+    $BREAKFAST_HOME: a temporary store) use an unbound state: the options, else the shipped files."""
 
     home_option: Path | None = None  # --home as given (None: env var or platform dir)
     catalog_path: Path | None = None  # --catalog as given
@@ -70,6 +70,17 @@ class AppState:
         from breakfast_cli.store import default_home
 
         return self.home_option if self.home_option is not None else default_home()
+
+    @property
+    def home_given(self) -> str | None:
+        """Who chose the store: "--home", "$BREAKFAST_HOME" (it stands in for --home on every
+        command), or None (the platform's data dir, which simulate-days does not use: it runs in a
+        temporary store then)."""
+        from breakfast_cli.store import ENV_HOME
+
+        if self.home_option is not None:
+            return "--home"
+        return f"${ENV_HOME}" if os.environ.get(ENV_HOME) else None
 
     @property
     def store(self):

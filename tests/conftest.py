@@ -27,6 +27,18 @@ def home(tmp_path, monkeypatch) -> Path:
     return h
 
 
+@pytest.fixture
+def no_home(tmp_path, monkeypatch) -> Path:
+    """Neither --home nor $BREAKFAST_HOME: the platform's data dir, moved into tmp_path (XDG)."""
+    monkeypatch.delenv("BREAKFAST_HOME", raising=False)
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "xdg-data"))
+    import platformdirs
+
+    platform = Path(platformdirs.user_data_dir("breakfast-cli", appauthor=False))
+    assert tmp_path in platform.parents
+    return platform
+
+
 class Run:
     """Invoke `breakfast ...` in-process; .json() parses stdout."""
 

@@ -54,13 +54,13 @@ def test_plural_forms(run, home, tmp_path):
     assert "1 breakfast in" in words("memory", "list")
     run("eat", "tea-time", "--stm-days", "1")
     assert "last 1 day (next" in words("stm", "show")
-    assert "1 day, STM every day" in words("simulate-days", "--days", "1", "--stm-every", "1", "--preset", "paper-7")
+    assert "1 day, STM every day" in words("simulate-days", "--days", "1", "--stm-every", "1")  # on the store's one
     assert "exported 1 breakfast to" in words("memory", "export", "--out", tmp_path / "e.yaml")
 
 
 TABLE_COMMANDS = [
     ["memory", "list"], ["memory", "show", "cereal-with-milk"], ["serve"], ["stm", "show"],
-    ["simulate-days", "--preset", "large-20", "--days", "6"], ["surprise", "--count", "3", "--explain", "--seed", "1"],
+    ["simulate-days", "--days", "6"], ["surprise", "--count", "3", "--explain", "--seed", "1"],
     ["graph"], ["reproduce", "creativity", "--seeds", "0..2"], ["reproduce", "creativity-loo", "--seeds", "0..1"],
     ["reproduce", "creativity-sweep", "--seeds", "0..1", "--jitters", "0,0.01"], ["household", "show"],
 ]

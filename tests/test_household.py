@@ -162,9 +162,9 @@ def test_simulate_days_refuses_the_mix(run, taught, args, message):
     assert snapshot(taught) == before
 
 
-def test_in_place_needs_home(run, home):
-    assert "--in-place needs --home" in run("simulate-days", "--in-place", code=2).stderr
-    assert not Path(home).exists()
+def test_in_place_needs_home(run, no_home):
+    assert "--in-place needs --home or $BREAKFAST_HOME" in run("simulate-days", "--in-place", code=2).stderr
+    assert not no_home.exists()
 
 
 def test_scene_resolution_is_one_function_with_household_choices(tmp_path, monkeypatch):

@@ -1,3 +1,6 @@
+from conftest import snapshot
+
+
 def test_protocol_contract_and_stm_days(run):
     out = run.json("simulate-days", "--days", "15", "--stm-every", "5", "--stm-days", "5", "--preset", "paper-7", "--seed", "4")
     days = out["days"]
@@ -25,9 +28,9 @@ def test_same_seed_same_days(run):
     assert a != run.json("simulate-days", "--seed", "12")
 
 
-def test_uses_a_temporary_store_unless_home_given(run, home, tmp_path):
-    run("simulate-days")
-    assert not (home / "memory.yaml").exists()
+def test_uses_a_temporary_store_unless_home_given(run, no_home, tmp_path):
+    assert run.json("simulate-days")["store"] == {"mode": "temporary", "home": None}
+    assert not no_home.exists()  # the platform's store is not where the protocol runs
     h = tmp_path / "kept"
     run("--home", h, "simulate-days", "--days", "4", "--preset", "paper-7", "--in-place")
     assert len(run.json("--home", h, "stm", "show")["window"]) == 4
@@ -38,3 +41,23 @@ def test_uses_a_temporary_store_unless_home_given(run, home, tmp_path):
 def test_table_for_people(run):
     out = run("simulate-days").stdout
     assert "times chosen by STM" in out and "honey-milk" in out
+
+
+def test_breakfast_home_stands_in_for_home(run, taught, tmp_path, monkeypatch):
+    """$BREAKFAST_HOME names the store as --home does: a copy of it, --in-place, the mix refused."""
+    run("serve", "fruit-plate")
+    before = snapshot(taught)
+    doc = run.json("simulate-days", "--days", "6")
+    assert doc["store"] == {"mode": "copy", "home": str(taught)} == run.json("--home", taught, "simulate-days",
+                                                                              "--days", "6")["store"]
+    assert doc["days"][0]["day"] == 2 and snapshot(taught) == before  # the store's log continued, on a copy
+    assert "$BREAKFAST_HOME" in run("simulate-days", "--preset", "large-20", code=2).stderr
+    assert snapshot(taught) == before
+    run("simulate-days", "--days", "3", "--in-place")
+    assert run.json("stm", "show")["next_day"] == 5
+    # a store that holds no breakfasts yet: the protocol's paper-7, in the copy only
+    fresh = tmp_path / "fresh"
+    monkeypatch.setenv("BREAKFAST_HOME", str(fresh))
+    doc = run.json("simulate-days", "--days", "3")
+    assert doc["store"] == {"mode": "copy", "home": str(fresh)} and len(doc["summary"]) == 7
+    assert not fresh.exists()

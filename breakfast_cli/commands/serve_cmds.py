@@ -92,21 +92,27 @@ STORE_FILES = ("memory.yaml", "stm.json", "household.json", "catalog.yaml", "sce
 
 
 def check_protocol_store(state, preset: Optional[str], in_place: bool, sim: bool) -> str:
-    """How a protocol treats --home (README, "simulate-days and your store"): 'temporary' (no
-    --home: a fresh store taught the preset), 'copy' (--home: a copy of it, which the run may
-    change; the store is untouched) or 'in-place' (--home --in-place: the days are appended to
-    its STM log).  --preset on a --home that holds breakfasts would mix two memories: refused."""
-    if state.home_option is None:
+    """How a protocol treats the store --home or $BREAKFAST_HOME names (README, "simulate-days and
+    your store"): 'temporary' (neither: a fresh store taught the preset), 'copy' (a copy of the
+    store, which the run may change; the store is untouched; a store that holds no breakfasts is
+    taught the preset in its copy) or 'in-place' (--in-place: the days are appended to its STM
+    log).  --preset on a store that holds breakfasts would mix two memories: refused."""
+    if preset is not None:
+        from breakfast_cli.resources import preset_path
+
+        preset_path(preset)  # an unknown preset is that, before whether it would mix
+    if state.home_given is None:
         if in_place:
-            raise BreakfastError("--in-place needs --home (without it the protocol runs in a temporary store)")
+            raise BreakfastError("--in-place needs --home or $BREAKFAST_HOME (without either the protocol runs in "
+                                 "a temporary store)")
         return "temporary"
     if in_place and sim:
         raise BreakfastError("--in-place is for the symbolic protocol: with --sim every seed runs in its own "
                              "temporary copy and --home is never written")
     if preset is not None and state.memory():
-        raise BreakfastError(f"{state.home} already holds {plural(len(state.memory()), 'breakfast')}; --preset would mix them "
-                             "with the preset's: leave --preset out to run on the store's memory, or give "
-                             "another --home")
+        raise BreakfastError(f"{state.home} ({state.home_given}) already holds {plural(len(state.memory()), 'breakfast')}; "
+                             "--preset would mix them with the preset's: leave --preset out to run on the store's "
+                             "memory, or give another --home")
     return "in-place" if in_place else "copy"
 
 
@@ -127,8 +133,9 @@ def _protocol_state(state, preset: Optional[str], mode: str):
         if mode == "temporary":
             run_state = state.with_home(Path(tmp))
             preset = preset or "paper-7"
-        else:  # a copy of --home, household and all, taken under its lock
-            state.memory()  # validated, household resolved, before the copy
+        else:  # a copy of the store, household and all, taken under its lock
+            if preset is None and not state.memory():  # validated, household resolved, before the copy
+                preset = "paper-7"  # nothing taught yet: the protocol's own breakfasts, in the copy only
             with state.store.locked():
                 for name in STORE_FILES:
                     if state.store.path(name).is_file():
@@ -215,7 +222,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         stm.check_k(stm_days)
         check_protocol(days, stm_every)
         state = get_state(ctx)
-        if state.home_option is None:  # a temporary store: the options' household, not $BREAKFAST_HOME's
+        if state.home_given is None:  # a temporary store: the options' household, not the platform store's
             state = state.detached()
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
         mode = check_protocol_store(state, preset, in_place, sim)
@@ -244,7 +251,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             return
         _print_protocol(served, table_rows, days, stm_every, stm_days, seed)
         if mode == "copy":
-            typer.echo(f"ran on a copy of {state.home}: the store is unchanged (--in-place appends the days to it)")
+            console().print(f"ran on a copy of {state.home}: the store is unchanged (--in-place appends the days to "
+                            "it)", markup=False, highlight=False)  # wrapped to the terminal, as the tables are
 
 
 def _print_protocol(served, rows, days, stm_every, k, seed) -> None:
@@ -313,9 +321,9 @@ def sim_protocol_doc(plan, results, state) -> dict:
         "contacts": sum_contacts(d.get("contacts") for run in runs for d in run),
         "objects": pt.table2(runs, state.catalog),
         "timing": pt.timing(runs),
-        # every seed runs in a temporary store of its own: --home is read, never written
-        "store": {"mode": "copy" if state.home_option is not None else "temporary",
-                  "home": str(state.home) if state.home_option is not None else None},
+        # every seed runs in a temporary store of its own: --home ($BREAKFAST_HOME) is read, never written
+        "store": {"mode": "copy" if state.home_given else "temporary",
+                  "home": str(state.home) if state.home_given else None},
         **robot_labels(state, plan.config),
     }
     if len(seeds) == 1:

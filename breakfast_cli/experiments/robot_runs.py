@@ -57,17 +57,18 @@ class RunConfig:
         return cls(**{k: tuple(v) if k in tuples else v for k, v in doc.items()})
 
 
-def resolve_memory(state, preset: str | None, use_home_memory: bool) -> list[dict]:
-    """The breakfasts a protocol teaches: --home's memory when given without --preset, else the preset."""
+def resolve_memory(state, preset: str | None, use_home_memory: bool) -> tuple[list[dict], bool]:
+    """The breakfasts a protocol teaches, and whether they are the store's: the memory of the store
+    --home or $BREAKFAST_HOME names when it holds some and no --preset is given, else the preset
+    (paper-7 by default)."""
     from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.resources import preset_path
 
-    if use_home_memory and state.home_option is not None and preset is None:
+    if use_home_memory and state.home_given and preset is None:
         memory = [b.to_json() for b in state.memory()]
-        if not memory:
-            raise BreakfastError("no breakfasts are taught in --home: pass --preset or teach some first")
-        return memory
-    return [b.to_json() for b in load_preset(preset_path(preset or "paper-7"), state.catalog)]
+        if memory:
+            return memory, True
+    return [b.to_json() for b in load_preset(preset_path(preset or "paper-7"), state.catalog)], False
 
 
 def run_config(command: str, state, seeds, days: int = 15, stm_every: int = 5, stm_days: int = 5,
@@ -84,11 +85,11 @@ def run_config(command: str, state, seeds, days: int = 15, stm_every: int = 5, s
         json.dumps(options)
     except TypeError as exc:
         raise BreakfastError(f"setup options must be JSON values ({exc})") from None
-    home_memory = use_home_memory and state.home_option is not None and preset is None
+    breakfasts, home_memory = resolve_memory(state, preset, use_home_memory)
     return RunConfig(
         command=command, seeds=tuple(seeds), days=days, stm_every=stm_every, stm_days=stm_days,
         preset=None if home_memory else (preset or "paper-7"),
-        breakfasts=tuple(resolve_memory(state, preset, use_home_memory)),
+        breakfasts=tuple(breakfasts),
         teach_seeds=tuple(teach_seeds), surprise_seeds=tuple(surprise_seeds),
         creativity_seeds=tuple(creativity_seeds), setup_options=options, report_pictures=report_pictures,
         environment={**software_versions(), **household_digests(state)},
