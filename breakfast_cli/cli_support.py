@@ -463,9 +463,11 @@ def check_output_file(path: Path, name: str) -> Path:
 
 
 # The simulated robot's options, shared by every --sim command and the robot tables.
-ROBOT_OPTION = typer.Option("realistic", "--robot", help="realistic (estimates its own pose; a per-robot camera "
+from breakfast_cli import completion  # noqa: E402  (light: the completers import what they read lazily)
+
+ROBOT_OPTION = typer.Option("realistic", "--robot", autocompletion=completion.choices(completion.ROBOTS), help="realistic (estimates its own pose; a per-robot camera "
                             "mount error) or ideal (perfect self-knowledge, for comparison).")
-HOUSEHOLD_OPTION = typer.Option(None, "--household", help="Shipped household: tidy (default) or cluttered "
+HOUSEHOLD_OPTION = typer.Option(None, "--household", autocompletion=completion.households, help="Shipped household: tidy (default) or cluttered "
                                 "(distractors, occlusion, tight spacing); --scene FILE for your own.")
 RECOVERY_OPTION = typer.Option(True, "--recovery/--no-recovery", help="Retry (after a fresh look) an empty pick, "
                                "a drop or a bad set-down.")
@@ -486,7 +488,7 @@ def apply_sim_options(state: AppState, robot: str, household: str | None, recove
     run of the realistic robot (`sim`), the store's camera calibration too (calibration_file)."""
     from breakfast_cli.household import resolve_scene_path
 
-    if robot not in ("realistic", "ideal"):
+    if robot not in completion.ROBOTS:
         raise BreakfastError(f"unknown robot '{robot}' (choices: realistic, ideal)")
     if household is not None:
         resolve_scene_path(None, None, state.scene_path, household)  # the one place --household is checked

@@ -43,3 +43,59 @@ def test_table_three_spells_yes_one_way():
     assert not {"Yes", "No", "YES", "True", "False"} & set(cells)
     text = _markdown(*ours) + _markdown(*theirs)
     assert "Yes" not in text and "| yes |" in text
+
+
+def complete(words: str, home=None) -> list[str]:
+    """What bash completion offers for the last word of ``words`` (typer's protocol, as the
+    script `breakfast --show-completion bash` installs calls it)."""
+    from typer.testing import CliRunner
+
+    from breakfast_cli.cli import app
+
+    env = {"_BREAKFAST_COMPLETE": "complete_bash", "COMP_WORDS": words, "COMP_CWORD": str(len(words.split(" ")) - 1)}
+    if home is not None:
+        env["BREAKFAST_HOME"] = str(home)
+    result = CliRunner().invoke(app, [], prog_name="breakfast", env=env)
+    assert result.exit_code == 0 and not result.stderr, result.stderr
+    return result.stdout.split()
+
+
+PAPER7 = ["milk-in-a-cup", "milk-and-banana", "cereal-with-milk", "banana-cereal", "honey-cereal", "honey-milk",
+          "fruit-plate"]
+
+
+@pytest.mark.parametrize("words, offered", [
+    ("breakfast serve ", PAPER7),
+    ("breakfast serve honey-", ["honey-cereal", "honey-milk"]),
+    ("breakfast memory show f", ["fruit-plate"]),
+    ("breakfast memory forget milk-", ["milk-in-a-cup", "milk-and-banana"]),
+    ("breakfast eat b", ["banana-cereal"]),
+    ("breakfast serve --sim --household ", ["tidy", "cluttered"]),
+    ("breakfast perception export --household c", ["cluttered"]),
+    ("breakfast serve --robot ", ["realistic", "ideal"]),
+    ("breakfast reproduce all --robot i", ["ideal"]),
+    ("breakfast graph --format ", ["text", "json", "dot", "png"]),
+    ("breakfast perception export --format ", ["yolo", "coco"]),
+])
+def test_completion_offers_names_and_choices(taught, words, offered):
+    assert complete(words) == offered
+
+
+def test_completion_reads_the_store_the_line_names(run, taught, tmp_path):
+    other = tmp_path / "other"
+    run("--home", other, "teach", "porridge", "--items", "milk,bowl,spoon")
+    assert complete(f"breakfast --home {other} serve ") == ["porridge"]
+    assert complete("breakfast serve p", home=other) == ["porridge"]
+    (other / "memory.yaml").write_text("breakfasts: [ {name: x")  # broken: nothing offered, no error in the line
+    assert complete(f"breakfast --home {other} eat ") == []
+    assert complete(f"breakfast --home {tmp_path / 'none'} serve ") == [] and not (tmp_path / "none").exists()
+
+
+def test_completed_choices_are_the_accepted_ones():
+    from breakfast_cli import completion
+    from breakfast_cli.commands.creativity_cmds import FORMATS as GRAPH_FORMATS
+    from breakfast_cli.perception.export import FORMATS
+    from breakfast_cli.resources import HOUSEHOLDS
+
+    assert completion.EXPORT_FORMATS == FORMATS and complete("breakfast graph --format ") == list(GRAPH_FORMATS)
+    assert completion.households("") == list(HOUSEHOLDS)

@@ -11,7 +11,9 @@ from typer.testing import CliRunner
 from breakfast_cli.cli import app
 
 
-def test_shell_completion_is_offered(run):
+def test_shell_completion_is_offered(run, monkeypatch):
+    # the shell named, not detected: shellingham finds none when pytest has no shell ancestor
+    monkeypatch.setenv("_TYPER_COMPLETE_TEST_DISABLE_SHELL_DETECTION", "1")
     assert "--install-completion" in run("--help").stdout
     result = CliRunner().invoke(app, ["--show-completion", "bash"], prog_name="breakfast")
     assert result.exit_code == 0 and "_BREAKFAST_COMPLETE" in result.stdout

@@ -11,6 +11,7 @@ import typer
 from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, RECOVERY_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION,
                                        apply_sim_options)
 from breakfast_cli.cli_support import callback, command, console, emit_json, get_state, parse_seed_range, progress_bar
+from breakfast_cli.completion import choices
 from breakfast_cli.errors import BreakfastError
 
 FORMATS = ("text", "json", "dot", "png")
@@ -193,7 +194,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(app, "graph", outputs={"out": "file"})
     def graph_cmd(
         ctx: typer.Context,
-        fmt: str = typer.Option("text", "--format", help="text | json | dot | png."),
+        fmt: str = typer.Option("text", "--format", help="text | json | dot | png.", autocompletion=choices(FORMATS)),
         out: Optional[Path] = typer.Option(None, "--out", help="Write to this file (needed for png)."),
         json_out: bool = typer.Option(False, "--json", help="Same as --format json."),
         rules_from: str = typer.Option("taught", "--rules-from", help=RULES_HELP),

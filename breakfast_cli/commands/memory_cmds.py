@@ -9,6 +9,7 @@ import typer
 
 from breakfast_cli.cli_support import command, console, emit_json, get_state, split_items, titled_table
 from breakfast_cli.commands.perception_cmds import LABEL_MAP_HELP
+from breakfast_cli.completion import breakfast_names
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.text import plural
 
@@ -142,7 +143,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(memory_app, "show")
     def memory_show(
         ctx: typer.Context,
-        name: str = typer.Argument(..., help="Breakfast name."),
+        name: str = typer.Argument(..., help="Breakfast name.", autocompletion=breakfast_names),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Show one breakfast with its object LV and food-context LV."""
@@ -176,7 +177,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(memory_app, "forget")
     def memory_forget(
         ctx: typer.Context,
-        name: str = typer.Argument(..., help="Breakfast name."),
+        name: str = typer.Argument(..., help="Breakfast name.", autocompletion=breakfast_names),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Forget a taught breakfast."""
@@ -220,7 +221,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(app, "eat")
     def eat(
         ctx: typer.Context,
-        name: str = typer.Argument(..., help="The taught breakfast the user ate."),
+        name: str = typer.Argument(..., help="The taught breakfast the user ate.", autocompletion=breakfast_names),
         stm_days: Optional[int] = typer.Option(None, "--stm-days", help="Set the STM window k (days)."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:

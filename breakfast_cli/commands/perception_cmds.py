@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from breakfast_cli.cli_support import progress_bar, command, console, emit_json, get_state
+from breakfast_cli.completion import EXPORT_FORMATS, choices, households
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.text import plural
 
@@ -94,7 +95,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         model_dir: Optional[Path] = typer.Option(
             None, "--model-dir", help="Model to evaluate (default: the store's, else the shipped data/perception/)."),
         household: Optional[str] = typer.Option(
-            None, "--household", help="tidy (default; random arrangements on its tables) or cluttered (as it stands)."),
+            None, "--household", help="tidy (default; random arrangements on its tables) or cluttered (as it stands).",
+            autocompletion=households),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Per-class precision/recall and 3D position error on held-out synthetic captures."""
@@ -130,11 +132,13 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     def export_cmd(
         ctx: typer.Context,
         images: int = typer.Option(..., "--images", help="Synthetic captures to render (training seeds: even)."),
-        fmt: str = typer.Option(..., "--format", help="yolo (images/, labels/, data.yaml, obj.names) or coco (instances.json)."),
+        fmt: str = typer.Option(..., "--format", help="yolo (images/, labels/, data.yaml, obj.names) or coco (instances.json).",
+                                autocompletion=choices(EXPORT_FORMATS)),
         out: Path = typer.Option(..., "--out", help="A new or empty directory for the dataset."),
         household: Optional[str] = typer.Option(
             None, "--household", help="tidy (default; random arrangements as `perception train` renders them) or "
-                                      "cluttered (the household as it stands, distractors unlabelled)."),
+                                      "cluttered (the household as it stands, distractors unlabelled).",
+            autocompletion=households),
         seed: int = typer.Option(0, "--seed", help="Base seed of the images (same seed, same files)."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:

@@ -12,6 +12,7 @@ import typer
 from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY_OPTION, ROBOT_OPTION,
                                        ROBOT_SEED_OPTION, apply_sim_options, check_output_dir, command, console,
                                        emit_json, get_state, parse_seed_range)
+from breakfast_cli.completion import ROBOTS, choices, households
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.outputs import write_file
 from breakfast_cli.text import plural, yes_no
@@ -295,9 +296,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         out: Optional[Path] = typer.Option(
             None, "--out", help="Directory for report.md, results.json and pictures (default: report); with --shard, the shard's JSON file."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON (the report is still written)."),
-        robot: Optional[str] = typer.Option(None, "--robot", help="Only this robot (default: realistic and ideal)."),
+        robot: Optional[str] = typer.Option(None, "--robot", help="Only this robot (default: realistic and ideal).",
+                                            autocompletion=choices(ROBOTS)),
         household: Optional[str] = typer.Option(
-            None, "--household", help="Only this household (default: tidy and cluttered; with --scene, that file)."),
+            None, "--household", help="Only this household (default: tidy and cluttered; with --scene, that file).",
+            autocompletion=households),
         recovery: bool = RECOVERY_OPTION,
         robot_seed: int = ROBOT_SEED_OPTION,
         video: bool = typer.Option(False, "--video", help="Film the first setup of each robot and household; "

@@ -12,6 +12,7 @@ import typer
 from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY_OPTION, ROBOT_OPTION,
                                        ROBOT_SEED_OPTION, AppState, apply_sim_options, command, console, emit_json,
                                        get_state, parse_seed_range)
+from breakfast_cli.completion import breakfast_names
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.text import every, plural, yes_no
 
@@ -150,7 +151,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(app, "serve", outputs={"captures": "dir", "video": "video", "record": "record"})
     def serve(
         ctx: typer.Context,
-        name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days."),
+        name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days.",
+                                             autocompletion=breakfast_names),
         seed: Optional[int] = typer.Option(None, "--seed", help="Seed for breaking ties between least-eaten options."),
         stm_days: Optional[int] = typer.Option(None, "--stm-days", help="STM window k in days (stored for later runs)."),
         sim: bool = typer.Option(False, "--sim", help="Have the simulated robot lay the table in the PyBullet household."),
