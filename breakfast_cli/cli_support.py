@@ -277,6 +277,48 @@ def progress_bar(total: int, label: str, quiet: bool):
         yield tick
 
 
+class _Quiet:
+    """sim_status when nothing is shown: no observer, no output."""
+
+    observers: tuple = ()
+
+    def update(self, text: str) -> None:
+        pass
+
+
+class _StepLine:
+    """A spinner on stderr with the robot's current step ("pick milk"): an observer of the run
+    (episode.py), fed the narration the executor publishes; it feeds nothing back."""
+
+    def __init__(self, status, label: str):
+        self._status, self._label = status, label
+        self.observers = (self,)
+
+    def update(self, text: str) -> None:
+        from rich.markup import escape
+
+        self._status.update(escape(f"{self._label}: {text}"))
+
+    def on_publish(self, sim_time: float, topic: str, data) -> None:
+        if topic == "narration":
+            self.update(f"{data.get('text', '') if isinstance(data, dict) else data} ({sim_time:.0f} simulated s)")
+
+
+@contextlib.contextmanager
+def sim_status(label: str, quiet: bool):
+    """A step line for one simulated setup (serve --sim, surprise --sim), seconds of silence
+    otherwise: on stderr, only when stderr is a terminal and not quiet (--json).  Yields an
+    object with ``update(text)`` and ``observers`` to hand to the run."""
+    from rich.console import Console
+
+    con = Console(stderr=True)
+    if quiet or not con.is_terminal:
+        yield _Quiet()
+        return
+    with con.status(f"{label}: building the household", spinner="dots") as status:
+        yield _StepLine(status, label)
+
+
 def split_items(text: str) -> list[str]:
     """'milk, cup' -> ['milk', 'cup'] (empty pieces kept so validation can name them)."""
     return [piece.strip() for piece in text.split(",")]

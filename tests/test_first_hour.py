@@ -99,3 +99,67 @@ def test_completed_choices_are_the_accepted_ones():
 
     assert completion.EXPORT_FORMATS == FORMATS and complete("breakfast graph --format ") == list(GRAPH_FORMATS)
     assert completion.households("") == list(HOUSEHOLDS)
+
+
+def run_with_stderr_on_a_pty(args, tty: bool = True) -> tuple[int, str, str]:
+    """`breakfast ARGS` in a fresh process whose stderr is a terminal (a pty) or a pipe; stdout
+    is a pipe.  Returns (exit code, stdout, what reached stderr)."""
+    import os
+    import pty
+    import select
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("FORCE_COLOR", "NO_COLOR", "TTY_COMPATIBLE",
+                                                            "TTY_INTERACTIVE", "FORCE_TERMINAL")}
+    env["TERM"] = "xterm-256color"
+    cmd = [sys.executable, "-m", "breakfast_cli", *args]
+    if not tty:
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+        return proc.returncode, proc.stdout, proc.stderr
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=slave, env=env)
+    os.close(slave)
+    seen = []
+    try:
+        while True:  # drain the pty while the command runs (a full pty would block it)
+            if select.select([master], [], [], 0.2)[0]:
+                try:
+                    data = os.read(master, 65536)
+                except OSError:  # EIO: the other end is closed
+                    break
+                if not data:
+                    break
+                seen.append(data)
+            elif proc.poll() is not None:
+                break
+        out = proc.stdout.read().decode()
+        proc.wait(timeout=300)
+    finally:
+        os.close(master)
+        if proc.poll() is None:
+            proc.kill()
+    return proc.returncode, out, b"".join(seen).decode("utf-8", "replace")
+
+
+@pytest.fixture
+def banana(run):
+    run("teach", "banana-only", "--items", "banana")  # the user brings it: the shortest setup there is
+    return "banana-only"
+
+
+def test_serve_sim_shows_its_step_on_a_terminal(banana):
+    code, out, err = run_with_stderr_on_a_pty(["serve", banana, "--sim"])
+    assert code == 0 and "breakfast correct" in out
+    assert "serve --sim: building the household" in err and "banana" in err  # the robot's step, as it goes
+    assert "serve --sim" not in out
+
+
+@pytest.mark.parametrize("args, tty", [(["--json"], True), ([], False)], ids=["json-on-a-terminal", "not-a-terminal"])
+def test_serve_sim_step_line_is_never_in_json_or_a_pipe(banana, args, tty):
+    import json
+
+    code, out, err = run_with_stderr_on_a_pty(["serve", banana, "--sim", *args], tty=tty)
+    assert code == 0 and err == ""
+    if args:
+        assert json.loads(out)["breakfast"] == banana

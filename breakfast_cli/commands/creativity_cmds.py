@@ -10,7 +10,8 @@ import typer
 
 from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, RECOVERY_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION,
                                        apply_sim_options)
-from breakfast_cli.cli_support import callback, command, console, emit_json, get_state, parse_seed_range, progress_bar
+from breakfast_cli.cli_support import (callback, command, console, emit_json, get_state, parse_seed_range, progress_bar,
+                                       sim_status)
 from breakfast_cli.completion import choices
 from breakfast_cli.errors import BreakfastError
 
@@ -168,9 +169,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                     where = captures / f"surprise-{i}" if captures is not None and count > 1 else captures
                     film = video.with_name(f"{video.stem}-{i}{video.suffix}") if video is not None and count > 1 else video
                     rec = record.with_name(f"{record.stem}-{i}{record.suffix}") if record is not None and count > 1 else record
-                    served.append(serve_items(state, "surprise", s.items,
-                                              execute=sim_executor(state, (seed or 0) + i - 1, where, video=film,
-                                                                   record=rec)))
+                    label = "surprise --sim" + (f" ({i} of {count})" if count > 1 else "")
+                    with sim_status(label, quiet=json_out) as status:
+                        served.append(serve_items(state, "surprise", s.items,
+                                                  execute=sim_executor(state, (seed or 0) + i - 1, where, video=film,
+                                                                       record=rec, observers=status.observers)))
                     doc = served[-1].to_json()
                     doc.pop("plan")
                     docs[i - 1] = {**doc, **docs[i - 1]}

@@ -11,7 +11,7 @@ import typer
 
 from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY_OPTION, ROBOT_OPTION,
                                        ROBOT_SEED_OPTION, AppState, apply_sim_options, command, console, emit_json,
-                                       get_state, parse_seed_range)
+                                       get_state, parse_seed_range, sim_status)
 from breakfast_cli.completion import breakfast_names
 from breakfast_cli.errors import BreakfastError
 from breakfast_cli.text import every, plural, yes_no
@@ -171,15 +171,19 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
         state = get_state(ctx)
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
-        execute = None
-        if sim:
-            from breakfast_cli.experiments.sim_days import sim_executor
-
-            execute = sim_executor(state, seed or 0, captures, video=video, record=record)
-        elif captures is not None or video is not None or record is not None:
+        if not sim and (captures is not None or video is not None or record is not None):
             flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
             raise BreakfastError(f"{flag} needs --sim")
-        served = serve_once(state, name, seed, stm_days, execute=execute)
+        with sim_status("serve --sim", quiet=json_out or not sim) as status:
+            execute = None
+            if sim:
+                from breakfast_cli.experiments.sim_days import sim_executor
+
+                status.update("loading the detector")
+                execute = sim_executor(state, seed or 0, captures, video=video, record=record,
+                                       observers=status.observers)
+                status.update("building the household")
+            served = serve_once(state, name, seed, stm_days, execute=execute)
         if json_out:
             emit_json(served.to_json())
         else:

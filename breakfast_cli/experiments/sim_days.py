@@ -17,10 +17,11 @@ def day_seed(seed: int, day: int) -> int:
 
 
 def sim_executor(state, seed: int, captures: Path | None = None, detect=None, setup_options: dict | None = None,
-                 video: Path | None = None, record: Path | None = None):
+                 video: Path | None = None, record: Path | None = None, observers=()):
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
     ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there;
-    ``record``: an MCAP recording of it, breakfast_cli.recording)."""
+    ``record``: an MCAP recording of it, breakfast_cli.recording; ``observers``: watch it, as a
+    terminal's step line does)."""
     from breakfast_cli.episode import run_setup
     from breakfast_cli.recording.setup import setup_outcome
 
@@ -31,9 +32,9 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
         labels = {"items": ",".join(items), "seed": seed, **options}
 
         def run(where):
-            return lambda observers: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
-                                               detect=detect, captures=where, video=video, observers=observers,
-                                               **options)
+            return lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
+                                          detect=detect, captures=where, video=video,
+                                          observers=[*observers, *more], **options)
 
         if captures is None:
             return setup_outcome(run(None), record, labels)
