@@ -163,3 +163,30 @@ def test_serve_sim_step_line_is_never_in_json_or_a_pipe(banana, args, tty):
     assert code == 0 and err == ""
     if args:
         assert json.loads(out)["breakfast"] == banana
+
+
+def test_reproduce_all_says_how_long_and_quick_is_one_seed_few_days(run, tmp_path):
+    """The time is stated before the work starts; --quick plans one seed of five days (shard 99/99
+    of its 17 tasks holds none, so the plan is written without a setup run)."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from breakfast_cli.cli import app
+
+    shard = tmp_path / "s.json"
+    res = CliRunner().invoke(app, ["reproduce", "all", "--quick", "--robot", "ideal", "--household", "tidy",
+                                   "--shard", "99/99", "--out", str(shard)])
+    assert res.exit_code == 0, res.stderr
+    said = res.stderr.splitlines()[0]
+    assert said.startswith("reproduce all: 1 robot and household run: 5 setups, 7 teaching trials, 5 surprises")
+    assert "expect" in said and "idle machine" in said
+    config = json.loads(shard.read_text())["config"]
+    assert (config["seeds"], config["days"], len(config["creativity_seeds"])) == ([0], 5, 10)
+    # options given win over --quick's; the full run names its size, and --json says nothing on stderr
+    res = CliRunner().invoke(app, ["reproduce", "all", "--quick", "--days", "7", "--robot", "ideal", "--household",
+                                   "tidy", "--shard", "99/99", "--out", str(shard), "--json"])
+    assert res.exit_code == 0 and res.stderr == "" and json.loads(shard.read_text())["config"]["days"] == 7
+    res = CliRunner().invoke(app, ["reproduce", "all", "--shard", "99/99", "--robot", "ideal", "--household", "tidy",
+                                   "--out", str(shard)])
+    assert "45 setups, 21 teaching trials, 5 surprises" in res.stderr

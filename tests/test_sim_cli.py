@@ -122,6 +122,10 @@ def test_reproduce_all_writes_a_report(run, tmp_path):
     assert [(r["robot"], r["household"]) for r in doc["robots"]] == [("realistic", "tidy"), ("ideal", "tidy")]
     assert doc["robot"] == "realistic" and doc["household"] == "tidy"
     assert "wall s per setup" in text and "x the paper's pace" in text  # robot time vs robot time
+    # the top report holds every table: Table III per robot beside the paper's, and the creativity summary
+    assert text.count("### Table III") == 2 and "## Table III, the paper's" in text
+    assert "## Simulated creativity experiments (2 seeds)" in text and "| per run |" in text
+    assert "Yes" not in text and "| yes |" in text
     assert len(doc["table3"]["rows"]) == 5 and all(r["valid"] for r in doc["table3"]["rows"])
     assert len(doc["table1"]["rows"]) == 7
     assert list(out.glob("*/captures/**/dining-final.png"))  # one report per robot, each with its pictures

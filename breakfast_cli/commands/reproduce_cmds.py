@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 from pathlib import Path
 from typing import Optional
@@ -10,7 +11,8 @@ from typing import Optional
 import typer
 
 from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY_OPTION, ROBOT_OPTION,
-                                       ROBOT_SEED_OPTION, apply_sim_options, check_output_dir, command, console,
+                                       ROBOT_SEED_OPTION, apply_sim_options, check_options, check_output_dir,
+                                       command, console,
                                        emit_json, get_state, parse_seed_range)
 from breakfast_cli.completion import ROBOTS, choices, households
 from breakfast_cli.errors import BreakfastError
@@ -287,12 +289,19 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(reproduce_app, "all")  # --out: a directory, or with --shard a file (checked below)
     def reproduce_all(
         ctx: typer.Context,
-        seeds: str = typer.Option("0..2", "--seeds", help=SEEDS_HELP),
-        days: int = typer.Option(15, "--days", help="Days per seed (the paper: 15)."),
+        seeds: Optional[str] = typer.Option(None, "--seeds", help=SEEDS_HELP + f" [default: {FULL['seeds']}; "
+                                            f"--quick: {QUICK['seeds']}]"),
+        days: Optional[int] = typer.Option(None, "--days", help=f"Days per seed (the paper: 15). [default: "
+                                           f"{FULL['days']}; --quick: {QUICK['days']}]"),
+        quick: bool = typer.Option(False, "--quick", help="A shorter real run (about a fifth of the time): "
+                                   f"seeds {QUICK['seeds']}, {QUICK['days']} days, creativity seeds "
+                                   f"{QUICK['creativity_seeds']} (options given still win)."),
         workers: Optional[int] = typer.Option(None, "--workers", help=WORKERS_HELP),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help=SCHEDULER_HELP),
         shard: Optional[str] = typer.Option(None, "--shard", help=SHARD_HELP),
-        creativity_seeds: str = typer.Option("0..99", "--creativity-seeds", help="Seeds for the simulated creativity experiments."),
+        creativity_seeds: Optional[str] = typer.Option(
+            None, "--creativity-seeds", help="Seeds for the simulated creativity experiments. [default: "
+            f"{FULL['creativity_seeds']}; --quick: {QUICK['creativity_seeds']}]"),
         out: Optional[Path] = typer.Option(
             None, "--out", help="Directory for report.md, results.json and pictures (default: report); with --shard, the shard's JSON file."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON (the report is still written)."),
@@ -314,6 +323,10 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         from breakfast_cli.recording.files import record_name
         from breakfast_cli.orchestration.execute import engine_options, execute, shard_summary
 
+        preset = QUICK if quick else FULL
+        seeds, days = seeds or preset["seeds"], days if days is not None else preset["days"]
+        creativity_seeds = creativity_seeds or preset["creativity_seeds"]
+        check_options({"days": days}, {})  # a --days left out took its value here, after the option checks
         state, seeds_, cseeds = get_state(ctx), parse_seed_range(seeds, cap=MAX_SIM_SEEDS), parse_seed_range(creativity_seeds, "--creativity-seeds")
         opts = engine_options(scheduler, workers, shard, out)  # everything checked before --out is created
         if video and shard is not None:
@@ -333,6 +346,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             raise BreakfastError("a shard is one robot in one household: give --robot and --household with --shard")
         configs = [(label, s, _config("all", s, seeds_, days, teach=True, surprise_seeds=seeds_[:1],
                                       creativity_seeds=cseeds, report_pictures=True)) for label, s in combos]
+        if not json_out:
+            typer.echo(expected_time_line([c for _, _, c in configs], opts, quick), err=True)
         if shard is not None:
             _, run_state, config = configs[0]
             plan, _ = execute(lambda: build_plan(config, run_state), opts, json_out)
@@ -356,7 +371,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                                          "recovery": d["recovery"], "table1": d["table1"], "table2": d["table2"],
                                          "table3": d["table3"], "report": d["report"]} for label, d in docs]}
         doc["report"] = str(out / "report.md")
-        write_file(out / "report.md", _robots_report(docs, seeds_, days, out))
+        write_file(out / "report.md", _robots_report(docs, seeds_, days, out, cseeds))
         write_results(out, doc)
         if json_out:
             emit_json(doc)
@@ -370,6 +385,37 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             for line in summary_lines(d["table1"]["accuracy"], d["table1"]["timing"]):
                 con.print(line)
         con.print(f"report written to {out / 'report.md'} (one report per robot and household beside it)")
+
+
+# reproduce all's defaults, and --quick's: one seed, five days (day 5 is an STM day), ten creativity seeds
+FULL = {"seeds": "0..2", "days": 15, "creativity_seeds": "0..99"}
+QUICK = {"seeds": "0..0", "days": 5, "creativity_seeds": "0..9"}
+
+
+def expected_time_line(configs, opts, quick: bool) -> str:
+    """What reproduce all is about to do and how long it takes, said before it starts."""
+    from breakfast_cli.experiments.robot_runs import expected_cpu_seconds, task_counts
+
+    counts = [task_counts(c) for c in configs]
+    setups, teach, surprises = (sum(c[k] for c in counts) for k in ("setup", "teach", "surprise"))
+    share = 1 / opts.shard[1] if opts.shard else 1.0
+    cpu_min = expected_cpu_seconds(configs) * share / 60
+    if opts.scheduler not in (None, "local"):
+        at_once = None  # the cluster's own workers
+    else:
+        at_once = max(1, min(opts.workers or 1, os.cpu_count() or 1))
+    what = (f"{plural(len(configs), 'robot and household run', 'robot and household runs')}: {setups} setups, "
+            f"{teach} teaching trials, {surprises} surprises"
+            + (f"; shard {opts.shard[0]}/{opts.shard[1]} runs about {share:.0%} of them" if opts.shard else ""))
+    when = (f"{_minutes(cpu_min)} of CPU, shared by the cluster's workers" if at_once is None else
+            f"expect {_minutes(cpu_min / at_once)} on {plural(at_once, 'worker')} of an idle machine "
+            f"({_minutes(cpu_min)} of CPU)")
+    hint = "" if quick or opts.shard else "; --quick runs one seed for five days in a fraction of it"
+    return f"reproduce all: {what}; {when}{hint}"
+
+
+def _minutes(m: float) -> str:
+    return f"about {m:.0f} min" if m >= 1.5 else "a minute or two" if m >= 0.75 else "under a minute"
 
 
 def robot_combinations(state, robot, household, recovery, robot_seed):
@@ -388,27 +434,35 @@ def robot_combinations(state, robot, household, recovery, robot_seed):
     return combos
 
 
-def _robots_report(docs, seeds, days, out: Path) -> str:
-    """The top report: Tables I and II for every robot and household, each beside the paper's."""
+def _robots_report(docs, seeds, days, out: Path, cseeds=()) -> str:
+    """The top report: Tables I, II and III for every robot and household, each beside the paper's,
+    and the creativity experiments (the same for every robot: they run on memory alone)."""
+    from breakfast_cli.experiments import creativity as cx
+
     parts = ["# breakfast-cli: the paper's tables, ours beside theirs, for each robot and household",
              f"{len(seeds)} seeds ({seeds[0]}..{seeds[-1]}) x {days} days of Experiment 1 on Table I's seven "
              "breakfasts per robot and household. Realistic: the robot estimates its own pose (odometry and laser) "
              "and carries a camera-mount error; ideal: perfect self-knowledge. The paper ran 15 setups on a real "
              "Fetch. Every error below emerged from physics, sensing, estimation and planning; ground truth only "
-             "scored them. Each robot and household has its full report (Table III, the creativity experiments, "
-             "pictures) beside this one."]
+             "scored them. Each robot and household has its full report (its pictures, and videos or recordings "
+             "when asked for) beside this one."]
     for label, d in docs:
         parts += [f"## {d['robot'].capitalize()} robot, {d['household']} household "
                   f"([full report]({Path(d['report']).relative_to(out).as_posix()}))",
                   "### Table I", _markdown(*table1_rows(d["table1"])),
                   "\n".join(f"- {line}" for line in summary_lines(d["table1"]["accuracy"], d["table1"]["timing"])),
-                  "### Table II", _markdown(*table2_rows(d["table2"]["rows"]))]
+                  "### Table II", _markdown(*table2_rows(d["table2"]["rows"])),
+                  "### Table III: surprises created and set up", _markdown(*table3_rows(d["table3"]))]
         films = _videos(Path(d["report"]).parent, out)
         if films:
             parts += ["### Video: its first setup", films]
         recs = _recordings(Path(d["report"]).parent, out)
         if recs:
             parts += ["### Recording: its first setup", recs]
+    parts += ["## Table III, the paper's", _markdown(*paper_table3_rows())]
+    if docs and docs[0][1].get("creativity"):
+        parts += [f"## Simulated creativity experiments ({plural(len(cseeds), 'seed')})",
+                  cx.markdown_table(docs[0][1]["creativity"])]
     return "\n\n".join(parts) + "\n"
 
 

@@ -27,6 +27,10 @@ from breakfast_cli.experiments.sim_days import day_seed
 from breakfast_cli.orchestration.tasks import SETUP, SURPRISE, TEACH, Task, World
 
 REPORT_SETUP_PICTURES = 3  # reproduce all's report shows the final table of the first three setups
+# CPU seconds a task takes, for the run time a long command states up front: a setup (and a
+# surprise's) is 7-10 CPU s in the README's "Speed: one setup" (bench/bench_exp1.py); a teaching
+# trial (`teach --sim-place`: one look at the dining table) about 1.5 CPU s
+TASK_CPU_SECONDS = {SETUP: 8.0, SURPRISE: 8.0, TEACH: 1.5}
 
 
 @dataclass(frozen=True)
@@ -152,6 +156,17 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
             tasks.append(Task(SURPRISE, seed, i, tuple(served["items"]), day_seed(seed, 500 + i), world, opts,
                               picture, where if picture else None))
     return Plan(config, memory, days, surprises, tasks)
+
+
+def task_counts(config: RunConfig) -> dict[str, int]:
+    """How many tasks of each kind a config makes (before planning: surprises as asked for)."""
+    return {SETUP: len(config.seeds) * config.days, TEACH: len(config.teach_seeds) * len(config.breakfasts),
+            SURPRISE: len(config.surprise_seeds) * config.surprise_count}
+
+
+def expected_cpu_seconds(configs) -> float:
+    """The CPU time the configs' tasks take, roughly (TASK_CPU_SECONDS)."""
+    return sum(n * TASK_CPU_SECONDS[kind] for c in configs for kind, n in task_counts(c).items())
 
 
 def _mark_report_pictures(tasks: list[Task]) -> None:
