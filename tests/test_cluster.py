@@ -55,6 +55,7 @@ def dask_cluster(tmp_path_factory):
     logs = tmp_path_factory.mktemp("dask-logs")
     env = {k: v for k, v in os.environ.items() if k not in BLAS_VARS}
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(__file__).parent), env.get("PYTHONPATH")]))
+    env["DASK_TEMPORARY_DIRECTORY"] = str(logs)  # their dask-scratch-space in the test's own directory
     port = free_port()
     address = f"tcp://{HOST}:{port}"
     procs = []
@@ -72,7 +73,8 @@ def dask_cluster(tmp_path_factory):
                                         "--idle-timeout", "600"])
         wait_for_port(port, scheduler)
         workers = [start(f"worker-{i}", ["worker", address, "--host", HOST, "--nthreads", "1", "--no-nanny",
-                                         "--no-dashboard", "--name", f"w{i}", "--death-timeout", "60"])
+                                         "--no-dashboard", "--name", f"w{i}", "--death-timeout", "60",
+                                         "--local-directory", str(logs)])
                    for i in range(2)]
         with Client(address, timeout=20, set_as_default=False) as c:
             c.wait_for_workers(2, timeout=60)
@@ -174,3 +176,33 @@ def test_local_cluster_gives_the_same_json(run, tmp_path):
     preset.write_text(FETCH_ONLY)
     args = ["simulate-days", "--sim", "--days", "2", "--seeds", "0..1", "--preset", preset]
     assert same_bytes(run.json(*args, "--scheduler", "local", "--workers", "2"), run.json(*args))
+
+
+def test_a_local_cluster_leaves_no_scratch_space_behind(tmp_path, monkeypatch):
+    """A LocalCluster the project starts keeps its workers' files in a directory of its own and
+    removes it: no dask-scratch-space in the current directory (where a `temporary-directory: .`
+    config puts it) nor in the temporary directory."""
+    import tempfile
+
+    import dask
+
+    from breakfast_cli.orchestration.dask_engine import DaskEngine
+    from breakfast_cli.orchestration.tasks import Task
+
+    cwd, tmp = tmp_path / "cwd", tmp_path / "tmp"
+    cwd.mkdir()
+    tmp.mkdir()
+    monkeypatch.chdir(cwd)
+    monkeypatch.setenv("TMPDIR", str(tmp))  # the workers' temporary directory ...
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))  # ... and this process's
+    monkeypatch.setenv("DASK_TEMPORARY_DIRECTORY", ".")  # the workers' config, as a user's may say
+    done = []
+    with dask.config.set({"temporary-directory": "."}):
+        engine = DaskEngine("local", 1)
+        try:
+            engine.run([Task("setup", 0, d, (), 0, None) for d in (1, 2)], repr,
+                       lambda task, result, error: done.append((task.index, error)))
+        finally:
+            engine.close()
+    assert sorted(done) == [(1, None), (2, None)]
+    assert list(cwd.iterdir()) == [] and list(tmp.iterdir()) == []

@@ -74,12 +74,28 @@ class DaskEngine:
         from breakfast_cli.orchestration.blas import BLAS_ENV
 
         self.cluster = None
+        self._scratch = None
         if address == "local":
+            import tempfile
+
             n = workers or os.cpu_count() or 1
-            self.cluster = distributed.LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0",
-                silence_logs=logging.CRITICAL, env=dict(BLAS_ENV))  # failures come back through futures
-            self.client = distributed.Client(self.cluster)
+            # the workers' scratch space in a directory of this run's own, removed at close: left to
+            # itself Dask makes dask-scratch-space in the temporary directory (or where its config
+            # says, often the current one) and leaves it there
+            self._scratch = tempfile.mkdtemp(prefix="breakfast-dask-")
+            import dask
+
+            try:
+                with dask.config.set({"temporary-directory": self._scratch}):  # the scheduler's, in this process
+                    self.cluster = distributed.LocalCluster(
+                        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        dashboard_address=":0", silence_logs=logging.CRITICAL,
+                        env=dict(BLAS_ENV),  # failures come back through futures
+                        local_directory=self._scratch)
+                self.client = distributed.Client(self.cluster)
+            except BaseException:
+                self._remove_scratch()
+                raise
             self.name = f"a Dask LocalCluster of {n} processes"
         else:
             from breakfast_cli.orchestration.scheduler_address import probe_scheduler
@@ -146,3 +162,11 @@ class DaskEngine:
             if self.cluster is not None:
                 with contextlib.suppress(Exception):
                     self.cluster.close()
+        self._remove_scratch()
+
+    def _remove_scratch(self) -> None:
+        if self._scratch is not None:
+            import shutil
+
+            shutil.rmtree(self._scratch, ignore_errors=True)
+            self._scratch = None

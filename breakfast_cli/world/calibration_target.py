@@ -12,10 +12,6 @@ a corner lies exactly where board_corners() says, up to a texel (0.3 mm).
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
-
 import numpy as np
 
 from breakfast_cli.robot.spec import BOARD_CARD, BOARD_SQUARE, BOARD_SQUARES
@@ -40,17 +36,16 @@ def card_texture() -> np.ndarray:
 
 def print_card(client_id: int, body_id: int, link_index: int) -> None:
     """Load the checker texture into this client and put it on the card's printed face."""
-    import cv2
+    import hashlib
+
     import pybullet as p
 
-    fd, path = tempfile.mkstemp(prefix="breakfast-card-", suffix=".png")
-    os.close(fd)
-    try:
-        cv2.imwrite(path, card_texture())
-        tex = p.loadTexture(path, physicsClientId=client_id)
-    finally:
-        with contextlib.suppress(OSError):
-            os.unlink(path)
+    from breakfast_cli.world.textures import cached_png
+
+    image = card_texture()
+    digest = hashlib.sha256(image.tobytes() + str(image.shape).encode()).hexdigest()[:12]
+    path = cached_png(f"calibration-card-{digest}.png", lambda: image, "the calibration card's texture")
+    tex = p.loadTexture(str(path), physicsClientId=client_id)
     # shape 0 is the printed quad; the card's edge (shape 1) keeps its plain colour
     p.changeVisualShape(body_id, link_index, shapeIndex=0, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1],
                         physicsClientId=client_id)

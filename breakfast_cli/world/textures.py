@@ -352,11 +352,17 @@ def cache_dir() -> Path:
 
 def texture_file(obj: CatalogObject) -> Path:
     """The PNG of the object's texture, painted now if the cache does not hold it yet."""
+    return cached_png(f"{obj.name}-{entry_digest(obj)}.png", lambda: texture_image(obj), f"the label texture of '{obj.name}'")
+
+
+def cached_png(name: str, paint, what: str) -> Path:
+    """The cache's PNG ``name`` (an RGB image that ``paint()`` makes, the same every time), written
+    once, atomically (pybullet loads textures from files; a temporary file per load would be left
+    behind by a process killed while loading)."""
     import tempfile
 
     import cv2
 
-    name = f"{obj.name}-{entry_digest(obj)}.png"
     for folder in (cache_dir(), Path(tempfile.gettempdir()) / "breakfast-cli-textures"):
         path = folder / name
         if path.is_file():
@@ -364,7 +370,7 @@ def texture_file(obj: CatalogObject) -> Path:
         try:
             folder.mkdir(parents=True, exist_ok=True)
             tmp = folder / f".{name}.{os.getpid()}.tmp.png"
-            ok, data = cv2.imencode(".png", cv2.cvtColor(texture_image(obj), cv2.COLOR_RGB2BGR))
+            ok, data = cv2.imencode(".png", cv2.cvtColor(paint(), cv2.COLOR_RGB2BGR))
             if not ok:
                 raise OSError("cv2 could not encode the texture")
             try:
@@ -377,7 +383,7 @@ def texture_file(obj: CatalogObject) -> Path:
             continue  # an unwritable cache: try the temporary directory
     from breakfast_cli.errors import BreakfastError
 
-    raise BreakfastError(f"cannot write the label texture of '{obj.name}' in {cache_dir()} or in "
+    raise BreakfastError(f"cannot write {what} in {cache_dir()} or in "
                          f"{Path(tempfile.gettempdir()) / 'breakfast-cli-textures'}: set BREAKFAST_CACHE to a "
                          "writable directory")
 
