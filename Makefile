@@ -4,12 +4,12 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install demo demo-symbolic test bench clean
+.PHONY: install demo demo-symbolic test bench docs docs-examples clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[test,cluster,video,env,gui,record]'
+	$(BIN)/python -m pip install -q -e '.[test,cluster,video,env,gui,record,docs]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -26,8 +26,17 @@ demo-symbolic: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+# The user guides as a site in site/ (mkdocs; --strict: a broken link or anchor fails).
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict
+
+# Run every example in README.md and docs/ again and write its real output in place (cogapp);
+# the tests fail while a shown output differs from what the command prints.
+docs-examples: $(STAMP)
+	$(BIN)/cog -r -I scripts README.md docs/*.md
+
 bench: $(STAMP)
 	for f in bench/bench_*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) .pytest_cache
+	rm -rf $(VENV) .pytest_cache site
