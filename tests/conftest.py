@@ -20,24 +20,6 @@ def texture_cache(tmp_path_factory):
     os.environ["BREAKFAST_CACHE"] = str(tmp_path_factory.mktemp("cache"))
 
 
-@pytest.fixture(autouse=True, scope="session")
-def session_tmpdir(tmp_path_factory):
-    """The temporary directory of the tests and every process they start (a CLI run, a pool or
-    Dask worker, a browser) is one under pytest's own, so whatever one leaves when it is killed
-    goes where pytest's tidying finds it, never loose in /tmp."""
-    import tempfile
-
-    d = tmp_path_factory.mktemp("tmp")
-    old = os.environ.get("TMPDIR"), tempfile.tempdir
-    os.environ["TMPDIR"], tempfile.tempdir = str(d), str(d)
-    yield d
-    if old[0] is None:
-        os.environ.pop("TMPDIR", None)
-    else:
-        os.environ["TMPDIR"] = old[0]
-    tempfile.tempdir = old[1]
-
-
 @pytest.fixture(autouse=True)
 def home(tmp_path, monkeypatch) -> Path:
     h = tmp_path / "home"
