@@ -18,9 +18,7 @@ stm_app = typer.Typer(help="The short-term memory: what was eaten on recent days
 
 
 def _items_table(title: str, breakfasts):
-    from rich.table import Table
-
-    table = Table(title=title)
+    table = titled_table(title)  # "N breakfasts in HOME": never split mid-path when the terminal is wide enough
     table.add_column("breakfast", style="bold")
     table.add_column("items")
     table.add_column("taught from", style="dim")  # one column: an accepted surprise is 'surprise', once
