@@ -420,7 +420,8 @@ def file_case_target(kind: str, files: dict, home: Path, scratch: Path) -> tuple
         t = scratch / "preset.yaml"
         return t, [["teach", "--from-file", str(t)], ["reproduce", "creativity", "--preset", str(t), "--seeds", "0..1",
                                                      "--samples", "20"],
-                   ["simulate-days", "--preset", str(t), "--days", "2"]]
+                   # a fresh --home: a preset on the taught home would be refused before it is read
+                   ["--home", str(scratch / "fresh"), "simulate-days", "--preset", str(t), "--days", "2"]]
     img = ["teach", "x", "--image"]
     if kind == "camera":
         t = scratch / "camera.json"

@@ -100,7 +100,9 @@ def test_dev_null_discards_and_stays_the_null_device(run, taught, tmp_path):
     assert run("graph", "--format", "png", "--out", "/dev/null").stdout.strip() == "wrote /dev/null"
     preset = tmp_path / "fetch.yaml"
     preset.write_text(FETCH_ONLY)
-    run("simulate-days", "--sim", "--days", "1", "--preset", preset, "--shard", "1/1", "--out", "/dev/null")
+    # on an empty store of its own: a preset on the taught one would mix two memories
+    run("--home", tmp_path / "empty", "simulate-days", "--sim", "--days", "1", "--preset", preset, "--shard", "1/1",
+        "--out", "/dev/null")
     assert _same_devices(devices)
 
 
