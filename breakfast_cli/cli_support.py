@@ -448,6 +448,27 @@ ROBOT_OPTION = typer.Option("realistic", "--robot", help="realistic (estimates i
                             "mount error) or ideal (perfect self-knowledge, for comparison).")
 HOUSEHOLD_OPTION = typer.Option(None, "--household", help="Shipped household: tidy (default) or cluttered "
                                 "(distractors, occlusion, tight spacing); --scene FILE for your own.")
+ROS_OPTION = typer.Option(False, "--ros", help="Have the robot at $ROS_MASTER_URI lay the table over ROS 1 (a Fetch, "
+                          "or `breakfast ros-driver`; docs/ros.md).")
+DRY_RUN_OPTION = typer.Option(False, "--dry-run", help="With --ros: connect, read the sensors, plan, and print what would "
+                              "be sent, sending nothing.")
+YES_OPTION = typer.Option(False, "--yes", help="With --ros: move without asking for a confirmation on the terminal first.")
+
+
+def check_ros_flags(ros: bool, sim: bool, dry_run: bool, yes: bool, robot: str, captures=None, video=None,
+                    record=None) -> None:
+    """--ros and its companions, before any work."""
+    if ros and sim:
+        raise BreakfastError("--ros and --sim exclude each other (--ros drives a robot over ROS; --sim the in-process one)")
+    if not ros and (dry_run or yes):
+        raise BreakfastError(f"{'--dry-run' if dry_run else '--yes'} needs --ros")
+    if ros and robot != "realistic":
+        raise BreakfastError("--ros drives a real (or simulated) Fetch: --robot ideal has no motion-capture room there")
+    if ros and (captures is not None or video is not None or record is not None):
+        flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
+        raise BreakfastError(f"{flag} needs --sim (over ROS, record with rosbag)")
+
+
 RECOVERY_OPTION = typer.Option(True, "--recovery/--no-recovery", help="Retry (after a fresh look) an empty pick, "
                                "a drop or a bad set-down.")
 ROBOT_SEED_OPTION = typer.Option(0, "--robot-seed", help="Which realistic robot (its calibration flaws are drawn "

@@ -8,7 +8,8 @@ from typing import List, Optional
 
 import typer
 
-from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, RECOVERY_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION,
+from breakfast_cli.cli_support import (DRY_RUN_OPTION, HOUSEHOLD_OPTION, RECOVERY_OPTION, ROBOT_OPTION, ROBOT_SEED_OPTION,
+                                       ROS_OPTION, YES_OPTION, check_ros_flags,
                                        apply_sim_options)
 from breakfast_cli.cli_support import callback, command, console, emit_json, get_state, parse_seed_range, progress_bar
 from breakfast_cli.errors import BreakfastError
@@ -125,19 +126,31 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         household: Optional[str] = HOUSEHOLD_OPTION,
         recovery: bool = RECOVERY_OPTION,
         robot_seed: int = ROBOT_SEED_OPTION,
+        ros: bool = ROS_OPTION,
+        dry_run: bool = DRY_RUN_OPTION,
+        yes: bool = YES_OPTION,
     ) -> None:
         """Create a breakfast never taught: sample the Gaussian of memory, repair it by the learned rules.
         The proposal is remembered: answer it with `surprise accept` or `surprise reject`."""
         if ctx.invoked_subcommand is not None:
             if seed is not None or count != 1 or json_out or explain or jitter is not None or sim or captures or video \
-                    or record or rules_from != "taught" or robot != "realistic" or household or not recovery or robot_seed:
+                    or record or rules_from != "taught" or robot != "realistic" or household or not recovery or robot_seed \
+                    or ros or dry_run or yes:
                 raise BreakfastError(f"options of `surprise` go without `{ctx.invoked_subcommand}` (put them after it if it has them)")
             return
         from breakfast_cli.creativity import surprise
         from breakfast_cli.memory import surprises as feedback
 
         state = get_state(ctx)
+        check_ros_flags(ros, sim, dry_run, yes, robot, captures, video, record)
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
+        if ros and count != 1:
+            raise BreakfastError("--ros sets up one surprise at a time (leave --count out)")
+        ros_execute = None
+        if ros:
+            from breakfast_cli.ros_mind import ros_executor
+
+            ros_execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes)
         if count < 1:
             raise BreakfastError(f"--count must be at least 1 (got {count})")
         if captures is not None and not sim:
@@ -173,6 +186,18 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                     doc = served[-1].to_json()
                     doc.pop("plan")
                     docs[i - 1] = {**doc, **docs[i - 1]}
+            if ros_execute is not None:
+                from breakfast_cli.ros_mind import serve_dry
+                from breakfast_cli.serving import serve_items
+
+                done, dry = serve_dry(lambda: serve_items(state, "surprise", found[0].items, execute=ros_execute))
+                if dry is not None:  # nothing served, nothing proposed
+                    emit_json({**docs[0], **dry}) if json_out else _print_surprise(console(), 0, found[0], explain, seed)
+                    return
+                served.append(done)
+                doc = done.to_json()
+                doc.pop("plan")
+                docs[0] = {**doc, **docs[0]}
             feedback.propose(store, [(s.items, served[i].day if served else None) for i, s in enumerate(found)])
         if json_out:
             emit_json(docs[0] if count == 1 else docs)
@@ -184,7 +209,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                 from breakfast_cli.commands.serve_cmds import print_outcome
 
                 out.print(f"day {served[i - 1].day}: the robot sets it up")
-                print_outcome(served[i - 1].outcome)
+                print_outcome(served[i - 1].outcome)  # over --ros: what the robot believes it did
         which = " --which N" if count > 1 else ""
         out.print(f"[dim]answer with `breakfast surprise accept{which} [--name NAME]` or `breakfast surprise reject{which}`[/dim]")
 

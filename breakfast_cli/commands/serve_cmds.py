@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY_OPTION, ROBOT_OPTION,
+from breakfast_cli.cli_support import (DRY_RUN_OPTION, HOUSEHOLD_OPTION, MAX_SIM_SEEDS, ROS_OPTION, YES_OPTION, check_ros_flags, RECOVERY_OPTION, ROBOT_OPTION,
                                        ROBOT_SEED_OPTION, AppState, apply_sim_options, command, console, emit_json,
                                        get_state, parse_seed_range)
 from breakfast_cli.errors import BreakfastError
@@ -51,10 +51,12 @@ def print_outcome(outcome: dict) -> None:
     from rich.table import Table
 
     out = console()
-    table = Table(title="what the robot did (scored against the simulator's ground truth)")
+    believed = outcome.get("scored_by") == "robot"  # over --ros: no ground truth on the mind's side
+    table = Table(title="what the robot believes it did (the robot's driver scores it)" if believed else
+                  "what the robot did (scored against the simulator's ground truth)")
     for col in ("object", "result", "PE", "ME", "GE", "slot error", "seen off by", "tries"):
         table.add_column(col, overflow="fold")  # wrapped, never cut off with '…' in 80 columns
-    mark = lambda flag: "[red]yes[/red]" if flag else "no"  # noqa: E731
+    mark = lambda flag: "?" if flag is None else "[red]yes[/red]" if flag else "no"  # noqa: E731
     for o in outcome["objects"]:
         if o["user_fetch"]:
             table.add_row(o["item"], "[dim]fetched by the user[/dim]", "", "", "", "", "", "")
@@ -66,7 +68,7 @@ def print_outcome(outcome: dict) -> None:
                       cm(o.get("perceived_error_m")), tries)
     out.print(table)
     r = outcome.get("robot")
-    if r:
+    if r and "localisation_error_m" in r:
         loc = r["localisation_error_m"]
         out.print(f"{r['kind']} robot in the {r['household']} household: it believed itself "
                   f"{100 * loc['mean']:.1f} cm off on average (at most {100 * loc['max']:.1f} cm) at its looks and "
@@ -155,12 +157,17 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         household: Optional[str] = HOUSEHOLD_OPTION,
         recovery: bool = RECOVERY_OPTION,
         robot_seed: int = ROBOT_SEED_OPTION,
+        ros: bool = ROS_OPTION,
+        dry_run: bool = DRY_RUN_OPTION,
+        yes: bool = YES_OPTION,
     ) -> None:
-        """Serve a breakfast: print the task plan (or, with --sim, execute it) and log the day in STM."""
+        """Serve a breakfast: print the task plan (or, with --sim, execute it; with --ros, on a robot over ROS)
+        and log the day in STM."""
         from breakfast_cli.memory import stm
         from breakfast_cli.serving import serve_once
 
         state = get_state(ctx)
+        check_ros_flags(ros, sim, dry_run, yes, robot, captures, video, record)
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
         execute = None
         if sim:
@@ -170,7 +177,16 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         elif captures is not None or video is not None or record is not None:
             flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
             raise BreakfastError(f"{flag} needs --sim")
-        served = serve_once(state, name, seed, stm_days, execute=execute)
+        if ros:
+            from breakfast_cli.ros_mind import ros_executor, serve_dry
+
+            execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes)
+            served, dry = serve_dry(lambda: serve_once(state, name, seed, stm_days, execute=execute))
+            if dry is not None:
+                emit_json(dry) if json_out else None
+                return
+        else:
+            served = serve_once(state, name, seed, stm_days, execute=execute)
         if json_out:
             emit_json(served.to_json())
         else:

@@ -29,6 +29,23 @@ from breakfast_cli.port.channel import RemoteError
 ARM = ("shoulder_pan", "shoulder_lift", "upperarm_roll", "elbow_flex", "forearm_roll", "wrist_flex", "wrist_roll")
 SENSED = ARM + ("torso_lift", "head_pan", "head_tilt", "l_finger", "r_finger")
 
+# The gripper action's stall rule, as ros_controllers' gripper_action_controller states it: a
+# gripper off its goal by more than goal_tolerance (0.01 m of the gap, its default) and not
+# moving is stalled.  Its default stall_velocity_threshold is 0.001 m/s; a held object's
+# simulated contacts creep at up to a few mm/s while the arm swings it, and a closing finger
+# moves at 0.1 m/s (the command's max_velocity), so "not moving" here is under 0.01 m/s.
+# "effort" is the fingers' mean motor force, N.
+STALL_VELOCITY, GOAL_TOLERANCE = 0.01, 0.01
+
+
+def gripper_state_of(gap: float, speed: float, effort: float, goal_gap: float | None) -> dict:
+    """The gripper action's feedback from the fingers' gap (m), fastest finger speed (m/s) and
+    effort (N), against the gap the last goal asked for (None: no goal, the fingers slack)."""
+    off = abs(gap - goal_gap) if goal_gap is not None else 0.0
+    return {"position": float(gap), "effort": float(effort),
+            "stalled": bool(goal_gap is not None and off > GOAL_TOLERANCE and speed < STALL_VELOCITY),
+            "reached_goal": bool(goal_gap is not None and off <= GOAL_TOLERANCE)}
+
 
 class NoSuchSensor(RuntimeError):
     pass

@@ -36,16 +36,9 @@ import dataclasses
 
 import numpy as np
 
-from breakfast_cli.port.fetch import SENSED, NoSuchSensor
+from breakfast_cli.port.fetch import SENSED, NoSuchSensor, gripper_state_of
 from breakfast_cli.world.body import RobotBody
 
-# The gripper action's stall rule, as ros_controllers' gripper_action_controller states it: a
-# gripper off its goal by more than goal_tolerance (0.01 m of the gap, its default) and not
-# moving is stalled.  Its default stall_velocity_threshold is 0.001 m/s; a held object's
-# simulated contacts creep at up to a few mm/s while the arm swings it, and a closing finger
-# moves at 0.1 m/s (the command's max_velocity), so "not moving" here is under 0.01 m/s.
-# "effort" is the fingers' mean motor force, N.
-STALL_VELOCITY, GOAL_TOLERANCE = 0.01, 0.01
 
 __all__ = ["Hardware", "NoSuchSensor"]
 
@@ -128,10 +121,7 @@ class Hardware:
         reached_goal (within the goal tolerance)."""
         width, speed, effort = self._body.gripper_reading()
         goal = self._gripper_goal
-        off = abs(width - goal[0]) if goal is not None else 0.0
-        stalled = goal is not None and off > GOAL_TOLERANCE and speed < STALL_VELOCITY
-        return {"position": float(width), "effort": float(effort), "stalled": bool(stalled),
-                "reached_goal": bool(goal is not None and off <= GOAL_TOLERANCE)}
+        return gripper_state_of(width, speed, effort, None if goal is None else goal[0])
 
     def joint_limits(self, names) -> dict[str, tuple[float, float]]:
         return {n: tuple(self._body.limits[n]) for n in names}
