@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install demo demo-symbolic test bench clean
+.PHONY: install ros demo demo-symbolic test bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -12,7 +12,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q -e '.[test,cluster,video,env,gui,record]'
 	touch $(STAMP)
 
-install: $(STAMP)
+install: $(STAMP) ros
+
+# ROS 1 for --ros and its tests: Debian's packages installed when missing (as root, as CI runs),
+# linked into the venv, control_msgs generated with genpy (breakfast_cli/ros_msgs/build.py).
+# Without root or apt-get it says what to install, and the ROS tests skip.
+ros: $(STAMP)
+	$(BIN)/python -m breakfast_cli.ros_msgs.build --apt
 
 # Experiment 1: the (realistic) robot lays 15 breakfasts in the simulated household (a few minutes).
 demo: $(STAMP)
@@ -22,7 +28,7 @@ demo: $(STAMP)
 demo-symbolic: $(STAMP)
 	$(BIN)/breakfast simulate-days --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seed 0
 
-test: $(STAMP)
+test: $(STAMP) ros
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -362,6 +362,7 @@ class SimulatedFetch:
                "real_time_factor": round(self.sim_seconds / max(self.wall_seconds, 1e-9), 3),
                "published": dict(self.sent),
                "rates_hz": {k: round(v / max(self.wall_seconds, 1e-9), 1) for k, v in self.sent.items()},
+               "rates_sim_hz": {k: round(v / max(self.sim_seconds, 1e-9), 1) for k, v in self.sent.items()},
                "received": self.received, "robot": self.info}
         if self.report is None:
             return {"scored": False, **doc}

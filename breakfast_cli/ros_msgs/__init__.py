@@ -9,8 +9,6 @@
 
 from __future__ import annotations
 
-from breakfast_cli.ros_msgs.build import DEBIAN_PACKAGES
-
 
 def ros_missing() -> str | None:
     """Why ROS 1 cannot be used from this Python (None when it can)."""
@@ -29,6 +27,7 @@ def ros_missing() -> str | None:
 
 def require_ros() -> None:
     from breakfast_cli.errors import BreakfastError
+    from breakfast_cli.ros_msgs.build import DEBIAN_PACKAGES
 
     why = ros_missing()
     if why is not None:

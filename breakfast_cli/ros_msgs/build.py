@@ -1,6 +1,7 @@
 """Make Debian's ROS 1 Python packages visible to this virtualenv and generate control_msgs.
 
-    python -m breakfast_cli.ros_msgs.build        # `make install` runs it (a no-op without ROS)
+    python -m breakfast_cli.ros_msgs.build [--apt]  # `make install` runs it with --apt: the Debian
+                                                    # packages installed first when missing (as root)
 
 Debian packages ROS 1 (rospy, actionlib, the common message packages) for its own Python
 3.11 in /usr/lib/python3/dist-packages; the venv's Python is the same minor version, so the
@@ -110,7 +111,37 @@ def generate_control_msgs(out: Path) -> None:
     shutil.rmtree(tmp)
 
 
+def missing_debs() -> list[str]:
+    import subprocess
+
+    if not shutil.which("dpkg-query"):
+        return list(DEBIAN_PACKAGES)
+    out = subprocess.run(["dpkg-query", "-W", "-f=${Package} ${Status}\n", *DEBIAN_PACKAGES], capture_output=True,
+                         text=True).stdout
+    installed = {line.split()[0] for line in out.splitlines() if line.endswith("install ok installed")}
+    return [p for p in DEBIAN_PACKAGES if p not in installed]
+
+
+def install_debs() -> None:
+    """apt-get install the ROS packages that are missing, when this runs as root (CI does)."""
+    import subprocess
+
+    missing = missing_debs()
+    if not missing:
+        return
+    if os.geteuid() != 0 or not shutil.which("apt-get"):
+        print(f"ROS 1 is missing ({len(missing)} Debian packages); as root: apt-get install {' '.join(missing)}")
+        return
+    print(f"installing ROS 1 from Debian: {' '.join(missing)}")
+    env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+    subprocess.run(["apt-get", "update", "-qq"], check=True, env=env)
+    subprocess.run(["apt-get", "install", "-y", "-qq", "--no-install-recommends", *missing], check=True, env=env,
+                   stdout=subprocess.DEVNULL)
+
+
 def main(argv=None) -> int:
+    if "--apt" in (argv or []):
+        install_debs()
     if not (DEBIAN / "rospy").is_dir():
         print("ROS 1 is not installed: the --ros commands and tests are off "
               f"(apt-get install {' '.join(DEBIAN_PACKAGES)})")
