@@ -307,3 +307,23 @@ def test_ros_options_are_checked_first(run, args, says):
     result = run(*args, code=2)
     assert says in result.stderr
     assert not (Path(os.environ["BREAKFAST_HOME"]) / "stm.json").exists()
+
+
+def test_ctrl_c_stops_the_base_and_logs_nothing(graph):
+    _teach(graph)
+    before = _store(graph)
+    driver = graph.driver()
+    listener = graph.start(["rostopic", "echo", "-p", "/cmd_vel"], "cmd_vel")
+    serve = graph.breakfast("serve", "milk-in-a-cup", "--ros", "--yes", "--json")
+    graph.wait(lambda: any(_moving(r) for r in _twists(graph)), 90, "the mind's first twist")
+    time.sleep(1.0)
+    serve.send_signal(signal.SIGINT)
+    serve.wait(30)
+    assert serve.returncode == 130, graph.read("serve", "err")
+    assert "Traceback" not in graph.read("serve", "err")
+    time.sleep(0.5)
+    _stop(listener, signal.SIGINT)
+    assert not _moving(_twists(graph)[-1])
+    truth = graph.stop_driver(driver)
+    assert not truth["scored"]  # no report: the mind stopped before it had one
+    assert _store(graph) == before
