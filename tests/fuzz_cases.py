@@ -185,9 +185,10 @@ def leaf_commands():
 
 
 # Commands that do minutes of work when every value is valid: fuzzed only with at least one
-# hostile value of an option that is checked before any work starts.
+# hostile value of an option that is checked before any work starts (--ros and ros-driver would
+# also talk to whatever ROS master answers: never with valid values)
 HEAVY_WORDS = ("--sim", "--sim-place", "--image", "capture", "train", "eval", "table1", "table2", "table3", "all",
-               "creativity-sweep")
+               "creativity-sweep", "--ros", "ros-driver")
 PRECHECKED = {"seed": "-1", "days": "0", "workers": "0", "images": "0", "views": "0", "count": "0",
               "stm_days": "0", "samples": "0", "loo_samples": "0", "seeds": "-1..2", "captures": "/dev/null/x",
               "out": "/dev/null/x", "model_dir": "/dev/null/x", "plot": "/dev/null/x"}
