@@ -91,8 +91,9 @@ def main() -> None:
     args = ap.parse_args()
     from breakfast_cli.ros_msgs import ros_missing
 
-    if ros_missing():
-        raise SystemExit(f"bench_ros: {ros_missing()}")
+    if ros_missing():  # `make bench` runs on: a machine without ROS skips this one
+        print(f"bench_ros: skipped, {ros_missing()}")
+        return
     with tempfile.TemporaryDirectory(prefix="bench-ros-") as tmp:
         port = free_port()
         env = {**os.environ, "ROS_MASTER_URI": f"http://127.0.0.1:{port}", "ROS_IP": "127.0.0.1",
