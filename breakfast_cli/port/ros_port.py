@@ -78,6 +78,7 @@ class RosFetchPort:
         self._closed = False
         self._dt = 1.0 / 120
         self._last: dict[str, float] = {}  # topic -> wall time of its latest message
+        self._stamp: dict[str, float] = {}  # topic -> the robot's stamp on its latest message
         self._msg: dict[str, object] = {}
         self._scans = 0
         self._frames = 0
@@ -153,9 +154,12 @@ class RosFetchPort:
         return limits
 
     def _keep(self, topic: str, msg) -> None:
+        stamp = msg.clock if topic == F.CLOCK else getattr(getattr(msg, "header", None), "stamp", None)
         with self._lock:
             self._msg[topic] = msg
             self._last[topic] = time.monotonic()
+            if stamp is not None:
+                self._stamp[topic] = stamp.to_sec()
         cam = self._camera
         if cam is not None and topic in (F.RGB, F.DEPTH):
             cam[1].setdefault(msg.header.stamp.to_nsec(), {})[topic] = msg
@@ -166,12 +170,20 @@ class RosFetchPort:
         with self._lock:
             return [t for t in self._watched if now - self._last.get(t, now) > STALE_AFTER]
 
+    def _newer_than(self, mark: float) -> bool:
+        """Every watched topic has sent a message the robot stamped after `mark` (one delivered
+        late from before the halt is not a sign of life)."""
+        with self._lock:
+            return all(self._stamp.get(t, 0.0) > mark for t in self._watched)
+
     def _watch(self) -> None:
         while not self._closed:
             time.sleep(WATCHDOG_PERIOD)
             stale = self._stale()
             if stale and self._halted is None and self._fault is None:
-                self._halted = (time.monotonic(), stale)
+                with self._lock:  # the robot's latest time: it resumes on messages newer than that
+                    mark = max(self._stamp.values(), default=0.0)
+                self._halted = (time.monotonic(), stale, mark)
                 self._stop_all()
             elif (self._halted is None and self._fault is None and self._want != (0.0, 0.0)
                   and time.monotonic() - self._twist_sent > TWIST_PERIOD):
@@ -200,11 +212,12 @@ class RosFetchPort:
             raise RobotStopped("the ROS node was shut down")
         if self._halted is None:
             return
-        since, stale = self._halted
-        while self._stale():
+        since, stale, mark = self._halted
+        while self._stale() or not self._newer_than(mark):
             if time.monotonic() - since > STALE_AFTER + RESUME_WITHIN:
-                self._fault = (f"no {', '.join(stale)} for {STALE_AFTER + RESUME_WITHIN:.1f} s (the base was stopped "
-                               f"{STALE_AFTER} s after the last message)")
+                silent = self._stale() or stale  # what is silent now (the first to go may have been one)
+                self._fault = (f"no {', '.join(silent)} for {STALE_AFTER + RESUME_WITHIN:.1f} s (the base was "
+                               f"stopped {STALE_AFTER} s after the last message)")
                 raise RobotStopped(self._fault)
             time.sleep(0.01)
         self._halted = None  # the sensors are back: what was moving moves on
