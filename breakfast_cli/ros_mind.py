@@ -152,8 +152,9 @@ def _dry_run(state, port, steps, seed: int, out) -> dict:
             "sent": 0}
 
 
-def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False):
-    """An ``execute(items, steps)`` for serving: the mind on the robot at $ROS_MASTER_URI."""
+def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, json_out: bool = False):
+    """An ``execute(items, steps)`` for serving: the mind on the robot at $ROS_MASTER_URI (a dry
+    run's lines go to stdout, or to stderr beside --json's document)."""
     check_ros_options(yes, dry_run)
 
     def execute(items, steps):
@@ -162,7 +163,7 @@ def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False):
         from breakfast_cli.port.ros_port import RobotStopped, RosFetchPort
 
         w0, c0 = time.monotonic(), time.process_time()
-        out = sys.stderr if dry_run else sys.stdout
+        out = sys.stderr if json_out else sys.stdout
         from breakfast_cli.resources import household_label
 
         info = {"kind": "realistic", "household": household_label(state.scene.source), "robot_seed": None,

@@ -150,7 +150,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if ros:
             from breakfast_cli.ros_mind import ros_executor
 
-            ros_execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes)
+            ros_execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out)
         if count < 1:
             raise BreakfastError(f"--count must be at least 1 (got {count})")
         if captures is not None and not sim:

@@ -180,7 +180,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if ros:
             from breakfast_cli.ros_mind import ros_executor, serve_dry
 
-            execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes)
+            execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out)
             served, dry = serve_dry(lambda: serve_once(state, name, seed, stm_days, execute=execute))
             if dry is not None:
                 emit_json(dry) if json_out else None
