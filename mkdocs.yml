@@ -30,6 +30,7 @@ nav:
       - Perception and datasets: perception.md
       - Videos and recordings: recordings.md
       - The Gymnasium environment: env.md
+      - On a Fetch, over ROS 1: ros.md
   - Experiments:
       - Results beside the paper: results.md
       - Creativity: creativity.md
