@@ -41,6 +41,7 @@ COMMANDS = {
     "perception export": (None, ["perception", "export", "--images", "1", "--format", "nope", "--out", "{tmp}/ds"], None),
     "household show": (["household", "show"], ["household", "show", "--nope"], None),
     "household update": (["household", "update"], ["--catalog", "{tmp}/missing.yaml", "household", "update"], None),
+    "ros-driver": (None, ["ros-driver", "--household", "nope"], None),
     "record info": (None, ["record", "info", "{tmp}/missing.mcap"], None),
     "record layout": (["record", "layout", "--out", "{tmp}/layout.json"], ["record", "layout", "--out", "{tmp}"], None),
     "reproduce creativity": (["reproduce", "creativity", "--preset", "paper-7", "--samples", "20", "--seeds", "0..1"],
