@@ -48,9 +48,9 @@ def sim_protocol_doc(plan, results, state) -> dict:
         "contacts": sum_contacts(d.get("contacts") for run in runs for d in run),
         "objects": pt.table2(runs, state.catalog),
         "timing": pt.timing(runs),
-        # every seed runs in a temporary store of its own: --home is read, never written
-        "store": {"mode": "copy" if state.home_option is not None else "temporary",
-                  "home": str(state.home) if state.home_option is not None else None},
+        # every seed runs in a temporary store of its own: --home ($BREAKFAST_HOME) is read, never written
+        "store": {"mode": "copy" if state.home_given else "temporary",
+                  "home": str(state.home) if state.home_given else None},
         **robot_labels(state, plan.config),
     }
     if len(seeds) == 1:

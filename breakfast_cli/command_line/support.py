@@ -28,6 +28,7 @@ directory of videos; ``"record"`` and ``"record-dir"`` likewise for MCAP recordi
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
@@ -38,7 +39,7 @@ import typer
 
 from breakfast_cli.base.errors import BreakfastError, TasksFailed
 from breakfast_cli.base.outputs import check_output_dir, check_output_file
-from breakfast_cli.sessions.app_state import AppState, check_robot_seed
+from breakfast_cli.sessions.app_state import ROBOTS, AppState, check_robot_seed
 
 
 
@@ -96,6 +97,56 @@ def console():
 
     return Console()
 
+
+
+def titled_table(title: str, **kwargs):
+    """A rich Table at least as wide as its title: rich wraps a title to the table's width, so a
+    narrow table split its title mid-phrase even in 80 columns (the console still caps the width)."""
+    from rich.table import Table
+
+    return Table(title=title, min_width=len(title), **kwargs)
+
+
+class _Quiet:
+    """sim_status when nothing is shown: no observer, no output."""
+
+    observers: tuple = ()
+
+    def update(self, text: str) -> None:
+        pass
+
+
+class _StepLine:
+    """A spinner on stderr with the robot's current step ("pick milk"): an observer of the run
+    (sessions/episode.py), fed the narration the executor publishes; it feeds nothing back."""
+
+    def __init__(self, status, label: str):
+        self._status, self._label = status, label
+        self.observers = (self,)
+
+    def update(self, text: str) -> None:
+        from rich.markup import escape
+
+        self._status.update(escape(f"{self._label}: {text}"))
+
+    def on_publish(self, sim_time: float, topic: str, data) -> None:
+        if topic == "narration":
+            self.update(f"{data.get('text', '') if isinstance(data, dict) else data} ({sim_time:.0f} simulated s)")
+
+
+@contextlib.contextmanager
+def sim_status(label: str, quiet: bool):
+    """A step line for one simulated setup (serve --sim, surprise --sim), seconds of silence
+    otherwise: on stderr, only when stderr is a terminal and not quiet (--json).  Yields an
+    object with ``update(text)`` and ``observers`` to hand to the run."""
+    from rich.console import Console
+
+    con = Console(stderr=True)
+    if quiet or not con.is_terminal:
+        yield _Quiet()
+        return
+    with con.status(f"{label}: building the household", spinner="dots") as status:
+        yield _StepLine(status, label)
 
 
 def split_items(text: str) -> list[str]:
@@ -215,10 +266,33 @@ def parse_seed_range(text: str, name: str = "--seeds", cap: int = MAX_SEEDS) -> 
 
 
 # The simulated robot's options, shared by every --sim command and the robot tables.
-ROBOT_OPTION = typer.Option("realistic", "--robot", help="realistic (estimates its own pose; a per-robot camera "
+from breakfast_cli.command_line import completion  # noqa: E402  (light: the completers import what they read lazily)
+
+ROBOT_OPTION = typer.Option("realistic", "--robot", autocompletion=completion.choices(ROBOTS), help="realistic (estimates its own pose; a per-robot camera "
                             "mount error) or ideal (perfect self-knowledge, for comparison).")
-HOUSEHOLD_OPTION = typer.Option(None, "--household", help="Shipped household: tidy (default) or cluttered "
+HOUSEHOLD_OPTION = typer.Option(None, "--household", autocompletion=completion.households, help="Shipped household: tidy (default) or cluttered "
                                 "(distractors, occlusion, tight spacing); --scene FILE for your own.")
+ROS_OPTION = typer.Option(False, "--ros", help="Have the robot at $ROS_MASTER_URI lay the table over ROS 1 (a Fetch, "
+                          "or `breakfast ros-driver`; docs/ros.md).")
+DRY_RUN_OPTION = typer.Option(False, "--dry-run", help="With --ros: connect, read the sensors, plan, and print what would "
+                              "be sent, sending nothing.")
+YES_OPTION = typer.Option(False, "--yes", help="With --ros: move without asking for a confirmation on the terminal first.")
+
+
+def check_ros_flags(ros: bool, sim: bool, dry_run: bool, yes: bool, robot: str, captures=None, video=None,
+                    record=None) -> None:
+    """--ros and its companions, before any work."""
+    if ros and sim:
+        raise BreakfastError("--ros and --sim exclude each other (--ros drives a robot over ROS; --sim the in-process one)")
+    if not ros and (dry_run or yes):
+        raise BreakfastError(f"{'--dry-run' if dry_run else '--yes'} needs --ros")
+    if ros and robot != "realistic":
+        raise BreakfastError("--ros drives a real (or simulated) Fetch: --robot ideal has no motion-capture room there")
+    if ros and (captures is not None or video is not None or record is not None):
+        flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
+        raise BreakfastError(f"{flag} needs --sim (over ROS, record with rosbag)")
+
+
 RECOVERY_OPTION = typer.Option(True, "--recovery/--no-recovery", help="Retry (after a fresh look) an empty pick, "
                                "a drop or a bad set-down.")
 ROBOT_SEED_OPTION = typer.Option(0, "--robot-seed", help="Which realistic robot (its calibration flaws are drawn "

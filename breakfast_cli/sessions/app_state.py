@@ -6,11 +6,14 @@ The command line and the GUI build the same AppState, so both validate and lock 
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.limits import MAX_SEED
+
+ROBOTS = ("realistic", "ideal")  # --robot: the simulated robot's kinds
 
 
 DEFAULT_SETUP = {"robot": "realistic", "recovery": True, "robot_seed": 0}
@@ -22,8 +25,8 @@ class AppState:
 
     ``bound``: the store's household (house/household.py) decides the catalog, scene and
     perception model unless an option says otherwise.  Commands that do not work on the
-    user's store (``reproduce``: the paper's presets; ``simulate-days`` without --home: a
-    temporary store) use an unbound state: the options, else the shipped files."""
+    user's store (``reproduce``: the paper's presets; ``simulate-days`` without --home or
+    $BREAKFAST_HOME: a temporary store) use an unbound state: the options, else the shipped files."""
 
     home_option: Path | None = None  # --home as given (None: env var or platform dir)
     catalog_path: Path | None = None  # --catalog as given
@@ -41,6 +44,17 @@ class AppState:
         from breakfast_cli.memory.store import default_home
 
         return self.home_option if self.home_option is not None else default_home()
+
+    @property
+    def home_given(self) -> str | None:
+        """Who chose the store: "--home", "$BREAKFAST_HOME" (it stands in for --home on every
+        command), or None (the platform's data dir, which simulate-days does not use: it runs in a
+        temporary store then)."""
+        from breakfast_cli.memory.store import ENV_HOME
+
+        if self.home_option is not None:
+            return "--home"
+        return f"${ENV_HOME}" if os.environ.get(ENV_HOME) else None
 
     @property
     def store(self):
@@ -166,7 +180,7 @@ def apply_sim_options(state: AppState, robot: str, household: str | None, recove
     run of the realistic robot (`sim`), the store's camera calibration too (calibration_file)."""
     from breakfast_cli.house.household import resolve_scene_path
 
-    if robot not in ("realistic", "ideal"):
+    if robot not in ROBOTS:
         raise BreakfastError(f"unknown robot '{robot}' (choices: realistic, ideal)")
     if household is not None:
         resolve_scene_path(None, None, state.scene_path, household)  # the one place --household is checked

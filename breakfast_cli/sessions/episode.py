@@ -50,8 +50,8 @@ from pathlib import Path
 from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.house.scene import Scene
 from breakfast_cli.planning.planner import plan
+from breakfast_cli.sessions.app_state import ROBOTS
 
-ROBOTS = ("realistic", "ideal")
 
 
 def default_detector(catalog: Catalog | None = None):

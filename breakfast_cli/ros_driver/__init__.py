@@ -1,0 +1,3 @@
+"""The simulated Fetch as a ROS 1 node (breakfast_cli.ros_driver.node): the world side of `--ros`.
+May import sessions, world, ros_msgs and everything below (it holds the world, never a mind).
+"""
