@@ -10,7 +10,10 @@ Carlo localisation); dead reckoning on the same odometry is computed beside it. 
 odometry alone and of the localiser's belief at every laser tick (mean, p95, max), the same at
 rest after each move (where the robot looks and places), the heading errors, and the cost:
 scans per simulated second and CPU seconds per route beside the ideal robot's on the same
-route (process time, so other work on the machine does not inflate it).
+route (process time, so other work on the machine does not inflate it), the CPU seconds of the
+filter's own updates (prediction, correction, resampling: the thread's clock around each
+scan's update), its particles per update and the tempering search's evaluations per scan.
+`--tree DIR` measures another checkout (a git worktree of an earlier commit) with this script.
 """
 
 from __future__ import annotations
@@ -22,7 +25,15 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+def _tree() -> str:
+    """The checkout to import: --tree DIR, else this one (read before argparse, before any import)."""
+    if "--tree" in sys.argv[1:-1]:
+        return str(Path(sys.argv[sys.argv.index("--tree") + 1]).resolve())
+    return str(Path(__file__).resolve().parent.parent)
+
+
+sys.path.insert(0, _tree())
 
 BREAKFASTS = [
     ["milk", "cup", "cereal", "apple"],
@@ -70,11 +81,22 @@ def run_one(seed: int, items):
             stops.append((kind, err(robot.base_pose(), truth)[0], err(dead.pose(), truth)[0]))
 
         robot.step = watched
+        pf = robot.localiser._loc.pf  # the bench times the filter's updates and counts its particles
+        on_scan, filter_cpu, particles = robot.localiser._loc.on_scan, [0.0], []
+
+        def timed_scan(ranges):
+            c0 = time.thread_time()
+            on_scan(ranges)
+            filter_cpu[0] += time.thread_time() - c0
+            particles.append(len(pf.particles))
+
+        robot.localiser._loc.on_scan = timed_scan
         t0 = time.process_time()
         robot.step(0.5)
         results = drive_route(robot, Navigator(w.scene), setup_route(w.scene, items), on_stop=stop)
         cpu = time.process_time() - t0
         metres, sim_s, scans = hw._odometry.distance, robot.sim_time, robot.localiser.scans
+        ess_evaluations = getattr(pf, "ess_evaluations", None)
     with open_world(seed=seed, settle=0.0) as w, robot_in(w, "ideal", seed) as (_, _, _, robot):
         robot.set_time_step(1 / 120)  # the same route by the ideal robot: the baseline cost
         t0 = time.process_time()
@@ -83,7 +105,8 @@ def run_one(seed: int, items):
         cpu_bare = time.process_time() - t0
     return {"seed": seed, "items": list(items), "ok": all(r.ok for r in results if r is not None),
             "metres": metres, "sim_seconds": sim_s, "cpu_seconds": cpu, "cpu_seconds_bare": cpu_bare,
-            "samples": samples, "stops": stops, "scans": scans}
+            "samples": samples, "stops": stops, "scans": scans, "filter_cpu_seconds": filter_cpu[0],
+            "particles_mean": float(sum(particles) / max(len(particles), 1)), "ess_evaluations": ess_evaluations}
 
 
 def main(argv=None) -> int:
@@ -91,6 +114,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=10, help="how many seeds (setups)")
     ap.add_argument("--seed", type=int, default=0, help="the first seed")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--tree", default=None, help="measure this checkout instead of the bench's own")
     args = ap.parse_args(argv)
     if args.seeds < 1:
         print("error: --seeds must be at least 1", file=sys.stderr)
@@ -112,6 +136,11 @@ def main(argv=None) -> int:
         "scans_per_sim_second": sum(r["scans"] for r in runs) / sim_s,
         "cpu_seconds_per_route": float(np.median([r["cpu_seconds"] for r in runs])),
         "cpu_seconds_per_route_without": float(np.median([r["cpu_seconds_bare"] for r in runs])),
+        "filter_cpu_seconds_per_route": float(np.median([r["filter_cpu_seconds"] for r in runs])),
+        "particles_per_update": float(np.mean([r["particles_mean"] for r in runs])),
+        "tempering_evaluations_per_scan": (None if any(r["ess_evaluations"] is None for r in runs) else
+                                           sum(r["ess_evaluations"] for r in runs) / sum(r["scans"] for r in runs)),
+        "tree": _tree(),
     }
     if args.json:
         print(json.dumps(out, indent=2))
@@ -130,6 +159,10 @@ def main(argv=None) -> int:
     print(f"{out['scans_per_sim_second']:.1f} scans per simulated second; CPU s per route (physics included) "
           f"{out['cpu_seconds_per_route']:.1f} for the realistic robot, {out['cpu_seconds_per_route_without']:.1f} "
           f"for the ideal one on the same route")
+    evals = out["tempering_evaluations_per_scan"]
+    print(f"the filter's updates: {out['filter_cpu_seconds_per_route']:.2f} CPU s per route (median), "
+          f"{out['particles_per_update']:.0f} particles per update (mean)"
+          + ("" if evals is None else f", {evals:.1f} tempering evaluations per scan") + f"  [{out['tree']}]")
     return 0
 
 

@@ -58,6 +58,9 @@ INITIAL_SIGMA = (0.5, 0.5, math.pi / 12)
 # standing at a table keeps refining where it stands.
 SETTLED_SPREAD, STILL_D, STILL_A = 0.01, 0.002, 0.005
 MAX_STAGES = 8  # tempered stages per scan (progressive correction, ParticleFilter.correct)
+# The tempering search (ParticleFilter._temper): done when the ESS is within 1 % above n/2
+# (log 1.01), or after this many evaluations of it at most.
+TEMPER_TOLERANCE, TEMPER_EVALUATIONS = math.log(1.01), 16
 
 
 def _ess(w: np.ndarray) -> float:
@@ -158,6 +161,7 @@ class ParticleFilter:
         self.log_w = np.full(n, -math.log(n))
         self.corrections = 0
         self.stages = 0  # stages the last correction took
+        self.ess_evaluations = 0  # effective-sample-size evaluations of the tempering search (for benches)
 
     # -- motion ------------------------------------------------------------------------
     def predict(self, odom_prev, odom_now, alphas=FETCH_ODOM_ALPHAS) -> None:
@@ -237,19 +241,54 @@ class ParticleFilter:
         return True
 
     def _temper(self, ll: np.ndarray, remaining: float) -> float:
-        """The largest beta <= remaining that leaves n/2 effective particles (bisection)."""
-        target = self.n / 2
+        """The largest beta <= remaining that leaves n/2 effective particles, within 1 % of n/2.
 
-        def ess(beta):
-            lw = self.log_w + beta * ll
-            return _ess(np.exp(lw - lw.max()))
+        A safeguarded Newton search on log ESS(beta), whose derivative is closed-form:
+        d/dbeta log ESS = 2 (E_p[ll] - E_q[ll]), p the tempered weights, q their squares
+        normalised.  It starts where a Gaussian log-likelihood would put the answer
+        (log ESS(beta) = log ESS(0) - beta^2 var_p(ll) for Gaussian ll, exactly), since at
+        beta = 0 the slope is nil for equal weights.  The bracket [lo, hi] always holds
+        ess(lo) >= n/2 > ess(hi); a Newton step outside it falls back to the midpoint.  About
+        four evaluations instead of the fourteen of a bisection to the same resolution."""
+        target = math.log(self.n / 2)
+        ll = ll - ll.max()  # a constant shift of the log-likelihood leaves the ESS unchanged
+        base = self.log_w - self.log_w.max()
 
-        if ess(remaining) >= target:
+        def f(beta):  # log ESS(beta) - log(n/2), and its derivative in beta
+            lw = base + beta * ll
+            w = np.exp(lw - lw.max())
+            w2 = w * w
+            s1, s2 = float(w.sum()), float(w2.sum())
+            self.ess_evaluations += 1
+            return 2 * math.log(s1) - math.log(s2) - target, 2 * (float(w @ ll) / s1 - float(w2 @ ll) / s2)
+
+        fr, _ = f(remaining)
+        if fr >= 0.0:
             return remaining
+        goal = TEMPER_TOLERANCE / 2  # aim at the middle of the accepted band, so either side may land in it
+        w0 = np.exp(base)
+        s0 = float(w0.sum())
+        f0 = 2 * math.log(s0) - math.log(float(w0 @ w0)) - target
+        self.ess_evaluations += 1
+        mean = float(w0 @ ll) / s0
+        var = float(w0 @ (ll - mean) ** 2) / s0
         lo, hi = 0.0, remaining
-        for _ in range(14):
-            mid = (lo + hi) / 2
-            lo, hi = (mid, hi) if ess(mid) >= target else (lo, mid)
+        if f0 < TEMPER_TOLERANCE or var <= 0.0:  # nothing (more) can be taken at n/2
+            return max(lo, remaining * 1e-6)
+        beta = min(math.sqrt((f0 - goal) / var), remaining / 2)
+        fb, db = f(beta)
+        for _ in range(TEMPER_EVALUATIONS):
+            if fb >= 0.0:
+                lo = beta
+                if fb < TEMPER_TOLERANCE:
+                    break
+            else:
+                hi = beta
+            if hi - lo <= remaining * 2.0 ** -14:  # the bisection's resolution: as close as it came
+                break
+            step = beta - (fb - goal) / db if db < 0.0 else hi
+            beta = step if lo < step < hi else (lo + hi) / 2
+            fb, db = f(beta)
         return max(lo, remaining * 1e-6)
 
     def _resample(self, w: np.ndarray) -> None:
