@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -60,6 +61,16 @@ def run() -> Run:
 def taught(run, home):
     run("teach", "--from-file", "paper-7")
     return home
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+# For a child a test sends Ctrl-C to: SIGINT back at its default in the child before it runs, so
+# Python installs its KeyboardInterrupt handler there however this test process was started (a
+# shell's background job, a pytest-xdist worker or a CI runner may hand SIGINT down ignored).
+INTERRUPTIBLE = {"preexec_fn": _default_sigint}
 
 
 def cli_subprocess(*args, env=None, check=True, **kw):

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import cli_subprocess, snapshot
+from conftest import INTERRUPTIBLE, cli_subprocess, snapshot
 
 FETCH_ONLY = """schema_version: 1
 breakfasts:
@@ -265,7 +265,7 @@ main()
                                     "breakfast_cli.memory"])
 def test_ctrl_c_while_starting_is_exit_130_without_a_traceback(tmp_path, module):
     proc = subprocess.run([sys.executable, "-c", SIGINT_ON_IMPORT, module, "--home", str(tmp_path / "h"), "memory",
-                           "list"], capture_output=True, text=True, timeout=60)
+                           "list"], capture_output=True, text=True, timeout=60, **INTERRUPTIBLE)
     assert proc.returncode == 130 and "Traceback" not in proc.stderr, proc.stderr
     assert proc.stderr.strip() == "interrupted"
 
@@ -273,7 +273,7 @@ def test_ctrl_c_while_starting_is_exit_130_without_a_traceback(tmp_path, module)
 def test_ctrl_c_during_work_is_exit_130_and_leaves_the_store_loadable(run, taught):
     proc = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(taught), "reproduce",
                              "creativity", "--seeds", "0..9999", "--samples", "1000000"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **INTERRUPTIBLE)
     time.sleep(3)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)

@@ -18,7 +18,7 @@ from collections import defaultdict
 import numpy as np
 import pytest
 
-from conftest import snapshot
+from conftest import INTERRUPTIBLE, snapshot
 
 pytest.importorskip("pybullet")
 pytest.importorskip("foxglove")
@@ -214,7 +214,7 @@ def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path
     path = tmp_path / "run.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(milk_home), "serve", "just-milk",
                              "--sim", "--record", str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            env=dict(os.environ, BREAKFAST_HOME=str(milk_home)))
+                            env=dict(os.environ, BREAKFAST_HOME=str(milk_home)), **INTERRUPTIBLE)
     try:
         deadline = time.monotonic() + 120
         while not list(tmp_path.glob(".run.partial-*")) and proc.poll() is None and time.monotonic() < deadline:
