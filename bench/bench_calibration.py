@@ -21,15 +21,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from _common import seeds  # noqa: E402
 
 SETUP = ["milk", "cup", "cereal", "honey"]
-
-
-def _seeds(text: str) -> list[int]:
-    if ".." in text:
-        lo, hi = (int(v) for v in text.split(".."))
-        return list(range(lo, hi + 1))
-    return [int(v) for v in text.split(",")]
 
 
 def main(argv=None) -> int:
@@ -50,7 +44,7 @@ def main(argv=None) -> int:
     scene = load_scene(catalog=catalog)
     detect = default_detector(catalog) if args.setups else None
     rows = []
-    for rs in _seeds(args.robot_seeds):
+    for rs in seeds(args.robot_seeds):
         t0 = time.monotonic()
         rep = run_calibration(scene, catalog, robot_seed=rs, seed=args.seed, poses=args.poses)
         row = {"robot_seed": rs, "corners_found": rep.result.corners_found, "before": rep.before,

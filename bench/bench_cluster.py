@@ -34,7 +34,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from _common import ROOT, checkout_env
+
 sys.path.insert(0, str(ROOT))
 BREAKFAST = [sys.executable, "-m", "breakfast_cli"]
 
@@ -126,7 +127,7 @@ def projection(walls: list[float], overhead: float, startup: float, seeds: int =
 
 def previous_pool(previous: Path, seeds: list[int], days: int, workers: int) -> float:
     """The previous main's simulate-days --sim --workers N (one process per seed), its wall time."""
-    env = dict(os.environ, PYTHONPATH=str(previous))
+    env = checkout_env(previous)
     c0, t0 = children_cpu(), time.monotonic()
     proc = subprocess.run([sys.executable, "-m", "breakfast_cli", "simulate-days", "--sim", "--days", str(days),
                            "--seeds", f"{seeds[0]}..{seeds[-1]}", "--workers", str(workers), "--json"],

@@ -22,15 +22,7 @@ from breakfast_cli.catalog import Catalog, CatalogObject, load_catalog
 from breakfast_cli.creativity import DEFAULT_JITTER, Creator, Repairer, learn_rules, surprise
 from breakfast_cli.memory.episodic import load_preset
 from breakfast_cli.resources import preset_path
-
-
-def best_of(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+from _common import best_of
 
 
 def synthetic_catalog(n_foods: int, n_utensils: int) -> Catalog:

@@ -18,13 +18,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent.parent
+from _common import ROOT, checkout, checkout_env
 
 
 def run(tree: Path, robot: str, household: str, seeds: str, workers: int, recovery: bool) -> dict:
@@ -33,8 +32,7 @@ def run(tree: Path, robot: str, household: str, seeds: str, workers: int, recove
            "--household", household, "--json"]
     if not recovery:
         cmd.append("--no-recovery")
-    env = {**os.environ, "PYTHONPATH": str(tree)}
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env, cwd=str(tree)).stdout
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True, env=checkout_env(tree), cwd=str(tree)).stdout
     return summarise(json.loads(out))
 
 
@@ -73,7 +71,7 @@ def main(argv=None) -> int:
     ap.add_argument("--before", type=Path, default=None)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    trees = ([("before", args.before.resolve())] if args.before else []) + [("after", HERE)]
+    trees = ([("before", checkout(args.before))] if args.before else []) + [("after", ROOT)]
     results = {}
     for config in args.configs.split(","):
         robot, household = config.split(":")

@@ -25,23 +25,10 @@ import sys
 import time
 from pathlib import Path
 
+from _common import BREAKFASTS, use_checkout
 
-def _tree() -> str:
-    """The checkout to import: --tree DIR, else this one (read before argparse, before any import)."""
-    if "--tree" in sys.argv[1:-1]:
-        return str(Path(sys.argv[sys.argv.index("--tree") + 1]).resolve())
-    return str(Path(__file__).resolve().parent.parent)
+TREE = use_checkout()
 
-
-sys.path.insert(0, _tree())
-
-BREAKFASTS = [
-    ["milk", "cup", "cereal", "apple"],
-    ["honey", "milk", "cup", "orange"],
-    ["juice", "glass", "bread", "butter"],
-    ["coffee", "mug", "yogurt", "granola"],
-    ["tea", "mug", "jam", "cheese"],
-]
 
 
 def _stats(values) -> dict:
@@ -140,7 +127,7 @@ def main(argv=None) -> int:
         "particles_per_update": float(np.mean([r["particles_mean"] for r in runs])),
         "tempering_evaluations_per_scan": (None if any(r["ess_evaluations"] is None for r in runs) else
                                            sum(r["ess_evaluations"] for r in runs) / sum(r["scans"] for r in runs)),
-        "tree": _tree(),
+        "tree": str(TREE),
     }
     if args.json:
         print(json.dumps(out, indent=2))

@@ -18,14 +18,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-BREAKFASTS = [
-    ["milk", "cup", "cereal", "apple"],
-    ["honey", "milk", "cup", "orange"],
-    ["juice", "glass", "bread", "butter"],
-    ["coffee", "mug", "yogurt", "granola"],
-    ["tea", "mug", "jam", "cheese"],
-]
+from _common import BREAKFASTS, random_four  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -49,13 +42,7 @@ def main(argv=None) -> int:
     rows, per_object = [], {}
     for k in range(args.runs):
         seed = args.seed + k
-        if args.random:
-            import numpy as np
-
-            graspable = [o.name for o in catalog.objects if o.graspable and o.name in scene.objects]
-            items = sorted(np.random.default_rng(10_000 + seed).choice(graspable, 4, replace=False).tolist())
-        else:
-            items = BREAKFASTS[k % len(BREAKFASTS)]
+        items = random_four(catalog, scene, seed) if args.random else BREAKFASTS[k % len(BREAKFASTS)]
         r = run_setup(items, seed=seed, catalog=catalog, scene=scene, detect=detect)
         rows.append({"seed": seed, "items": items, **r.to_json()})
         for o in r.objects:

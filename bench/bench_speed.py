@@ -22,21 +22,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent.parent
-
-
-def _items(catalog, scene, seed: int) -> list[str]:
-    import numpy as np
-
-    graspable = [o.name for o in catalog.objects if o.graspable and o.name in scene.objects]
-    return sorted(np.random.default_rng(10_000 + seed).choice(graspable, 4, replace=False).tolist())
+from _common import ROOT, checkout, checkout_env, random_four
 
 
 def _count_physics() -> dict:
@@ -75,7 +67,7 @@ def worker(tree: str) -> int:
     print(json.dumps({"ready": src}), flush=True)
     for line in sys.stdin:
         job = json.loads(line)
-        items = _items(catalog, scene, job["seed"])
+        items = random_four(catalog, scene, job["seed"])
         p0, n0 = physics["cpu"], physics["steps"]
         c0, w0 = time.process_time(), time.monotonic()
         r = run_setup(items, seed=job["seed"], catalog=catalog, scene=scene, detect=detect, robot=job["robot"])
@@ -88,9 +80,8 @@ def worker(tree: str) -> int:
 
 class Worker:
     def __init__(self, tree: Path):
-        env = dict(os.environ, PYTHONPATH=str(tree))
         self.proc = subprocess.Popen([sys.executable, __file__, "--worker", str(tree)], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, text=True, env=env, cwd=str(tree))
+                                     stdout=subprocess.PIPE, text=True, env=checkout_env(tree), cwd=str(tree))
         hello = json.loads(self.proc.stdout.readline())
         self.src = hello["ready"]
         if Path(self.src).resolve() != tree.resolve():
@@ -166,12 +157,8 @@ def main(argv=None) -> int:
     if args.report:
         report(json.loads(Path(args.report).read_text()))
         return 0
-    after = Path(args.after).resolve() if args.after else HERE
-    before = Path(args.before).resolve() if args.before else after
-    for tree in (before, after):
-        if not (tree / "breakfast_cli").is_dir():
-            print(f"error: {tree} holds no breakfast_cli package", file=sys.stderr)
-            return 2
+    after = checkout(args.after) if args.after else ROOT
+    before = checkout(args.before) if args.before else after
     robots = ("realistic", "ideal") if args.robot == "both" else (args.robot,)
     sides = {"before": Worker(before), "after": Worker(after)}
     rows: dict[tuple, list] = {(s, k): [] for s in sides for k in robots}

@@ -27,6 +27,7 @@ import numpy as np
 
 from breakfast_cli.experiments import stm_sweep as sw
 from breakfast_cli.experiments.users import MODELS
+from _common import best_of
 
 COMMAND = ["reproduce", "stm-sweep", "--k", "1..14", "--users", "habitual,variety,uniform,drifting",
            "--days", "90", "--seeds", "0..29", "--json"]
@@ -40,15 +41,6 @@ def wall(args, repeat: int) -> float:
         subprocess.run([sys.executable, "-m", "breakfast_cli", *args], check=True, capture_output=True)
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
-
-
-def best_of(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main() -> None:

@@ -21,18 +21,18 @@ import pstats
 import sys
 import threading
 import time
-from pathlib import Path
+from _common import ROOT, checkout, random_four
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--robot", choices=("realistic", "ideal"), default="realistic")
-    ap.add_argument("--tree", default=str(Path(__file__).resolve().parent.parent))
+    ap.add_argument("--tree", default=str(ROOT))
     ap.add_argument("--top", type=int, default=25)
     ap.add_argument("--save", default=None)
     args = ap.parse_args(argv)
-    sys.path.insert(0, str(Path(args.tree).resolve()))
+    sys.path.insert(0, str(checkout(args.tree)))
 
     hardware_profiles = []
     run = threading.Thread.run
@@ -49,8 +49,6 @@ def main(argv=None) -> int:
             prof.disable()
 
     threading.Thread.run = profiled_run
-    import numpy as np
-
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.episode import default_detector, run_setup
     from breakfast_cli.scene import load_scene
@@ -58,8 +56,7 @@ def main(argv=None) -> int:
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)
     detect = default_detector(catalog)
-    graspable = [o.name for o in catalog.objects if o.graspable and o.name in scene.objects]
-    items = sorted(np.random.default_rng(10_000 + args.seed).choice(graspable, 4, replace=False).tolist())
+    items = random_four(catalog, scene, args.seed)
     mind = cProfile.Profile(time.thread_time)
     mind.enable()
     result = run_setup(items, seed=args.seed, catalog=catalog, scene=scene, detect=detect, robot=args.robot)
