@@ -82,6 +82,30 @@ def test_obstacle_map_marks_what_it_sees_and_clears_what_has_gone():
     assert len(fresh.occupied_points()) == 0
 
 
+def test_obstacle_queries_read_every_grid_a_point_falls_in():
+    """hits() skips a table's grid when no point comes near it: the answers are those of
+    looking each point up in every grid, for points near one table, between tables, and
+    spread over the room."""
+    from breakfast_cli.robot.occupancy import L_OCC, ObstacleMap
+
+    omap = ObstacleMap(load_scene(catalog=CATALOG))
+    rng = np.random.default_rng(5)
+    for g in omap.grids.values():
+        g.logodds[:] = np.where(rng.random(g.shape) < 0.05, L_OCC + 1.0, 0.0)
+    grids = list(omap.grids.values())
+    for k in range(300):
+        g = grids[k % len(grids)]
+        centre = g.origin + rng.uniform(-0.2, 1.2, 3) * np.array(g.shape) * 0.01
+        pts = centre + rng.normal(0.0, [0.01, 0.2, 3.0][k % 3], (50, 3))
+        want = np.zeros(len(pts), bool)
+        for grid in grids:
+            ijk, inside = grid.index(pts)
+            k_in = ijk[inside]
+            want[inside] |= (grid.logodds > L_OCC)[k_in[:, 0], k_in[:, 1], k_in[:, 2]]
+        assert np.array_equal(omap.hits(pts, inflated=False), want)
+    assert not omap.hits(np.empty((0, 3))).any()
+
+
 def test_grasp_candidates_avoid_the_side_with_something_beside_it():
     from breakfast_cli.robot.clearance import grasp_axis, grasp_candidates, grasp_obstruction
     from breakfast_cli.robot.occupancy import ObstacleMap

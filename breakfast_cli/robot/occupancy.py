@@ -35,6 +35,7 @@ never sees a body or a true pose.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -65,6 +66,11 @@ class TableGrid:
     @property
     def shape(self):
         return self.logodds.shape
+
+    @functools.cached_property
+    def reach(self) -> np.ndarray:
+        """[lo, hi] corners of the grid's box grown by a voxel: a point outside indexes no voxel."""
+        return np.stack([self.origin - RESOLUTION, self.origin + (np.array(self.shape) + 1) * RESOLUTION])
 
     def index(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(integer voxel indices N x 3, inside mask)."""
@@ -188,7 +194,14 @@ class ObstacleMap:
         """Which world points fall in an obstacle voxel (grown by INFLATE, or as seen)."""
         pts = np.asarray(pts, np.float64).reshape(-1, 3)
         out = np.zeros(len(pts), bool)
+        if not len(pts):
+            return out
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
         for g in self.grids.values():
+            # no point within a voxel of this table's grid: none can index into it (a cheap
+            # test first; most queries are about one table)
+            if (hi < g.reach[0]).any() or (lo > g.reach[1]).any():
+                continue
             ijk, inside = g.index(pts)
             if not inside.any():
                 continue
