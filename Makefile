@@ -22,15 +22,15 @@ demo: $(STAMP)
 demo-symbolic: $(STAMP)
 	$(BIN)/breakfast simulate-days --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seed 0
 
-# The suite on every core (pytest-xdist; a test file stays on one worker, so its module fixtures are
-# built once).  PYTEST_WORKERS=0 runs it in this one process.
+# The suite on every core (pytest-xdist; an idle worker takes tests queued for a busy one, so one long
+# test file does not hold the rest back).  PYTEST_WORKERS=0 runs it in this one process.
 PYTEST_WORKERS ?= auto
 test: $(STAMP)
-	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadfile
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist worksteal
 
-# Everything but the long simulations (tests marked slow): a couple of minutes.
+# Everything but the long simulations (the tests marked slow): a couple of minutes.
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadfile -m "not slow"
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist worksteal -m "not slow"
 
 bench: $(STAMP)
 	for f in bench/bench_*.py; do $(BIN)/python $$f || exit 1; done

@@ -77,6 +77,7 @@ def test_the_card_is_visual_only():
         pb.disconnect(physicsClientId=c)
 
 
+@pytest.mark.slow
 def test_calibration_reduces_the_camera_error():
     from breakfast_cli.calibration_session import run_calibration
     from breakfast_cli.catalog import load_catalog
@@ -96,6 +97,7 @@ def test_calibration_reduces_the_camera_error():
     assert np.linalg.norm(np.subtract(res.correction["translation_m"], flaws.camera_xyz)) < 0.002
 
 
+@pytest.mark.slow
 def test_calibrate_cli_then_serve_uses_it(run, home):
     run("teach", "milk-only", "--items", "milk")
     first = run.json("serve", "milk-only", "--sim", "--seed", "3")

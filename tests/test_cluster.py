@@ -145,6 +145,7 @@ def kill_a_busy_worker(address, pids, stop, killed):
             time.sleep(0.05)
 
 
+@pytest.mark.slow
 def test_dask_gives_the_local_json_even_when_a_worker_dies(run, dask_cluster, tmp_path):
     preset = tmp_path / "small.yaml"
     preset.write_text(SMALL)
@@ -169,6 +170,7 @@ def test_dask_gives_the_local_json_even_when_a_worker_dies(run, dask_cluster, tm
     assert [len(r["days"]) for r in survived["runs"]] == [2, 2]
 
 
+@pytest.mark.slow
 def test_local_cluster_gives_the_same_json(run, tmp_path):
     preset = tmp_path / "fetch.yaml"
     preset.write_text(FETCH_ONLY)

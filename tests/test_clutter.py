@@ -60,6 +60,7 @@ def _frame_of_box(centre, half, eye=(2.2, -1.8, 1.4)):
                  pose, intr)
 
 
+@pytest.mark.slow
 def test_obstacle_map_marks_what_it_sees_and_clears_what_has_gone():
     from breakfast_cli.robot.occupancy import ObstacleMap
 
@@ -156,6 +157,7 @@ def test_fused_detections_weigh_lookalikes_at_one_place_and_views_go_where_nothi
 
 
 # -- whole setups ----------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_a_distractor_beside_the_grasp_is_never_touched(tmp_path, seed):
     """A tall bottle 2.5 cm from the cup, where the usual (lateral) fingers would close: over
@@ -170,6 +172,7 @@ def test_a_distractor_beside_the_grasp_is_never_touched(tmp_path, seed):
     assert cup["grasp"]["axis"] != "lateral" and cup["grasp"]["approach"] == "top"
 
 
+@pytest.mark.slow
 def test_a_hidden_object_is_found_by_a_second_view(tmp_path):
     """The honey stands behind a tall, wide tin as seen from the table's approach pose: the
     head's scan does not see it; a base view further along the table does."""
@@ -186,6 +189,7 @@ def test_a_hidden_object_is_found_by_a_second_view(tmp_path):
     assert o["views"] > 6 and not o["pe"], log
 
 
+@pytest.mark.slow
 def test_a_lookalike_swap_is_caught_before_the_grasp(tmp_path):
     """A detector that names milk juice and juice milk when it sees them from afar (the scan's
     320x240 frames): the close look at 640x480 sees what stands there, and the robot never closes
@@ -210,6 +214,7 @@ def test_a_lookalike_swap_is_caught_before_the_grasp(tmp_path):
     assert r.to_json()["contacts"]["other_objects"] == 0, log  # its fingers never closed on the juice
 
 
+@pytest.mark.slow
 def test_an_object_walled_in_gets_the_robots_note_not_a_hang(tmp_path):
     """Honey with bottles close round it on every side: no grasp is free from any view; the
     robot says so and the setup ends inside its budget."""

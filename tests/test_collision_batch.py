@@ -92,6 +92,7 @@ def docked_model(scene, catalog, table_name: str):
     return model, robot, ps, work
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("table_name", ["kitchen-1", "dining"])
 def test_batched_checks_decide_as_per_link_checks(table_name):
     catalog = load_catalog()

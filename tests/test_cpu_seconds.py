@@ -10,6 +10,7 @@ import pytest
 pytest.importorskip("pybullet")
 
 
+@pytest.mark.slow
 def test_cpu_seconds_count_the_setup_and_its_hardware_not_a_busy_neighbour_thread():
     """On a worker another task (or the worker's own machinery) may run in another thread of
     the same process: its CPU must not be billed to this setup."""

@@ -9,6 +9,7 @@ import pytest
 pytest.importorskip("pybullet")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("robot", ["realistic", "ideal"])
 def test_the_same_seed_gives_byte_identical_json(robot):
     from breakfast_cli.catalog import load_catalog

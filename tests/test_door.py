@@ -81,6 +81,7 @@ def _setup(household: str, items, seed: int):
             close_executor(ex)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("household, items", [("tidy", ["milk", "cup"]), ("cluttered", ["milk"])])
 def test_nothing_reachable_from_the_mind_is_a_world_object(household, items):
     for ex, body, report in _setup(household, items, seed=1):
@@ -99,6 +100,7 @@ def test_nothing_reachable_from_the_mind_is_a_world_object(household, items):
         del ex.robot._truth
 
 
+@pytest.mark.slow
 def test_calibration_mind_reaches_no_world_object():
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.episode import robot_in
@@ -115,6 +117,7 @@ def test_calibration_mind_reaches_no_world_object():
     assert not found and id(mind.hw) in walked, found[:5]
 
 
+@pytest.mark.slow
 def test_the_env_mind_reaches_no_world_object_and_info_holds_no_truth():
     pytest.importorskip("gymnasium")
     from breakfast_cli.env import BreakfastEnv, PlannerAgent
@@ -176,6 +179,7 @@ def test_the_port_is_a_fetch_and_nothing_more():
             port.close()
 
 
+@pytest.mark.slow
 def test_the_gripper_feels_a_grasp_by_its_stall_and_an_empty_close_by_its_goal():
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.episode import build_hardware
@@ -218,11 +222,13 @@ def test_the_realistic_robot_is_told_its_start_with_error_and_converges():
     assert math.dist(believed[:2], true[:2]) < 0.02
 
 
+@pytest.mark.slow
 def test_the_start_counts_in_the_localisation_error():
     for ex, _, report in _setup("tidy", ["cup"], seed=4):
         assert report.checks[0]["tag"] == "start" and report.checks[0]["kind"] == "start"
 
 
+@pytest.mark.slow
 def test_teaching_looks_through_the_believed_camera(monkeypatch):
     from breakfast_cli.catalog import load_catalog
     from breakfast_cli.perception.detector import load_detector

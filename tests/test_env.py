@@ -13,6 +13,7 @@ pytest.importorskip("pybullet")
 gymnasium = pytest.importorskip("gymnasium")
 
 
+@pytest.mark.slow
 def test_check_env_passes():
     from gymnasium.utils.env_checker import check_env
 
@@ -46,6 +47,7 @@ def _episode(env, obs, info, act):
             return total, trace, info
 
 
+@pytest.mark.slow
 def test_random_agents_run_and_the_rewards_add_up():
     from breakfast_cli.env import BreakfastEnv, RandomAgent
 
@@ -127,6 +129,7 @@ def test_without_gymnasium_the_import_names_the_extra(monkeypatch):
 
 @pytest.mark.parametrize("household, seed, breakfast", [("tidy", 3, "milk-and-banana"),
                                                          ("cluttered", 2002, "fruit-plate")])
+@pytest.mark.slow
 def test_the_planner_agent_reaches_serve_sims_outcome(run, taught, household, seed, breakfast):
     """serve --sim runs recovery's retries inside the executor; the planner agent replays the
     plan's steps only, so both run with --no-recovery.  Everything but the wall time is

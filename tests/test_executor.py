@@ -150,6 +150,7 @@ def _run(items, scene, catalog, seed=0, detect=None, robot="ideal", steps=None):
     return result, final, tables
 
 
+@pytest.mark.slow
 def test_pick_and_place_one_object_end_to_end(scene, catalog):
     result, final, tables = _run(["milk"], scene, catalog, seed=0)
     (o,) = result.objects
@@ -163,6 +164,7 @@ def test_pick_and_place_one_object_end_to_end(scene, catalog):
     assert any("pick milk: ok" in line for line in result.log)
 
 
+@pytest.mark.slow
 def test_json_contract_and_user_fetch(scene, catalog):
     result, _, tables = _run(["honey", "banana"], scene, catalog, seed=1)
     doc = result.to_json()
@@ -185,6 +187,7 @@ def test_json_contract_and_user_fetch(scene, catalog):
     assert doc["correct"] == by["honey"]["delivered"]
 
 
+@pytest.mark.slow
 def test_an_object_never_seen_fails_alone_and_the_run_goes_on(scene, catalog):
     base = standin_detector(catalog, scene)
 
@@ -208,6 +211,7 @@ def test_steps_of_an_unknown_action_fail_cleanly(scene, catalog):
     assert not result.correct and result.objects[0].me
 
 
+@pytest.mark.slow
 def test_an_unreachable_table_is_a_reported_failure(scene, catalog):
     """A user's scene whose kitchen-3 can only be approached from inside a wall."""
     import dataclasses
@@ -222,6 +226,7 @@ def test_an_unreachable_table_is_a_reported_failure(scene, catalog):
     assert tables["jam"] == "kitchen-3"  # nothing teleported it
 
 
+@pytest.mark.slow
 def test_the_shipped_detector_is_the_default(scene, catalog):
     """End to end with perception's trained detector (run_setup's default)."""
     from breakfast_cli.episode import run_setup

@@ -47,6 +47,7 @@ def read_yolo(d: Path, stem: str, names: list[str]) -> dict[str, tuple[float, fl
     return boxes
 
 
+@pytest.mark.slow
 def test_yolo_export_reads_back_against_the_renderers_masks(run, tmp_path, home):
     out = tmp_path / "yolo"
     summary = run.json("perception", "export", "--images", "4", "--format", "yolo", "--out", out, "--seed", "3")
@@ -84,6 +85,7 @@ def test_yolo_export_reads_back_against_the_renderers_masks(run, tmp_path, home)
     assert snapshot(home) == {}  # the store untouched
 
 
+@pytest.mark.slow
 def test_coco_export_of_the_cluttered_household(run, tmp_path):
     out = tmp_path / "coco"
     run("perception", "export", "--images", "2", "--format", "coco", "--household", "cluttered", "--out", out)
@@ -111,6 +113,7 @@ def test_coco_export_of_the_cluttered_household(run, tmp_path):
     assert distractors_seen > 0  # they were in view, and got no box (no category is a distractor)
 
 
+@pytest.mark.slow
 def test_same_seed_same_files(run, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     for d in (a, b):

@@ -24,6 +24,7 @@ def _report(outcomes) -> str:
                      for o in bad[:10])
 
 
+@pytest.mark.slow
 def test_fuzz_command_lines(template, tmp_path):
     rng = random.Random(8)
     outcomes = [fc.run_cli_case(rng, template, tmp_path) for _ in range(CLI_CASES)]
@@ -32,6 +33,7 @@ def test_fuzz_command_lines(template, tmp_path):
     assert codes == {0, 2}  # the generator reaches both accepted and rejected invocations
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", fc.FILE_KINDS)
 def test_fuzz_corrupted_files(template, tmp_path, kind):
     rng = random.Random(kind)

@@ -17,6 +17,7 @@ def template(tmp_path_factory):
     return fh.build_extras(root, fc.build_template(root))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("family", fh.FAMILIES)
 def test_family(template, tmp_path, family):
     if family == "disk full" and not fh.can_mount():

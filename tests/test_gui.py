@@ -47,6 +47,7 @@ def _request(url, method="GET", body=None, headers=None):
         return exc.code, exc.read(), dict(exc.headers)
 
 
+@pytest.mark.slow
 def test_gui_without_the_simulation(run, home, tmp_path):
     """Teach with pictures, Bring by name and least eaten, a misspelt item, Surprise -> Accept,
     Surprise -> Reject (never offered again), a confirmed Forget; the study log holds them all."""
@@ -139,6 +140,7 @@ def test_gui_without_the_simulation(run, home, tmp_path):
         assert set(e) == {"time", "finished", "action", "inputs", "outcome"} and e["time"] <= e["finished"]
 
 
+@pytest.mark.slow
 def test_gui_with_the_robot(run, home, tmp_path):
     """--sim: Teach by placing (the robot looks), Bring one object live (frames, boxes, step,
     progress, outcome, the dining table), and a second Bring meanwhile gets 'busy'."""
@@ -225,6 +227,7 @@ def test_gui_token_and_origin(run, home):
     assert [e["action"] for e in _log(home)] == ["teach"]  # refused requests never reached an action
 
 
+@pytest.mark.slow
 def test_gui_page_with_a_token(run, home, tmp_path):
     """The page opened from the printed URL works with its token: the cookie for reading and
     events, the header for changes."""
@@ -272,6 +275,7 @@ def test_gui_without_its_extra(run, monkeypatch):
     assert "pip install 'breakfast-cli[gui]'" in result.stderr
 
 
+@pytest.mark.slow
 def test_the_page_changes_no_run():
     """The page's observer and detection tap watch a run; the same seed ends the same with them."""
     import asyncio

@@ -71,7 +71,10 @@ def test_tables_fit_80_columns(run, home, monkeypatch, args):
     monkeypatch.setenv("COLUMNS", "80")
     run("teach", "--from-file", "large-20")
     out = run(*args).stdout
-    assert max(len(line) for line in out.splitlines()) <= 80
+    # a path printed whole is as long as the test's temporary directory (longer under
+    # pytest-xdist's worker directories); it is not a table and must not be folded
+    lines = [line for line in out.splitlines() if not line.startswith(f"home: {home}")]
+    assert max(len(line) for line in lines) <= 80
     assert "…" not in out  # nothing cut off
 
 

@@ -113,6 +113,7 @@ def _walkthrough() -> list[str]:
     return [line.strip() for line in section.splitlines() if line.startswith("    breakfast ")]
 
 
+@pytest.mark.slow
 def test_readme_walkthrough_end_to_end(run, home, monkeypatch):
     """Every `breakfast` line of README's 'Your own household', as written, from the repo root."""
     monkeypatch.chdir(ROOT)

@@ -85,6 +85,7 @@ def legacy_protocol(preset, seeds, days, stm_every, k):
     return runs
 
 
+@pytest.mark.slow
 def test_tasks_give_the_old_protocol_here_in_the_pool_and_from_shards(run, small_preset, tmp_path):
     args = ["simulate-days", "--sim", "--days", "2", "--stm-every", "2", "--seeds", "0..1", "--preset", small_preset]
     one = run.json(*args)
@@ -102,6 +103,7 @@ def test_tasks_give_the_old_protocol_here_in_the_pool_and_from_shards(run, small
     assert run.json("reproduce", "merge", s2, s1, "--out", tmp_path / "again") == doc
 
 
+@pytest.mark.slow
 def test_merge_names_a_missing_or_duplicated_shard_and_a_mismatch(run, fetch_preset, tmp_path):
     args = ["simulate-days", "--sim", "--days", "2", "--seeds", "0..1", "--preset", fetch_preset]
     s1, s2, s3, other = (tmp_path / f"{n}.json" for n in ("s1", "s2", "s3", "other"))

@@ -94,6 +94,7 @@ def test_a_directory_output_that_is_a_special_file_is_refused(run, specials, tmp
     assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
 
 
+@pytest.mark.slow
 def test_dev_null_discards_and_stays_the_null_device(run, taught, tmp_path):
     devices = _devices()
     assert "exported 7 breakfasts to /dev/null" in run("memory", "export", "--out", "/dev/null").stdout

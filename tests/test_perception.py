@@ -73,6 +73,7 @@ def _forbidden(*args, **kwargs):
     raise AssertionError("perception called into the simulator")
 
 
+@pytest.mark.slow
 def test_train_and_eval_json_contract(run, tmp_path):
     model = tmp_path / "model"
     summary = run.json("perception", "train", "--images", "6", "--seed", "3", "--model-dir", model)

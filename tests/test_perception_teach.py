@@ -13,6 +13,7 @@ def _memory(run):
     return run.json("memory", "list")
 
 
+@pytest.mark.slow
 def test_teach_sim_place_stores_what_was_seen(run, home):
     doc = run.json("teach", "cereal-morning", "--sim-place", "cereal,milk,bowl,spoon", "--seed", "1")
     assert set(doc) == {"name", "placed", "seen", "learning_error"}

@@ -101,6 +101,7 @@ def counted(monkeypatch):
     return n
 
 
+@pytest.mark.slow
 def test_serve_record_holds_what_the_robot_sensed_and_believed_beside_the_truth(run, milk_home, tmp_path, counted):
     path = tmp_path / "run.mcap"
     served = run.json("serve", "just-milk", "--sim", "--seed", "3", "--record", path)
@@ -177,6 +178,7 @@ def test_serve_record_holds_what_the_robot_sensed_and_believed_beside_the_truth(
     assert "/base_scan" in text and "foxglove.LaserScan" in text and "breakfast" in text
 
 
+@pytest.mark.slow
 def test_simulate_days_records_one_file_per_seed_and_day(run, milk_home, tmp_path):
     recs = tmp_path / "recs"
     args = ["--home", milk_home, "simulate-days", "--sim", "--days", "1", "--stm-every", "2", "--seeds", "5",
@@ -210,6 +212,7 @@ def test_reproduce_all_record_marks_the_report_setup_of_each_run(tmp_path):
     assert "[seed-3-day-01.mcap](recordings/seed-3-day-01.mcap)" in _recordings(tmp_path / "out", tmp_path / "out")
 
 
+@pytest.mark.slow
 def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path):
     path = tmp_path / "run.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(milk_home), "serve", "just-milk",
@@ -231,6 +234,7 @@ def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path
     assert not path.exists() and not list(tmp_path.glob(".*partial*"))
 
 
+@pytest.mark.slow
 def test_a_failing_recorder_leaves_the_run_alone_and_says_so_after(tmp_path, monkeypatch):
     """A full disk mid-run: the robot finishes its setup untouched; then the recording's error, and no file."""
     from breakfast_cli.episode import run_setup

@@ -99,6 +99,7 @@ def _run_wrapped(monkeypatch, robot="realistic", job=None):
     return result, world_clients, offending, robot_calls["n"]
 
 
+@pytest.mark.slow
 def test_a_setup_never_touches_the_world_from_the_robot(monkeypatch):
     result, world_clients, offending, n = _run_wrapped(monkeypatch)
     assert world_clients, "the world's client was not seen being created"

@@ -8,6 +8,7 @@ from conftest import snapshot
 OBJECT_KEYS = {"item", "delivered", "pe", "me", "ge", "user_fetch", "pose_error_m"}
 
 
+@pytest.mark.slow
 def test_serve_sim_contract_and_stm_log(run, taught):
     doc = run.json("serve", "milk-in-a-cup", "--sim", "--seed", "3")
     assert doc["breakfast"] == "milk-in-a-cup" and doc["reason"] == "requested" and doc["day"] == 1
@@ -30,6 +31,7 @@ def test_serve_sim_contract_and_stm_log(run, taught):
         assert o["attempts"] >= 1 and (o["perceived_error_m"] is None or o["perceived_error_m"] >= 0)
 
 
+@pytest.mark.slow
 def test_the_ideal_robot_knows_itself_exactly(run, taught):
     doc = run.json("serve", "milk-in-a-cup", "--sim", "--seed", "3", "--robot", "ideal", "--no-recovery")
     assert doc["robot"]["kind"] == "ideal" and doc["robot"]["recovery"] is False
@@ -56,6 +58,7 @@ def test_household_and_scene_together_is_an_error(run, taught, tmp_path):
     assert "--household or --scene, not both" in err
 
 
+@pytest.mark.slow
 def test_serve_sim_reports_user_fetched_objects(run, taught, tmp_path):
     caps = tmp_path / "caps"
     doc = run.json("serve", "fruit-plate", "--sim", "--seed", "1", "--captures", caps)
@@ -64,6 +67,7 @@ def test_serve_sim_reports_user_fetched_objects(run, taught, tmp_path):
     assert (caps / "dining-final.png").exists()
 
 
+@pytest.mark.slow
 def test_simulate_days_sim_short_protocol(run):
     doc = run.json("simulate-days", "--sim", "--days", "2", "--stm-every", "2", "--seeds", "0..0")
     assert [d["reason"] for d in doc["days"]] == ["requested", "least-eaten"]
@@ -111,6 +115,7 @@ def test_serve_sim_with_object_scene_lacks_logs_nothing(run, taught, tmp_path):
     assert run.json("stm", "show")["window"] == []
 
 
+@pytest.mark.slow
 def test_reproduce_all_writes_a_report(run, tmp_path):
     out = tmp_path / "report"
     doc = run.json("reproduce", "all", "--seeds", "0..0", "--days", "1", "--creativity-seeds", "0..1", "--out", out,
@@ -134,6 +139,7 @@ def test_reproduce_all_writes_a_report(run, tmp_path):
         assert "](videos/seed-0-day-01.gif)" in (p.parent.parent / "report.md").read_text()
 
 
+@pytest.mark.slow
 def test_surprise_sim_sets_up_a_new_breakfast(run, taught):
     taught_sets = {tuple(b["items"]) for b in run.json("memory", "list")}
     doc = run.json("surprise", "--sim", "--seed", "4")

@@ -34,6 +34,7 @@ def distinct_sets(n):
     raise AssertionError("not enough sets")
 
 
+@pytest.mark.slow
 def test_eight_concurrent_teachers_lose_nothing(tmp_path):
     home = tmp_path / "shared"
     sets = distinct_sets(200)
@@ -54,6 +55,7 @@ def test_eight_concurrent_teachers_lose_nothing(tmp_path):
     assert not [p for p in home.iterdir() if p.suffix == ".tmp"]
 
 
+@pytest.mark.slow
 def test_concurrent_serves_take_distinct_days(tmp_path):
     home = tmp_path / "h"
     cli_subprocess("--home", home, "teach", "--from-file", "paper-7")

@@ -81,6 +81,7 @@ def first_rule_changing_surprise(run):
     raise AssertionError("no surprise in 60 seeds changes the rules")
 
 
+@pytest.mark.slow
 def test_rules_from_taught_or_all(run, taught):
     seed, items = first_rule_changing_surprise(run)
     run("surprise", "--seed", seed)
@@ -207,6 +208,7 @@ def test_concurrent_answers_exactly_one_wins(run, tmp_path, verbs):
     assert json.loads((home / "surprises.json").read_text())["pending"] == []
 
 
+@pytest.mark.slow
 def test_accept_and_reject_after_the_robot_set_the_table(run, taught):
     docs = run.json("surprise", "--sim", "--seed", "3", "--count", "2")
     assert [d["day"] for d in docs] == [1, 2] and all(d["reason"] == "surprise" for d in docs)

@@ -111,6 +111,7 @@ def _has_ffmpeg() -> bool:
     return True
 
 
+@pytest.mark.slow
 def test_serve_sim_video_gif_has_frames_inset_and_captions(run, milk_home, tmp_path, monkeypatch):
     from breakfast_cli.world import recorder as rec_mod
     from breakfast_cli.world.recorder import NO_VIEW, inset_box
@@ -138,6 +139,7 @@ def test_serve_sim_video_gif_has_frames_inset_and_captions(run, milk_home, tmp_p
     assert not list(tmp_path.glob(".*partial*"))
 
 
+@pytest.mark.slow
 def test_simulate_days_video_dir_and_same_outcome_without(run, milk_home, tmp_path):
     videos = tmp_path / "videos"
     args = ["--home", milk_home, "simulate-days", "--sim", "--days", "1", "--stm-every", "2", "--seeds", "5"]
