@@ -51,8 +51,8 @@ class AppState:
 
     ``bound``: the store's household (household.py) decides the catalog, scene and
     perception model unless an option says otherwise.  Commands that do not work on the
-    user's store (``reproduce``: the paper's presets; ``simulate-days`` without --home: a
-    temporary store) use an unbound state: the options, else the shipped files."""
+    user's store (``reproduce``: the paper's presets; ``simulate-days`` without --home or
+    $BREAKFAST_HOME: a temporary store) use an unbound state: the options, else the shipped files."""
 
     home_option: Path | None = None  # --home as given (None: env var or platform dir)
     catalog_path: Path | None = None  # --catalog as given
@@ -70,6 +70,17 @@ class AppState:
         from breakfast_cli.store import default_home
 
         return self.home_option if self.home_option is not None else default_home()
+
+    @property
+    def home_given(self) -> str | None:
+        """Who chose the store: "--home", "$BREAKFAST_HOME" (it stands in for --home on every
+        command), or None (the platform's data dir, which simulate-days does not use: it runs in a
+        temporary store then)."""
+        from breakfast_cli.store import ENV_HOME
+
+        if self.home_option is not None:
+            return "--home"
+        return f"${ENV_HOME}" if os.environ.get(ENV_HOME) else None
 
     @property
     def store(self):
@@ -237,6 +248,14 @@ def console():
     return Console()
 
 
+def titled_table(title: str, **kwargs):
+    """A rich Table at least as wide as its title: rich wraps a title to the table's width, so a
+    narrow table split its title mid-phrase even in 80 columns (the console still caps the width)."""
+    from rich.table import Table
+
+    return Table(title=title, min_width=len(title), **kwargs)
+
+
 @contextlib.contextmanager
 def progress_bar(total: int, label: str, quiet: bool):
     """A rich progress bar on a terminal; nothing when quiet (--json) or not a terminal.
@@ -256,6 +275,48 @@ def progress_bar(total: int, label: str, quiet: bool):
             bar.update(task, advance=1, **({"description": description} if description else {}))
 
         yield tick
+
+
+class _Quiet:
+    """sim_status when nothing is shown: no observer, no output."""
+
+    observers: tuple = ()
+
+    def update(self, text: str) -> None:
+        pass
+
+
+class _StepLine:
+    """A spinner on stderr with the robot's current step ("pick milk"): an observer of the run
+    (episode.py), fed the narration the executor publishes; it feeds nothing back."""
+
+    def __init__(self, status, label: str):
+        self._status, self._label = status, label
+        self.observers = (self,)
+
+    def update(self, text: str) -> None:
+        from rich.markup import escape
+
+        self._status.update(escape(f"{self._label}: {text}"))
+
+    def on_publish(self, sim_time: float, topic: str, data) -> None:
+        if topic == "narration":
+            self.update(f"{data.get('text', '') if isinstance(data, dict) else data} ({sim_time:.0f} simulated s)")
+
+
+@contextlib.contextmanager
+def sim_status(label: str, quiet: bool):
+    """A step line for one simulated setup (serve --sim, surprise --sim), seconds of silence
+    otherwise: on stderr, only when stderr is a terminal and not quiet (--json).  Yields an
+    object with ``update(text)`` and ``observers`` to hand to the run."""
+    from rich.console import Console
+
+    con = Console(stderr=True)
+    if quiet or not con.is_terminal:
+        yield _Quiet()
+        return
+    with con.status(f"{label}: building the household", spinner="dots") as status:
+        yield _StepLine(status, label)
 
 
 def split_items(text: str) -> list[str]:
@@ -444,10 +505,33 @@ def check_output_file(path: Path, name: str) -> Path:
 
 
 # The simulated robot's options, shared by every --sim command and the robot tables.
-ROBOT_OPTION = typer.Option("realistic", "--robot", help="realistic (estimates its own pose; a per-robot camera "
+from breakfast_cli import completion  # noqa: E402  (light: the completers import what they read lazily)
+
+ROBOT_OPTION = typer.Option("realistic", "--robot", autocompletion=completion.choices(completion.ROBOTS), help="realistic (estimates its own pose; a per-robot camera "
                             "mount error) or ideal (perfect self-knowledge, for comparison).")
-HOUSEHOLD_OPTION = typer.Option(None, "--household", help="Shipped household: tidy (default) or cluttered "
+HOUSEHOLD_OPTION = typer.Option(None, "--household", autocompletion=completion.households, help="Shipped household: tidy (default) or cluttered "
                                 "(distractors, occlusion, tight spacing); --scene FILE for your own.")
+ROS_OPTION = typer.Option(False, "--ros", help="Have the robot at $ROS_MASTER_URI lay the table over ROS 1 (a Fetch, "
+                          "or `breakfast ros-driver`; docs/ros.md).")
+DRY_RUN_OPTION = typer.Option(False, "--dry-run", help="With --ros: connect, read the sensors, plan, and print what would "
+                              "be sent, sending nothing.")
+YES_OPTION = typer.Option(False, "--yes", help="With --ros: move without asking for a confirmation on the terminal first.")
+
+
+def check_ros_flags(ros: bool, sim: bool, dry_run: bool, yes: bool, robot: str, captures=None, video=None,
+                    record=None) -> None:
+    """--ros and its companions, before any work."""
+    if ros and sim:
+        raise BreakfastError("--ros and --sim exclude each other (--ros drives a robot over ROS; --sim the in-process one)")
+    if not ros and (dry_run or yes):
+        raise BreakfastError(f"{'--dry-run' if dry_run else '--yes'} needs --ros")
+    if ros and robot != "realistic":
+        raise BreakfastError("--ros drives a real (or simulated) Fetch: --robot ideal has no motion-capture room there")
+    if ros and (captures is not None or video is not None or record is not None):
+        flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
+        raise BreakfastError(f"{flag} needs --sim (over ROS, record with rosbag)")
+
+
 RECOVERY_OPTION = typer.Option(True, "--recovery/--no-recovery", help="Retry (after a fresh look) an empty pick, "
                                "a drop or a bad set-down.")
 ROBOT_SEED_OPTION = typer.Option(0, "--robot-seed", help="Which realistic robot (its calibration flaws are drawn "
@@ -467,7 +551,7 @@ def apply_sim_options(state: AppState, robot: str, household: str | None, recove
     run of the realistic robot (`sim`), the store's camera calibration too (calibration_file)."""
     from breakfast_cli.household import resolve_scene_path
 
-    if robot not in ("realistic", "ideal"):
+    if robot not in completion.ROBOTS:
         raise BreakfastError(f"unknown robot '{robot}' (choices: realistic, ideal)")
     if household is not None:
         resolve_scene_path(None, None, state.scene_path, household)  # the one place --household is checked

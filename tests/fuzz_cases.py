@@ -185,9 +185,10 @@ def leaf_commands():
 
 
 # Commands that do minutes of work when every value is valid: fuzzed only with at least one
-# hostile value of an option that is checked before any work starts.
+# hostile value of an option that is checked before any work starts (--ros and ros-driver would
+# also talk to whatever ROS master answers: never with valid values)
 HEAVY_WORDS = ("--sim", "--sim-place", "--image", "capture", "train", "eval", "table1", "table2", "table3", "all",
-               "creativity-sweep")
+               "creativity-sweep", "--ros", "ros-driver")
 PRECHECKED = {"seed": "-1", "days": "0", "workers": "0", "images": "0", "views": "0", "count": "0",
               "stm_days": "0", "samples": "0", "loo_samples": "0", "seeds": "-1..2", "captures": "/dev/null/x",
               "out": "/dev/null/x", "model_dir": "/dev/null/x", "plot": "/dev/null/x"}
@@ -420,7 +421,8 @@ def file_case_target(kind: str, files: dict, home: Path, scratch: Path) -> tuple
         t = scratch / "preset.yaml"
         return t, [["teach", "--from-file", str(t)], ["reproduce", "creativity", "--preset", str(t), "--seeds", "0..1",
                                                      "--samples", "20"],
-                   ["simulate-days", "--preset", str(t), "--days", "2"]]
+                   # a fresh --home: a preset on the taught home would be refused before it is read
+                   ["--home", str(scratch / "fresh"), "simulate-days", "--preset", str(t), "--days", "2"]]
     img = ["teach", "x", "--image"]
     if kind == "camera":
         t = scratch / "camera.json"

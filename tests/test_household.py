@@ -108,14 +108,14 @@ def test_training_never_overwrites_the_shipped_model(run, mine):
 
 
 def _walkthrough() -> list[str]:
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("## Your own household", 1)[1].split("\n## ", 1)[0]
+    guide = (ROOT / "docs" / "store.md").read_text()
+    section = guide.split("## Your own household", 1)[1].split("\n## ", 1)[0]
     return [line.strip() for line in section.splitlines() if line.startswith("    breakfast ")]
 
 
 @pytest.mark.slow
 def test_readme_walkthrough_end_to_end(run, home, monkeypatch):
-    """Every `breakfast` line of README's 'Your own household', as written, from the repo root."""
+    """Every `breakfast` line of docs/store.md's 'Your own household', as written, from the repo root."""
     monkeypatch.chdir(ROOT)
     lines = _walkthrough()
     assert len(lines) >= 6 and any("--sim" in line for line in lines)
@@ -163,9 +163,9 @@ def test_simulate_days_refuses_the_mix(run, taught, args, message):
     assert snapshot(taught) == before
 
 
-def test_in_place_needs_home(run, home):
-    assert "--in-place needs --home" in run("simulate-days", "--in-place", code=2).stderr
-    assert not Path(home).exists()
+def test_in_place_needs_home(run, no_home):
+    assert "--in-place needs --home or $BREAKFAST_HOME" in run("simulate-days", "--in-place", code=2).stderr
+    assert not no_home.exists()
 
 
 def test_scene_resolution_is_one_function_with_household_choices(tmp_path, monkeypatch):

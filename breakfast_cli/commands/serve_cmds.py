@@ -9,11 +9,12 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.cli_support import (HOUSEHOLD_OPTION, MAX_SIM_SEEDS, RECOVERY_OPTION, ROBOT_OPTION,
+from breakfast_cli.cli_support import (DRY_RUN_OPTION, HOUSEHOLD_OPTION, MAX_SIM_SEEDS, ROS_OPTION, YES_OPTION, check_ros_flags, RECOVERY_OPTION, ROBOT_OPTION,
                                        ROBOT_SEED_OPTION, AppState, apply_sim_options, command, console, emit_json,
-                                       get_state, parse_seed_range)
+                                       get_state, parse_seed_range, sim_status)
+from breakfast_cli.completion import breakfast_names
 from breakfast_cli.errors import BreakfastError
-from breakfast_cli.text import every, plural
+from breakfast_cli.text import every, plural, yes_no
 
 VIDEO_HELP = ("With --sim: film the setup into this .gif or .mp4 (a room camera at 320x240 every 0.5 simulated s, "
               "the head view inset, the current step; .mp4 needs breakfast-cli[video]).")
@@ -51,10 +52,12 @@ def print_outcome(outcome: dict) -> None:
     from rich.table import Table
 
     out = console()
-    table = Table(title="what the robot did (scored against the simulator's ground truth)")
+    believed = outcome.get("scored_by") == "robot"  # over --ros: no ground truth on the mind's side
+    table = Table(title="what the robot believes it did (the robot's driver scores it)" if believed else
+                  "what the robot did (scored against the simulator's ground truth)")
     for col in ("object", "result", "PE", "ME", "GE", "slot error", "seen off by", "tries"):
         table.add_column(col, overflow="fold")  # wrapped, never cut off with '…' in 80 columns
-    mark = lambda flag: "[red]yes[/red]" if flag else "no"  # noqa: E731
+    mark = lambda flag: "?" if flag is None else f"[red]{yes_no(flag)}[/red]" if flag else yes_no(flag)  # noqa: E731
     for o in outcome["objects"]:
         if o["user_fetch"]:
             table.add_row(o["item"], "[dim]fetched by the user[/dim]", "", "", "", "", "", "")
@@ -66,7 +69,7 @@ def print_outcome(outcome: dict) -> None:
                       cm(o.get("perceived_error_m")), tries)
     out.print(table)
     r = outcome.get("robot")
-    if r:
+    if r and "localisation_error_m" in r:
         loc = r["localisation_error_m"]
         out.print(f"{r['kind']} robot in the {r['household']} household: it believed itself "
                   f"{100 * loc['mean']:.1f} cm off on average (at most {100 * loc['max']:.1f} cm) at its looks and "
@@ -92,21 +95,27 @@ STORE_FILES = ("memory.yaml", "stm.json", "household.json", "catalog.yaml", "sce
 
 
 def check_protocol_store(state, preset: Optional[str], in_place: bool, sim: bool) -> str:
-    """How a protocol treats --home (README, "simulate-days and your store"): 'temporary' (no
-    --home: a fresh store taught the preset), 'copy' (--home: a copy of it, which the run may
-    change; the store is untouched) or 'in-place' (--home --in-place: the days are appended to
-    its STM log).  --preset on a --home that holds breakfasts would mix two memories: refused."""
-    if state.home_option is None:
+    """How a protocol treats the store --home or $BREAKFAST_HOME names (README, "simulate-days and
+    your store"): 'temporary' (neither: a fresh store taught the preset), 'copy' (a copy of the
+    store, which the run may change; the store is untouched; a store that holds no breakfasts is
+    taught the preset in its copy) or 'in-place' (--in-place: the days are appended to its STM
+    log).  --preset on a store that holds breakfasts would mix two memories: refused."""
+    if preset is not None:
+        from breakfast_cli.resources import preset_path
+
+        preset_path(preset)  # an unknown preset is that, before whether it would mix
+    if state.home_given is None:
         if in_place:
-            raise BreakfastError("--in-place needs --home (without it the protocol runs in a temporary store)")
+            raise BreakfastError("--in-place needs --home or $BREAKFAST_HOME (without either the protocol runs in "
+                                 "a temporary store)")
         return "temporary"
     if in_place and sim:
         raise BreakfastError("--in-place is for the symbolic protocol: with --sim every seed runs in its own "
                              "temporary copy and --home is never written")
     if preset is not None and state.memory():
-        raise BreakfastError(f"{state.home} already holds {plural(len(state.memory()), 'breakfast')}; --preset would mix them "
-                             "with the preset's: leave --preset out to run on the store's memory, or give "
-                             "another --home")
+        raise BreakfastError(f"{state.home} ({state.home_given}) already holds {plural(len(state.memory()), 'breakfast')}; "
+                             "--preset would mix them with the preset's: leave --preset out to run on the store's "
+                             "memory, or give another --home")
     return "in-place" if in_place else "copy"
 
 
@@ -127,8 +136,9 @@ def _protocol_state(state, preset: Optional[str], mode: str):
         if mode == "temporary":
             run_state = state.with_home(Path(tmp))
             preset = preset or "paper-7"
-        else:  # a copy of --home, household and all, taken under its lock
-            state.memory()  # validated, household resolved, before the copy
+        else:  # a copy of the store, household and all, taken under its lock
+            if preset is None and not state.memory():  # validated, household resolved, before the copy
+                preset = "paper-7"  # nothing taught yet: the protocol's own breakfasts, in the copy only
             with state.store.locked():
                 for name in STORE_FILES:
                     if state.store.path(name).is_file():
@@ -143,7 +153,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(app, "serve", outputs={"captures": "dir", "video": "video", "record": "record"})
     def serve(
         ctx: typer.Context,
-        name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days."),
+        name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days.",
+                                             autocompletion=breakfast_names),
         seed: Optional[int] = typer.Option(None, "--seed", help="Seed for breaking ties between least-eaten options."),
         stm_days: Optional[int] = typer.Option(None, "--stm-days", help="STM window k in days (stored for later runs)."),
         sim: bool = typer.Option(False, "--sim", help="Have the simulated robot lay the table in the PyBullet household."),
@@ -155,22 +166,40 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         household: Optional[str] = HOUSEHOLD_OPTION,
         recovery: bool = RECOVERY_OPTION,
         robot_seed: int = ROBOT_SEED_OPTION,
+        ros: bool = ROS_OPTION,
+        dry_run: bool = DRY_RUN_OPTION,
+        yes: bool = YES_OPTION,
     ) -> None:
-        """Serve a breakfast: print the task plan (or, with --sim, execute it) and log the day in STM."""
+        """Serve a breakfast: print the task plan (or, with --sim, execute it; with --ros, on a robot over ROS)
+        and log the day in STM."""
         from breakfast_cli.memory import stm
         from breakfast_cli.serving import serve_once
 
         state = get_state(ctx)
+        check_ros_flags(ros, sim, dry_run, yes, robot, captures, video, record)
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
-        execute = None
-        if sim:
-            from breakfast_cli.experiments.sim_days import sim_executor
-
-            execute = sim_executor(state, seed or 0, captures, video=video, record=record)
-        elif captures is not None or video is not None or record is not None:
+        if not sim and (captures is not None or video is not None or record is not None):
             flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
             raise BreakfastError(f"{flag} needs --sim")
-        served = serve_once(state, name, seed, stm_days, execute=execute)
+        if ros:
+            from breakfast_cli.ros_mind import ros_executor, serve_dry
+
+            execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out)
+            served, dry = serve_dry(lambda: serve_once(state, name, seed, stm_days, execute=execute))
+            if dry is not None:
+                emit_json(dry) if json_out else None
+                return
+        else:
+            with sim_status("serve --sim", quiet=json_out or not sim) as status:
+                execute = None
+                if sim:
+                    from breakfast_cli.experiments.sim_days import sim_executor
+
+                    status.update("loading the detector")
+                    execute = sim_executor(state, seed or 0, captures, video=video, record=record,
+                                           observers=status.observers)
+                    status.update("building the household")
+                served = serve_once(state, name, seed, stm_days, execute=execute)
         if json_out:
             emit_json(served.to_json())
         else:
@@ -215,7 +244,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         stm.check_k(stm_days)
         check_protocol(days, stm_every)
         state = get_state(ctx)
-        if state.home_option is None:  # a temporary store: the options' household, not $BREAKFAST_HOME's
+        if state.home_given is None:  # a temporary store: the options' household, not the platform store's
             state = state.detached()
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
         mode = check_protocol_store(state, preset, in_place, sim)
@@ -244,7 +273,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             return
         _print_protocol(served, table_rows, days, stm_every, stm_days, seed)
         if mode == "copy":
-            typer.echo(f"ran on a copy of {state.home}: the store is unchanged (--in-place appends the days to it)")
+            console().print(f"ran on a copy of {state.home}: the store is unchanged (--in-place appends the days to "
+                            "it)", markup=False, highlight=False)  # wrapped to the terminal, as the tables are
 
 
 def _print_protocol(served, rows, days, stm_every, k, seed) -> None:
@@ -313,9 +343,9 @@ def sim_protocol_doc(plan, results, state) -> dict:
         "contacts": sum_contacts(d.get("contacts") for run in runs for d in run),
         "objects": pt.table2(runs, state.catalog),
         "timing": pt.timing(runs),
-        # every seed runs in a temporary store of its own: --home is read, never written
-        "store": {"mode": "copy" if state.home_option is not None else "temporary",
-                  "home": str(state.home) if state.home_option is not None else None},
+        # every seed runs in a temporary store of its own: --home ($BREAKFAST_HOME) is read, never written
+        "store": {"mode": "copy" if state.home_given else "temporary",
+                  "home": str(state.home) if state.home_given else None},
         **robot_labels(state, plan.config),
     }
     if len(seeds) == 1:
