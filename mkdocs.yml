@@ -40,3 +40,4 @@ nav:
   - Development:
       - Code layout: layout.md
       - Benchmarks: benchmarks.md
+      - 'Speed: one setup': speed.md

@@ -14,8 +14,9 @@ work), the real-time factor (simulated / wall seconds, and simulated / CPU secon
 factor on an idle core), the CPU seconds spent inside pybullet.stepSimulation (the physics
 floor) and a setup's CPU over it, the setups correct and per-object PE / ME / GE counts.
 `--after` (default: this checkout) is the code measured; without `--before` it runs twice
-(a check that the two sides agree).  `--save FILE` keeps the JSON; `--report FILE` prints
-the tables of a saved one.
+(a check that the two sides agree).  `--save FILE` keeps the JSON; `--log FILE` appends each
+setup's row to FILE as it finishes (one JSON line), so a run stopped part-way keeps what it
+measured; `--report FILE` prints the tables of a saved JSON, or of one or more logs.
 """
 
 from __future__ import annotations
@@ -149,13 +150,15 @@ def main(argv=None) -> int:
     ap.add_argument("--robot", choices=("realistic", "ideal", "both"), default="both")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--save", default=None, help="also write the JSON (with every run) to this file")
-    ap.add_argument("--report", default=None, help="print the tables of a JSON saved before, run nothing")
+    ap.add_argument("--log", default=None, help="append each setup's row to this file as it finishes (JSON lines)")
+    ap.add_argument("--report", default=None, nargs="+",
+                    help="print the tables of a JSON saved before, or of --log files, run nothing")
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
         return worker(args.worker)
     if args.report:
-        report(json.loads(Path(args.report).read_text()))
+        report(_saved(args.report))
         return 0
     after = checkout(args.after) if args.after else ROOT
     before = checkout(args.before) if args.before else after
@@ -169,6 +172,10 @@ def main(argv=None) -> int:
                 order = ("before", "after") if (i + j) % 2 == 0 else ("after", "before")
                 for side in order:
                     rows[(side, robot)].append(sides[side].run(seed, robot))
+                    if args.log:
+                        with open(args.log, "a") as log:
+                            log.write(json.dumps({"side": side, "tree": str(before if side == "before" else after),
+                                                  **rows[(side, robot)][-1]}) + "\n")
                 if not args.json:
                     b, a = rows[("before", robot)][-1], rows[("after", robot)][-1]
                     same = ("identical" if _json_minus_wall(b) == _json_minus_wall(a) else
@@ -181,17 +188,7 @@ def main(argv=None) -> int:
     finally:
         for w in sides.values():
             w.close()
-    out = {"before": str(before), "after": str(after), "robots": {}}
-    for robot in robots:
-        s = {side: summarise(rows[(side, robot)]) for side in sides}
-        pairs = list(zip(rows[("before", robot)], rows[("after", robot)]))
-        same = sum(_outcome(b) == _outcome(a) for b, a in pairs)
-        identical = sum(_json_minus_wall(b) == _json_minus_wall(a) for b, a in pairs)
-        for side in sides:
-            s[side]["outcomes_equal"] = same
-            s[side]["json_identical"] = identical
-        out["robots"][robot] = s
-    out["runs"] = {f"{side}/{robot}": v for (side, robot), v in rows.items()}
+    out = tables(rows, before, after, robots)
     if args.save:
         Path(args.save).write_text(json.dumps(out, indent=1))
     if args.json:
@@ -199,6 +196,41 @@ def main(argv=None) -> int:
     else:
         report(out)
     return 0
+
+
+def _saved(paths: list[str]) -> dict:
+    """The run of a saved JSON, or the rows of --log files put together (pairs of one seed)."""
+    if len(paths) == 1 and not paths[0].endswith(".jsonl"):
+        return json.loads(Path(paths[0]).read_text())
+    found: dict[tuple, dict] = {}
+    trees = {}
+    for path in paths:
+        for line in Path(path).read_text().splitlines():
+            r = json.loads(line)
+            found[(r["side"], r["robot"], r["seed"])] = r
+            trees[r["side"]] = r["tree"]
+    robots = sorted({k[1] for k in found})
+    rows = {(side, robot): [] for side in ("before", "after") for robot in robots}
+    for side, robot, seed in sorted(found, key=lambda k: k[2]):
+        if (("before" if side == "after" else "after"), robot, seed) in found:  # only whole pairs
+            rows[(side, robot)].append(found[(side, robot, seed)])
+    return tables(rows, trees.get("before"), trees.get("after"), robots)
+
+
+def tables(rows: dict, before, after, robots) -> dict:
+    """bench_speed's JSON: each robot's summary on both sides, and every run."""
+    out = {"before": str(before), "after": str(after), "robots": {}}
+    for robot in robots:
+        s = {side: summarise(rows[(side, robot)]) for side in ("before", "after")}
+        pairs = list(zip(rows[("before", robot)], rows[("after", robot)]))
+        same = sum(_outcome(b) == _outcome(a) for b, a in pairs)
+        identical = sum(_json_minus_wall(b) == _json_minus_wall(a) for b, a in pairs)
+        for side in ("before", "after"):
+            s[side]["outcomes_equal"] = same
+            s[side]["json_identical"] = identical
+        out["robots"][robot] = s
+    out["runs"] = {f"{side}/{robot}": v for (side, robot), v in rows.items()}
+    return out
 
 
 def report(out: dict) -> None:
