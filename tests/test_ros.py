@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from breakfast_cli.ros_msgs import ros_missing
+from conftest import INTERRUPTIBLE
 
 ROOT = Path(__file__).resolve().parent.parent
 RATE = "2"  # the simulated Fetch at twice real time: a two-object setup in about a minute
@@ -67,7 +68,8 @@ class Graph:
     def start(self, argv, name, stdin=subprocess.DEVNULL, serves=True):
         out = open(self.tmp / f"{name}.out", "w")
         err = open(self.tmp / f"{name}.err", "w")
-        p = subprocess.Popen(argv, env=self.env, stdout=out, stderr=err, stdin=stdin, cwd=self.tmp)
+        p = subprocess.Popen(argv, env=self.env, stdout=out, stderr=err, stdin=stdin, cwd=self.tmp,
+                             **INTERRUPTIBLE)  # these tests stop their processes with Ctrl-C
         p.name, p.serves = name, serves  # serves: runs until stopped (a wait fails when it dies)
         self.procs.append(p)
         return p
