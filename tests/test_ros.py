@@ -163,6 +163,7 @@ def test_control_msgs_are_the_upstream_messages():
     assert GripperCommandAction._md5sum == "950b2a6ebe831f5d4f4ceaba3d8be01e"
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
     _teach(graph)
     driver = graph.driver("--household", "tidy")
@@ -186,6 +187,7 @@ def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
     assert truth["received"]["goals"]["/gripper_controller/gripper_action"] > 0
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_interfaces_and_a_dry_run_that_sends_nothing(graph):
     from breakfast_cli.ros_msgs import fetch as F
 
@@ -224,6 +226,7 @@ def _moving(row) -> bool:
     return float(row[1]) != 0.0 or float(row[6]) != 0.0
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_driver_killed_mid_run_stops_the_mind_in_one_line(graph):
     _teach(graph)
     before = _store(graph)
@@ -248,6 +251,7 @@ def test_driver_killed_mid_run_stops_the_mind_in_one_line(graph):
     assert _store(graph) == before
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_stale_joint_states_stop_the_base_within_the_bound(graph):
     from breakfast_cli.port.ros_port import RESUME_WITHIN, STALE_AFTER, WATCHDOG_PERIOD
 
@@ -311,6 +315,7 @@ def test_ros_options_are_checked_first(run, args, says):
     assert not (Path(os.environ["BREAKFAST_HOME"]) / "stm.json").exists()
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_ctrl_c_stops_the_base_and_logs_nothing(graph):
     _teach(graph)
     before = _store(graph)
