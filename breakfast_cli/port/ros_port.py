@@ -179,15 +179,29 @@ class RosFetchPort:
     def _watch(self) -> None:
         while not self._closed:
             time.sleep(WATCHDOG_PERIOD)
-            stale = self._stale()
-            if stale and self._halted is None and self._fault is None:
-                with self._lock:  # the robot's latest time: it resumes on messages newer than that
-                    mark = max(self._stamp.values(), default=0.0)
-                self._halted = (time.monotonic(), stale, mark)
-                self._stop_all()
-            elif (self._halted is None and self._fault is None and self._want != (0.0, 0.0)
-                  and time.monotonic() - self._twist_sent > TWIST_PERIOD):
-                self._send_twist(*self._want)
+            try:
+                self._watch_once()
+            except Exception as exc:
+                if self._closed or self._rospy.is_shutdown():
+                    return  # the node went down under a publish (Ctrl-C, close): nothing left to guard
+                self._fault = f"the safety watchdog failed ({type(exc).__name__}: {exc})"  # the mind stops next call
+                try:
+                    self._stop_all()
+                except Exception:
+                    pass
+                return
+
+    def _watch_once(self) -> None:
+        """One check: a stale sensor halts the robot; a moving base gets its twist again."""
+        stale = self._stale()
+        if stale and self._halted is None and self._fault is None:
+            with self._lock:  # the robot's latest time: it resumes on messages newer than that
+                mark = max(self._stamp.values(), default=0.0)
+            self._halted = (time.monotonic(), stale, mark)
+            self._stop_all()
+        elif (self._halted is None and self._fault is None and self._want != (0.0, 0.0)
+              and time.monotonic() - self._twist_sent > TWIST_PERIOD):
+            self._send_twist(*self._want)
 
     def _stop_all(self) -> None:
         """A zero twist and the joint goals cancelled (the gripper keeps its grip: letting go of
