@@ -18,19 +18,11 @@ import time
 
 import numpy as np
 
-from breakfast_cli.creativity import DEFAULT_JITTER, Creator, Repairer, learn_rules, surprise
 from breakfast_cli.house.catalog import Catalog, CatalogObject, load_catalog
-from breakfast_cli.house.resources import preset_path
+from breakfast_cli.creativity import DEFAULT_JITTER, Creator, Repairer, learn_rules, surprise
 from breakfast_cli.memory.episodic import load_preset
-
-
-def best_of(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+from breakfast_cli.house.resources import preset_path
+from _common import best_of
 
 
 def synthetic_catalog(n_foods: int, n_utensils: int) -> Catalog:

@@ -94,8 +94,8 @@ def test_completion_reads_the_store_the_line_names(run, taught, tmp_path):
 def test_completed_choices_are_the_accepted_ones():
     from breakfast_cli.command_line import completion
     from breakfast_cli.command_line.commands.creativity_cmds import FORMATS as GRAPH_FORMATS
-    from breakfast_cli.synthetic.export import FORMATS
     from breakfast_cli.house.resources import HOUSEHOLDS
+    from breakfast_cli.synthetic.export import FORMATS
 
     assert completion.EXPORT_FORMATS == FORMATS and complete("breakfast graph --format ") == list(GRAPH_FORMATS)
     assert completion.households("") == list(HOUSEHOLDS)

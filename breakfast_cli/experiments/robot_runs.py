@@ -65,8 +65,8 @@ def resolve_memory(state, preset: str | None, use_home_memory: bool) -> tuple[li
     """The breakfasts a protocol teaches, and whether they are the store's: the memory of the store
     --home or $BREAKFAST_HOME names when it holds some and no --preset is given, else the preset
     (paper-7 by default)."""
-    from breakfast_cli.memory.episodic import load_preset
     from breakfast_cli.house.resources import preset_path
+    from breakfast_cli.memory.episodic import load_preset
 
     if use_home_memory and state.home_given and preset is None:
         memory = [b.to_json() for b in state.memory()]

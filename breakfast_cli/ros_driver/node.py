@@ -386,8 +386,8 @@ def report_from_doc(doc: dict):
 
 def run_driver(scene, catalog, seed: int = 0, robot_seed: int = 0, rate: float = 1.0, ready=None) -> dict:
     """Build the household, serve it as a simulated Fetch until SIGINT/SIGTERM; the outcome."""
-    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.house.resources import household_label
+    from breakfast_cli.sessions.episode import build_hardware
     from breakfast_cli.world.user import pose_by_hand
     from breakfast_cli.world.world import open_world
 

@@ -18,10 +18,10 @@ from breakfast_cli.command_line.support import (
     YES_OPTION,
     check_ros_flags,
 )
-from breakfast_cli.base.progress import progress_bar
-from breakfast_cli.command_line.support import callback, command, console, emit_json, get_state, parse_seed_range, sim_status
-from breakfast_cli.command_line.completion import choices
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.base.progress import progress_bar
+from breakfast_cli.command_line.completion import choices
+from breakfast_cli.command_line.support import callback, command, console, emit_json, get_state, parse_seed_range, sim_status
 from breakfast_cli.sessions.app_state import apply_sim_options
 
 FORMATS = ("text", "json", "dot", "png")
@@ -199,8 +199,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                     doc.pop("plan")
                     docs[i - 1] = {**doc, **docs[i - 1]}
             if ros_execute is not None:
-                from breakfast_cli.sessions.ros_mind import serve_dry
                 from breakfast_cli.planning.serving import serve_items
+                from breakfast_cli.sessions.ros_mind import serve_dry
 
                 done, dry = serve_dry(lambda: serve_items(state, "surprise", found[0].items, execute=ros_execute))
                 if dry is not None:  # nothing served, nothing proposed

@@ -7,11 +7,11 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import command, console, emit_json, get_state, split_items, titled_table
-from breakfast_cli.command_line.commands.perception_cmds import LABEL_MAP_HELP
-from breakfast_cli.command_line.completion import breakfast_names
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.text import plural
+from breakfast_cli.command_line.commands.perception_cmds import LABEL_MAP_HELP
+from breakfast_cli.command_line.completion import breakfast_names
+from breakfast_cli.command_line.support import command, console, emit_json, get_state, split_items, titled_table
 
 memory_app = typer.Typer(help="List, show, forget and export taught breakfasts.", rich_markup_mode=None, no_args_is_help=True)
 stm_app = typer.Typer(help="The short-term memory: what was eaten on recent days.", rich_markup_mode=None, no_args_is_help=True)

@@ -7,8 +7,8 @@ from typing import Optional
 
 import typer
 
-from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_SEED_OPTION, command, emit_json, get_state
 from breakfast_cli.base.errors import BreakfastError
+from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_SEED_OPTION, command, emit_json, get_state
 from breakfast_cli.sessions.app_state import check_robot_seed
 
 MAX_RATE = 20.0

@@ -26,11 +26,11 @@ from breakfast_cli.command_line.support import (
     parse_seed_range,
     sim_status,
 )
-from breakfast_cli.command_line.sim_reports import print_shard_written, sim_protocol_doc
-from breakfast_cli.command_line.completion import breakfast_names
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.sessions.app_state import AppState, apply_sim_options
 from breakfast_cli.base.text import every, plural, yes_no
+from breakfast_cli.command_line.completion import breakfast_names
+from breakfast_cli.command_line.sim_reports import print_shard_written, sim_protocol_doc
+from breakfast_cli.sessions.app_state import AppState, apply_sim_options
 
 VIDEO_HELP = ("With --sim: film the setup into this .gif or .mp4 (a room camera at 320x240 every 0.5 simulated s, "
               "the head view inset, the current step; .mp4 needs breakfast-cli[video]).")
