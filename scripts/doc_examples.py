@@ -67,11 +67,12 @@ class Shell:
 
     def _run(self, command: str, code: int) -> str:
         argv = shlex.split(command)
-        assert argv[0] == "breakfast", command
+        assert argv[0] in ("breakfast", "python"), command
         into = None
         if len(argv) > 2 and argv[-2] == ">":  # `... > FILE`: stdout into a file of the working directory
             into, argv = self.dir / argv[-1], argv[:-2]
-        done = subprocess.run([sys.executable, "-m", "breakfast_cli", *argv[1:]], cwd=self.dir, env=self.env,
+        program = [sys.executable, "-m", "breakfast_cli"] if argv[0] == "breakfast" else [sys.executable]
+        done = subprocess.run([*program, *argv[1:]], cwd=self.dir, env=self.env,
                               capture_output=True, text=True, timeout=600)
         if done.returncode != code:
             raise RuntimeError(f"{command!r} exited {done.returncode}, wanted {code}:\n{done.stdout}{done.stderr}")
@@ -109,6 +110,13 @@ class Shell:
             for line in lines:
                 cog.outl(line)
         cog.outl("```")
+
+
+def include(rel: str, lang: str = "python") -> None:
+    """Write a repository file as a fenced block, so the code shown is the code that runs."""
+    cog.outl(f"```{lang}")
+    cog.out((ROOT / rel).read_text())
+    cog.outl("```")
 
 
 def md_table(header: list[str], rows: list[list]) -> None:
