@@ -110,7 +110,7 @@ def test_calibrate_cli_then_serve_uses_it(run, home):
     second = run.json("serve", "milk-only", "--sim", "--seed", "3")
     assert second["robot"]["calibrated"] is True
     # the mount's share of the camera error drops; the map-frame camera_error_m also carries the
-    # localisation error, so it is not asserted to drop (see README, Calibration)
+    # localisation error, so it is not asserted to drop (see docs/robot.md, Calibration)
     assert second["robot"]["camera_mount_error_m"] < first["robot"]["camera_mount_error_m"] / 2
 
 
