@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install ros demo demo-symbolic test bench docs docs-examples clean
+.PHONY: install ros demo demo-symbolic test test-fast bench docs docs-examples clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,8 +29,15 @@ demo: $(STAMP)
 demo-symbolic: $(STAMP)
 	BREAKFAST_HOME= $(BIN)/breakfast simulate-days --days 15 --stm-every 5 --stm-days 5 --preset paper-7 --seed 0
 
+# The suite on every core (pytest-xdist; an idle worker takes tests queued for a busy one, so one long
+# test file does not hold the rest back).  PYTEST_WORKERS=0 runs it in this one process.
+PYTEST_WORKERS ?= auto
 test: $(STAMP) ros
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist worksteal
+
+# Everything but the long simulations (the tests marked slow): a couple of minutes.
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist worksteal -m "not slow"
 
 # The user guides as a site in site/ (mkdocs; --strict: a broken link or anchor fails).
 docs: $(STAMP)

@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from breakfast_cli.ros_msgs import ros_missing
+from conftest import INTERRUPTIBLE
 
 ROOT = Path(__file__).resolve().parent.parent
 RATE = "2"  # the simulated Fetch at twice real time: a two-object setup in about a minute
@@ -67,7 +68,8 @@ class Graph:
     def start(self, argv, name, stdin=subprocess.DEVNULL, serves=True):
         out = open(self.tmp / f"{name}.out", "w")
         err = open(self.tmp / f"{name}.err", "w")
-        p = subprocess.Popen(argv, env=self.env, stdout=out, stderr=err, stdin=stdin, cwd=self.tmp)
+        p = subprocess.Popen(argv, env=self.env, stdout=out, stderr=err, stdin=stdin, cwd=self.tmp,
+                             **INTERRUPTIBLE)  # these tests stop their processes with Ctrl-C
         p.name, p.serves = name, serves  # serves: runs until stopped (a wait fails when it dies)
         self.procs.append(p)
         return p
@@ -161,6 +163,7 @@ def test_control_msgs_are_the_upstream_messages():
     assert GripperCommandAction._md5sum == "950b2a6ebe831f5d4f4ceaba3d8be01e"
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
     _teach(graph)
     driver = graph.driver("--household", "tidy")
@@ -184,6 +187,7 @@ def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
     assert truth["received"]["goals"]["/gripper_controller/gripper_action"] > 0
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_interfaces_and_a_dry_run_that_sends_nothing(graph):
     from breakfast_cli.ros_msgs import fetch as F
 
@@ -222,6 +226,7 @@ def _moving(row) -> bool:
     return float(row[1]) != 0.0 or float(row[6]) != 0.0
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_driver_killed_mid_run_stops_the_mind_in_one_line(graph):
     _teach(graph)
     before = _store(graph)
@@ -246,6 +251,7 @@ def test_driver_killed_mid_run_stops_the_mind_in_one_line(graph):
     assert _store(graph) == before
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_stale_joint_states_stop_the_base_within_the_bound(graph):
     from breakfast_cli.port.ros_port import RESUME_WITHIN, STALE_AFTER, WATCHDOG_PERIOD
 
@@ -309,6 +315,7 @@ def test_ros_options_are_checked_first(run, args, says):
     assert not (Path(os.environ["BREAKFAST_HOME"]) / "stm.json").exists()
 
 
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_ctrl_c_stops_the_base_and_logs_nothing(graph):
     _teach(graph)
     before = _store(graph)
