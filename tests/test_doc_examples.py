@@ -30,6 +30,7 @@ def pages() -> list[str]:
     return ["README.md", *sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "docs").glob("*.md"))]
 
 
+@pytest.mark.slow  # it runs two simulated setups and the Gymnasium example among the rest
 def test_every_shown_output_is_regenerated_unchanged_and_nothing_lands_in_the_repository():
     before = repository_changes()
     done = cog("--check", "--diff", *pages(), cwd=ROOT)

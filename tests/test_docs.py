@@ -45,8 +45,7 @@ def test_every_page_in_docs_is_in_the_nav():
     nav = (ROOT / "mkdocs.yml").read_text()
     listed = set(re.findall(r":\s*([\w/-]+\.md)\s*$", nav, flags=re.M))
     pages = {p.relative_to(ROOT / "docs").as_posix() for p in (ROOT / "docs").rglob("*.md")}
-    # Pages other engineers own may land before the nav names them; the lead adds them.
-    missing = pages - listed - {"speed.md", "ros.md"}
+    missing = pages - listed
     assert not missing, f"pages not in mkdocs.yml's nav: {sorted(missing)}"
 
 
