@@ -66,9 +66,11 @@ def test_forget_by_number_and_count_with_which(run, taught):
     run("surprise", "reject", "--which", "3")
     run("surprise", "reject", "--which", "1")
     assert [r["items"] for r in run.json("memory", "rejected")] == [docs[2]["items"], docs[0]["items"]]
+    assert "2 rejected surprises (" in run("memory", "rejected").stdout
     assert run.json("surprise", "accept")["items"] == docs[1]["items"]  # the one left needs no --which
     run("memory", "rejected", "--forget", "1")
     assert [r["items"] for r in run.json("memory", "rejected")] == [docs[0]["items"]]
+    assert "1 rejected surprise (" in run("memory", "rejected").stdout  # one, not "1 ... surprises"
 
 
 def first_rule_changing_surprise(run):

@@ -8,6 +8,7 @@ import typer
 
 from breakfast_cli.cli_support import command, console, emit_json, get_state
 from breakfast_cli.errors import BreakfastError
+from breakfast_cli.text import plural
 
 WHICH_HELP = "Which pending surprise (its number), when `surprise --count N` proposed several."
 
@@ -86,7 +87,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             return
         from rich.table import Table
 
-        table = Table(title=f"{len(sets)} rejected surprises (never proposed again)")
+        table = Table(title=f"{plural(len(sets), 'rejected surprise')} (never proposed again)")
         table.add_column("#", justify="right")
         table.add_column("items")
         table.add_column("rejected at", style="dim")
