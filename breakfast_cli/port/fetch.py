@@ -51,6 +51,16 @@ class NoSuchSensor(RuntimeError):
     pass
 
 
+def sensed_joints(names) -> tuple:
+    """The joint names asked for, if a Fetch has an encoder on each (else NoSuchSensor)."""
+    names = tuple(names)
+    unknown = [n for n in names if n not in SENSED]
+    if unknown:
+        raise NoSuchSensor(f"no encoder on {', '.join(unknown)} (a Fetch reports arm, torso, head and "
+                           "gripper joints)")
+    return names
+
+
 _ERRORS = {"NoSuchSensor": NoSuchSensor, "ValueError": ValueError, "KeyError": KeyError}
 
 
@@ -113,12 +123,7 @@ class FetchPort:
 
     # -- sensors -------------------------------------------------------------------------
     def encoders(self, names) -> dict:
-        names = tuple(names)
-        unknown = [n for n in names if n not in SENSED]
-        if unknown:
-            raise NoSuchSensor(f"no encoder on {', '.join(unknown)} (a Fetch reports arm, torso, head and "
-                               "gripper joints)")
-        return self._call("encoders", names)
+        return self._call("encoders", sensed_joints(names))
 
     def gripper_state(self) -> dict:
         return self._call("gripper_state")

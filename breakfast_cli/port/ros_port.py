@@ -36,7 +36,7 @@ import time
 
 import numpy as np
 
-from breakfast_cli.port.fetch import SENSED, NoSuchSensor, gripper_state_of
+from breakfast_cli.port.fetch import NoSuchSensor, gripper_state_of, sensed_joints
 from breakfast_cli.ros_msgs import fetch as F
 
 MAX_LINEAR = 0.7  # m/s, the base's forward/backward speed (a Fetch can do 1.0)
@@ -366,11 +366,7 @@ class RosFetchPort:
             return self._msg[topic]
 
     def encoders(self, names) -> dict:
-        names = tuple(names)
-        unknown = [n for n in names if n not in SENSED]
-        if unknown:
-            raise NoSuchSensor(f"no encoder on {', '.join(unknown)} (a Fetch reports arm, torso, head and "
-                               "gripper joints)")
+        names = sensed_joints(names)
         js = self._latest(F.JOINT_STATES)
         pos = dict(zip(js.name, js.position))
         return {n: float(pos[F.JOINT_NAMES[n]]) for n in names}
