@@ -50,8 +50,8 @@ def main(argv=None) -> int:
 
     threading.Thread.run = profiled_run
     from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.sessions.episode import default_detector, run_setup
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.episode import default_detector, run_setup
 
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)
