@@ -288,9 +288,15 @@ def check_ros_flags(ros: bool, sim: bool, dry_run: bool, yes: bool, robot: str, 
         raise BreakfastError(f"{'--dry-run' if dry_run else '--yes'} needs --ros")
     if ros and robot != "realistic":
         raise BreakfastError("--ros drives a real (or simulated) Fetch: --robot ideal has no motion-capture room there")
-    if ros and (captures is not None or video is not None or record is not None):
-        flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
+    flag = sim_output_flag(captures, video, record)
+    if ros and flag:
         raise BreakfastError(f"{flag} needs --sim (over ROS, record with rosbag)")
+
+
+def sim_output_flag(captures=None, video=None, record=None) -> str | None:
+    """The first of --captures, --video, --record that was given (each needs --sim), or None."""
+    given = {"--captures": captures, "--video": video, "--record": record}
+    return next((flag for flag, value in given.items() if value is not None), None)
 
 
 RECOVERY_OPTION = typer.Option(True, "--recovery/--no-recovery", help="Retry (after a fresh look) an empty pick, "

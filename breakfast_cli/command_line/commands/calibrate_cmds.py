@@ -8,8 +8,7 @@ from typing import Optional
 import typer
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_SEED_OPTION
-from breakfast_cli.command_line.support import command, console, emit_json, get_state
+from breakfast_cli.command_line.support import HOUSEHOLD_OPTION, ROBOT_SEED_OPTION, command, console, emit_json, get_state
 from breakfast_cli.sessions.app_state import apply_sim_options
 
 POSES_RANGE = (3, 30)

@@ -16,12 +16,19 @@ from breakfast_cli.command_line.support import (
     ROBOT_SEED_OPTION,
     ROS_OPTION,
     YES_OPTION,
+    callback,
     check_ros_flags,
+    command,
+    console,
+    emit_json,
+    get_state,
+    parse_seed_range,
+    sim_output_flag,
+    sim_status,
 )
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.progress import progress_bar
 from breakfast_cli.command_line.completion import choices
-from breakfast_cli.command_line.support import callback, command, console, emit_json, get_state, parse_seed_range, sim_status
 from breakfast_cli.sessions.app_state import apply_sim_options
 
 FORMATS = ("text", "json", "dot", "png")
@@ -163,12 +170,9 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             ros_execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out)
         if count < 1:
             raise BreakfastError(f"--count must be at least 1 (got {count})")
-        if captures is not None and not sim:
-            raise BreakfastError("--captures needs --sim")
-        if video is not None and not sim:
-            raise BreakfastError("--video needs --sim")
-        if record is not None and not sim:
-            raise BreakfastError("--record needs --sim")
+        flag = sim_output_flag(captures, video, record)
+        if not sim and flag:
+            raise BreakfastError(f"{flag} needs --sim")
         feedback.check_rules_from(rules_from)
         store = state.store
         if not state.memory():  # checked before locking, so a failed surprise creates nothing

@@ -24,12 +24,10 @@ from breakfast_cli.command_line.support import (
     parse_seed_range,
 )
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.base.outputs import check_output_dir
-from breakfast_cli.base.outputs import write_file
+from breakfast_cli.base.outputs import check_output_dir, write_file
 from breakfast_cli.base.text import plural, yes_no
 from breakfast_cli.command_line.completion import choices, households
-from breakfast_cli.sessions.app_state import apply_sim_options
-from breakfast_cli.sessions.app_state import ROBOTS
+from breakfast_cli.sessions.app_state import ROBOTS, apply_sim_options
 from breakfast_cli.command_line.sim_reports import (
     print_shard_written,
     print_sim_protocol,

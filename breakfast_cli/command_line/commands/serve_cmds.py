@@ -24,6 +24,7 @@ from breakfast_cli.command_line.support import (
     emit_json,
     get_state,
     parse_seed_range,
+    sim_output_flag,
     sim_status,
 )
 from breakfast_cli.base.errors import BreakfastError
@@ -194,8 +195,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         state = get_state(ctx)
         check_ros_flags(ros, sim, dry_run, yes, robot, captures, video, record)
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
-        if not sim and (captures is not None or video is not None or record is not None):
-            flag = "--captures" if captures is not None else "--video" if video is not None else "--record"
+        flag = sim_output_flag(captures, video, record)
+        if not sim and flag:
             raise BreakfastError(f"{flag} needs --sim")
         if ros:
             from breakfast_cli.sessions.ros_mind import ros_executor, serve_dry
