@@ -96,6 +96,20 @@ def cli_subprocess(*args, env=None, check=True, **kw):
     return proc
 
 
+def refused_before_any_run(run, home: Path, out: Path, monkeypatch, args, message) -> None:
+    """``args`` (with {tmp} for ``out``, the cwd) fail with one line holding ``message``: no setup
+    started, the store and ``out`` as they were."""
+    import breakfast_cli.sessions.episode as episode
+
+    monkeypatch.chdir(out)
+    started = []
+    monkeypatch.setattr(episode, "run_setup", lambda *a, **k: started.append(1))
+    before, files = snapshot(home), sorted(out.rglob("*"))
+    err = run(*[a.replace("{tmp}", str(out)) for a in args], code=2).stderr
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert not started and snapshot(home) == before and sorted(out.rglob("*")) == files
+
+
 def snapshot(home: Path) -> dict[str, bytes]:
     """Every file in a store (but the lock), to show a failed command changed nothing."""
     if not home.exists():

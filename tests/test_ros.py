@@ -226,8 +226,9 @@ def _moving(row) -> bool:
     return float(row[1]) != 0.0 or float(row[6]) != 0.0
 
 
-@pytest.mark.slow  # a ROS graph with the simulated Fetch
-def test_driver_killed_mid_run_stops_the_mind_in_one_line(graph):
+def _driving(graph):
+    """A taught store, the driver, a /cmd_vel listener, and `serve --ros` a second into its first drive:
+    (the store as it was, driver, listener, serve)."""
     _teach(graph)
     before = _store(graph)
     driver = graph.driver()
@@ -235,6 +236,12 @@ def test_driver_killed_mid_run_stops_the_mind_in_one_line(graph):
     serve = graph.breakfast("serve", "milk-in-a-cup", "--ros", "--yes", "--json")
     graph.wait(lambda: any(_moving(r) for r in _twists(graph)), 90, "the mind's first twist")
     time.sleep(1.0)  # driving
+    return before, driver, listener, serve
+
+
+@pytest.mark.slow  # a ROS graph with the simulated Fetch
+def test_driver_killed_mid_run_stops_the_mind_in_one_line(graph):
+    before, driver, listener, serve = _driving(graph)
     driver.kill()
     driver.wait(10)
     serve.wait(30)
@@ -317,13 +324,7 @@ def test_ros_options_are_checked_first(run, args, says):
 
 @pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_ctrl_c_stops_the_base_and_logs_nothing(graph):
-    _teach(graph)
-    before = _store(graph)
-    driver = graph.driver()
-    listener = graph.start(["rostopic", "echo", "-p", "/cmd_vel"], "cmd_vel")
-    serve = graph.breakfast("serve", "milk-in-a-cup", "--ros", "--yes", "--json")
-    graph.wait(lambda: any(_moving(r) for r in _twists(graph)), 90, "the mind's first twist")
-    time.sleep(1.0)
+    before, driver, listener, serve = _driving(graph)
     serve.send_signal(signal.SIGINT)
     serve.wait(30)
     assert serve.returncode == 130, graph.read("serve", "err")

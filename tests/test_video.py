@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import snapshot
+from conftest import refused_before_any_run, snapshot
 
 pytest.importorskip("pybullet")
 
@@ -172,18 +172,10 @@ BAD = [
 
 @pytest.mark.parametrize("args, message", BAD)
 def test_bad_video_input_is_one_line_before_any_run(run, milk_home, tmp_path, monkeypatch, args, message):
-    import breakfast_cli.sessions.episode as episode
-
     out = tmp_path / "out"
     out.mkdir()
     (out / "a-file").write_text("not a directory")
-    monkeypatch.chdir(out)
-    started = []
-    monkeypatch.setattr(episode, "run_setup", lambda *a, **k: started.append(1))
-    before, files = snapshot(milk_home), sorted(out.rglob("*"))
-    err = run(*[a.replace("{tmp}", str(out)) for a in args], code=2).stderr
-    assert message in err and len(err.strip().splitlines()) == 1, err
-    assert not started and snapshot(milk_home) == before and sorted(out.rglob("*")) == files
+    refused_before_any_run(run, milk_home, out, monkeypatch, args, message)
 
 
 def test_mp4_without_the_extra_names_it(run, milk_home, tmp_path, monkeypatch):
