@@ -33,8 +33,20 @@ def _open(driver, url):
     _wait(driver, lambda d: d.execute_script("return document.body.dataset.ready") == "1")
 
 
-def _log(home) -> list[dict]:
-    return [json.loads(line) for line in (home / "gui_log.jsonl").read_text().splitlines()]
+def _log(home, everything=False) -> list[dict]:
+    """The study log's lines (the actions only, unless ``everything``: session and page events too)."""
+    lines = [json.loads(line) for line in (home / "gui_log.jsonl").read_text().splitlines()]
+    return lines if everything else [e for e in lines if e["action"] not in ("session-start", "session-end", "page-load")]
+
+
+def _pick(driver, *items):
+    """Open the picker (collapsed outside Teach) and tick ITEMS."""
+    from selenium.webdriver.common.by import By
+
+    if not driver.execute_script("return document.getElementById('picker').open"):
+        driver.find_element(By.ID, "picker-summary").click()
+    for item in items:
+        driver.find_element(By.CSS_SELECTOR, f"#items input[value={item}]").click()
 
 
 def _request(url, method="GET", body=None, headers=None):
@@ -61,8 +73,8 @@ def test_gui_without_the_simulation(run, home, tmp_path):
         assert d.find_element(By.CSS_SELECTOR, "label[for=name]").text == "Breakfast name"
         # Teach: the name, three pictures (one by keyboard), the button by keyboard
         d.find_element(By.ID, "name").send_keys("toast")
-        for item in ("bread", "butter"):
-            d.find_element(By.CSS_SELECTOR, f"#items input[value={item}]").click()
+        assert not d.find_element(By.CSS_SELECTOR, "#items input[value=bread]").is_displayed()  # collapsed outside Teach
+        _pick(d, "bread", "butter")
         d.find_element(By.CSS_SELECTOR, "#items input[value=knife]").send_keys(Keys.SPACE)
         img = d.find_element(By.CSS_SELECTOR, "label.item img[src*='bread']")
         _wait(d, lambda _: d.execute_script("return arguments[0].naturalWidth", img) > 0)
@@ -74,6 +86,7 @@ def test_gui_without_the_simulation(run, home, tmp_path):
         # a misspelt item: the CLI's own message, in the page
         d.find_element(By.ID, "name").clear()
         d.find_element(By.ID, "name").send_keys("typo")
+        _pick(d)
         d.find_element(By.ID, "typed").send_keys("bread, mlik")
         d.find_element(By.ID, "teach").click()
         assert "unknown object 'mlik' (did you mean 'milk'?)" in _message(d, "did you mean")
@@ -137,7 +150,7 @@ def test_gui_without_the_simulation(run, home, tmp_path):
     assert log[3]["outcome"]["reason"] == "least-eaten" and log[5]["outcome"]["name"] == "robot-idea"
     assert log[7]["outcome"]["items"] == second
     for e in log:
-        assert set(e) == {"time", "finished", "action", "inputs", "outcome"} and e["time"] <= e["finished"]
+        assert {"time", "finished", "action", "inputs", "outcome"} <= set(e) and e["time"] <= e["finished"]
 
 
 @pytest.mark.slow
@@ -150,7 +163,7 @@ def test_gui_with_the_robot(run, home, tmp_path):
     with gui_server(home, "--sim") as (url, _), chromium(tmp_path) as d:
         _open(d, url)
         d.find_element(By.ID, "name").send_keys("fruit")
-        d.find_element(By.CSS_SELECTOR, "#items input[value=apple]").click()
+        _pick(d, "apple")
         d.find_element(By.ID, "teach").click()
         text = _message(d, "Taught 'fruit'")
         taught = run.json("memory", "show", "fruit")
@@ -160,18 +173,34 @@ def test_gui_with_the_robot(run, home, tmp_path):
         d.find_element(By.ID, "name").clear()
         d.find_element(By.ID, "bring").click()  # the empty name: the least eaten, the only one
         _wait(d, lambda _: d.execute_script("return document.body.dataset.job") == "running")
-        # a second Bring from another page while the robot works
+        # the STM's choice is named as the run starts, and every control that needs the robot is off, saying why
+        _wait(d, lambda _: "bringing 'fruit'" in d.find_element(By.ID, "robot-state").text)
+        for button in ("teach", "bring", "surprise"):
+            assert not d.find_element(By.ID, button).is_enabled()
+        assert "fruit" in d.find_element(By.ID, "busy-why").text
+        # a second page opened mid-run: the same job, the same disabled buttons, the live view
         first = d.current_window_handle
         d.switch_to.new_window("tab")
         _open(d, url)
-        assert "working" in d.find_element(By.ID, "robot-state").text
-        d.find_element(By.ID, "bring").click()
-        assert "the robot is busy" in _message(d, "busy")
-        d.close()
-        d.switch_to.window(first)
+        second = d.current_window_handle
+        assert "bringing 'fruit'" in d.find_element(By.ID, "robot-state").text
+        assert not d.find_element(By.ID, "bring").is_enabled() and d.find_element(By.ID, "busy-why").is_displayed()
+        # a request sent anyway (a script, a stale page): refused, its own news only
+        origin = url.rstrip("/")
+        status, body, _ = _request(url + "api/bring", "POST", {"name": "fruit"},
+                                   {"Content-Type": "application/json", "Origin": origin})
+        assert status == 409 and "the robot is busy" in json.loads(body)["error"]
         # a CLI command on the same store meanwhile waits for the store's lock, then works
         cli = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(home), "teach", "toast",
                                 "--items", "bread,butter"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        # the second page gets the outcome too: the message, the objects' table, the recent day
+        _message(d, "The robot is done")
+        assert "busy" not in d.find_element(By.ID, "message").text
+        _wait(d, lambda _: d.find_element(By.ID, "bring").is_enabled())
+        for item in taught["items"]:
+            assert item in d.find_element(By.ID, "outcome").text
+        _wait(d, lambda _: "fruit" in d.find_element(By.ID, "stm").text)
+        d.switch_to.window(first)
 
         _message(d, "The robot is done")
         live = d.execute_script("return window.breakfastLive")
@@ -188,11 +217,21 @@ def test_gui_with_the_robot(run, home, tmp_path):
         out, err = cli.communicate(timeout=120)
         assert cli.returncode == 0, err
         assert [b["name"] for b in run.json("memory", "list")] == ["fruit", "toast"]
+        # a page opened after the run shows its outcome and the dining table
+        d.switch_to.window(second)
+        d.close()
+        d.switch_to.window(first)
+        d.switch_to.new_window("tab")
+        _open(d, url)
+        _message(d, "The robot is done: fruit")
+        assert "fruit" in d.find_element(By.ID, "result").text and d.find_element(By.ID, "outcome").text
+        _wait(d, lambda _: d.find_element(By.ID, "table-figure").is_displayed())
 
-    log = _log(home)
-    assert [(e["action"], e["outcome"]["status"]) for e in log] == [("teach", 200), ("bring", 409), ("bring", 200)]
-    assert "the robot is busy" in log[1]["outcome"]["error"]
-    assert {o["item"] for o in log[2]["outcome"]["objects"]} == set(taught["items"])
+    log = _log(home)  # in request order: the refused Bring after the one it met
+    assert [(e["action"], e["outcome"]["status"]) for e in log] == [("teach", 200), ("bring", 200), ("bring", 409)]
+    assert "the robot is busy" in log[2]["outcome"]["error"]
+    assert {o["item"] for o in log[1]["outcome"]["objects"]} == set(taught["items"])
+    assert [e["seq"] for e in _log(home, everything=True)] == list(range(1, len(_log(home, everything=True)) + 1))
 
 
 def test_gui_token_and_origin(run, home):
@@ -238,7 +277,7 @@ def test_gui_page_with_a_token(run, home, tmp_path):
     with gui_server(home, "--token", token) as (url, _), chromium(tmp_path) as d:
         _open(d, url)
         d.find_element(By.ID, "name").send_keys("toast")
-        d.find_element(By.CSS_SELECTOR, "#items input[value=bread]").click()
+        _pick(d, "bread")
         d.find_element(By.ID, "teach").click()
         _message(d, "Taught 'toast': bread")
         _wait(d, lambda _: "toast" in d.find_element(By.ID, "memory").text)

@@ -127,8 +127,9 @@ def check_teach(settings: Settings, inputs: dict):
     return state, name, episodic.make_breakfast(name, items, state.catalog)
 
 
-def teach(checked) -> dict:
-    """teach NAME --items (or, with --sim, --sim-place: what the robot saw is taught)."""
+def teach(checked, show=None) -> dict:
+    """teach NAME --items (or, with --sim, --sim-place: what the robot saw is taught);
+    ``show(rgb, detections)``: each picture the robot looks at, as it looks (the page's camera)."""
     from breakfast_cli.memory import episodic
 
     state, name, what = checked
@@ -138,7 +139,7 @@ def teach(checked) -> dict:
     from breakfast_cli.gui.live import boxes_doc, jpeg_b64
     from breakfast_cli.sessions.teaching import see_sim_placement
 
-    looked = LookedAt(state.detector())
+    looked = LookedAt(state.detector(), show)
     opts = state.setup_options
     result = see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts["robot"],
                                robot_seed=opts["robot_seed"], camera_correction=opts.get("camera_correction"))
@@ -157,13 +158,16 @@ class LookedAt:
     """The robot's detector, unchanged, keeping each image it was shown with its detections
     (what the robot looked at while being taught, for the page)."""
 
-    def __init__(self, detector):
+    def __init__(self, detector, show=None):
         self._detector = detector
+        self._show = show
         self.views: list = []
 
     def detect(self, rgb, depth, intrinsics, pose):
         dets = self._detector.detect(rgb, depth, intrinsics, pose)
         self.views.append((rgb.copy(), list(dets)))
+        if self._show is not None:
+            self._show(rgb, list(dets))
         return dets
 
     def __getattr__(self, name):
@@ -186,29 +190,34 @@ def check_bring(settings: Settings, inputs: dict):
     return state, name, items
 
 
-def bring(settings: Settings, checked, view_for=None, detect_tap=None) -> dict:
-    """serve [NAME] [--sim]; ``view_for(items)``: the page's observer for the robot's run."""
+def bring(settings: Settings, checked, view_for=None, detect_tap=None, announce=None, record=None) -> dict:
+    """serve [NAME] [--sim]; ``view_for(items)``: the page's observer for the robot's run;
+    ``announce(name, items, reason)``: told the STM's choice before the robot starts;
+    ``record``: an MCAP file for the run (serve --sim --record)."""
     from breakfast_cli.planning.serving import serve_once
 
     state, name, _ = checked
-    execute = sim_execute(settings, state, view_for, detect_tap) if settings.sim else None
-    served = serve_once(state, name, settings.seed, execute=execute)
+    execute = sim_execute(settings, state, view_for, detect_tap, record) if settings.sim else None
+    served = serve_once(state, name, settings.seed, execute=execute, announce=announce)
     return served_doc(served)
 
 
-def sim_execute(settings: Settings, state, view_for, detect_tap):
-    """serve --sim's executor, with the page's observer beside the robot."""
+def sim_execute(settings: Settings, state, view_for, detect_tap, record=None):
+    """serve --sim's executor, with the page's observer beside the robot (and a recorder, with ``record``)."""
+    from breakfast_cli.recording.setup import setup_outcome
     from breakfast_cli.sessions.episode import run_setup
 
     detect = state.detector().detect
     if detect_tap is not None:
         detect = detect_tap(detect)
+    seed = settings.seed or 0
 
     def execute(items, steps):
         observers = [view_for(items)] if view_for is not None else []
-        result = run_setup(items, seed=settings.seed or 0, catalog=state.catalog, scene=state.scene, detect=detect,
-                           observers=observers, **state.setup_options)
-        return result.to_json()
+        labels = {"items": ",".join(items), "seed": seed, **state.setup_options}
+        return setup_outcome(lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
+                                                    detect=detect, observers=[*observers, *more],
+                                                    **state.setup_options), record, labels)
 
     return execute
 
@@ -239,7 +248,34 @@ def surprise(settings: Settings, inputs: dict) -> dict:
             raise BreakfastError(found.note or "no new breakfast could be made from this memory")
         s = list(found)[0]
         feedback.propose(store, [(s.items, None)])
-    return {**s.to_json(), "explain": explain_lines(s), "note": found.note}
+    return {**s.to_json(), "explain": explain_lines(s), "story": story(s, memory), "note": found.note}
+
+
+def story(s, memory) -> list[dict]:
+    """Why the surprise makes sense, as parts the page words from its string table: the taught
+    breakfast it is closest to (what it adds to it and leaves out of it), then each food whose
+    usual companions were added to it.  Only names of the user's own objects and breakfasts."""
+    items = set(s.items)
+    parts: list[dict] = []
+    best, best_score = None, 0.0
+    for b in memory:  # the closest by shared items over all items (Jaccard); the first of a tie
+        theirs = set(b.items)
+        score = len(items & theirs) / len(items | theirs)
+        if score > best_score:
+            best, best_score = b, score
+    if best is not None:
+        order = list(s.items) + [i for i in best.items if i not in items]
+        parts.append({"kind": "like", "breakfast": best.name,
+                      "added": [i for i in order if i in items and i not in best.items],
+                      "dropped": [i for i in order if i in best.items and i not in items]})
+    needs: dict[str, list[str]] = {}
+    for a in s.added:
+        needs.setdefault(a.for_, []).append(a.item)
+    for food, added in needs.items():
+        parts.append({"kind": "needs", "food": food, "added": added})
+    if not needs:
+        parts.append({"kind": "valid"})
+    return parts
 
 
 def explain_lines(s) -> list[str]:
@@ -262,15 +298,15 @@ def check_surprise_bring(settings: Settings):
     return state, pending[0].items
 
 
-def surprise_bring(settings: Settings, checked, view_for=None, detect_tap=None) -> dict:
+def surprise_bring(settings: Settings, checked, view_for=None, detect_tap=None, announce=None, record=None) -> dict:
     """surprise --sim for the pending surprise: set up, logged in STM, still awaiting an answer."""
     from breakfast_cli.memory import surprises as feedback
     from breakfast_cli.planning.serving import serve_items
 
     state, items = checked
-    execute = sim_execute(settings, state, view_for, detect_tap) if settings.sim else None
+    execute = sim_execute(settings, state, view_for, detect_tap, record) if settings.sim else None
     with state.store.locked():
-        served = serve_items(state, "surprise", items, execute=execute)
+        served = serve_items(state, "surprise", items, execute=execute, announce=announce)
         feedback.propose(state.store, [(tuple(items), served.day)])
     return served_doc(served)
 

@@ -2,7 +2,8 @@
 
     desk = Desk(channel)
     job = desk.claim("bring", inputs)     # raises Busy (HTTP 409) while another job runs
-    doc = await desk.run(job, fn)         # fn() runs in a worker thread; the page sees "job" events
+    doc = await desk.run(job, fn)         # fn() runs in a worker thread; every page sees "job" events
+    desk.announce(job, name, items, why)  # from the run: the STM's choice, named to every page
 
 The claim is taken before any simulation is built, so a second Teach or Bring is refused at
 once; it is given back when the job ends however it ends.  The store's own lock (the CLI's)
@@ -28,6 +29,12 @@ class Job:
     action: str
     inputs: dict
     started: float = field(default_factory=time.time)
+    chosen: dict | None = None  # {"breakfast", "items", "reason"} once the choice is made
+    state: str = "running"
+
+    def to_json(self) -> dict:
+        return {"id": self.id, "action": self.action, "inputs": self.inputs, "state": self.state,
+                "chosen": self.chosen}
 
 
 class Desk:
@@ -40,6 +47,11 @@ class Desk:
     @property
     def current(self) -> Job | None:
         return self._current
+
+    @property
+    def claimed(self) -> int:
+        """How many jobs were claimed so far (the newest job's id)."""
+        return self._count
 
     def claim(self, action: str, inputs: dict) -> Job:
         with self._lock:
@@ -56,17 +68,25 @@ class Desk:
             if self._current is job:
                 self._current = None
 
-    async def run(self, job: Job, fn):
-        """Run fn() in a worker thread for this claimed job; the claim is released after."""
+    def announce(self, job: Job, breakfast: str, items, reason: str) -> None:
+        """The run's choice (a least-eaten Bring's breakfast), told to every page as it starts."""
+        job.chosen = {"breakfast": breakfast, "items": list(items), "reason": reason}
+        self.channel.publish("job", job.to_json())
+
+    async def run(self, job: Job, fn, robot: bool = True):
+        """Run fn() in a worker thread for this claimed job; the claim is released after.
+        ``robot``: the robot's camera will show this job (the last run's pictures are not replayed)."""
         import anyio
 
-        self.channel.reset()
-        self.channel.publish("job", {"id": job.id, "action": job.action, "inputs": job.inputs, "state": "running"})
-        state = "failed"
+        if robot:
+            self.channel.reset()
+        self.channel.publish("job", job.to_json())
+        ended = "failed"
         try:
             doc = await anyio.to_thread.run_sync(fn)
-            state = "done"
+            ended = "done"
             return doc
         finally:
+            job.state = ended
             self.release(job)
-            self.channel.publish("job", {"id": job.id, "action": job.action, "inputs": job.inputs, "state": state})
+            self.channel.publish("job", job.to_json())

@@ -25,7 +25,8 @@ ROOM_EVERY_S = 0.5  # wall seconds between room views (each is a 320x240 render)
 ROOM_TICK_S = 0.1  # simulated seconds between looks at the wall clock (the body's timer)
 ROOM_CPU_SHARE = 0.05  # the room view waits while the page's work has cost more than this share of the run's CPU
 QUEUE = 32  # events queued per page before old frames are dropped
-KEPT = ("job", "frame", "detections", "room", "step", "progress", "table", "done")  # replayed to a late page
+KEPT = ("job", "frame", "detections", "room", "step", "progress", "table", "done", "state")  # replayed to a late page
+STAYS = ("state",)  # replayed across jobs: the shared state is always current
 
 
 def jpeg_b64(rgb, quality: int = 75) -> str:
@@ -62,11 +63,16 @@ class Channel:
     def reset(self) -> None:
         """A new job: what the last one showed is no longer replayed."""
         if self._loop is not None:
-            self._loop.call_soon_threadsafe(self._last.clear)
+            self._loop.call_soon_threadsafe(self._forget_run)
+
+    def _forget_run(self) -> None:
+        for kind in [k for k in self._last if k not in STAYS]:
+            del self._last[kind]
 
     def _fan_out(self, kind: str, text: str) -> None:
         if kind in KEPT:
-            self._last[kind] = text
+            self._last.pop(kind, None)
+            self._last[kind] = text  # replayed in the order last published: a late page ends where the others are
         for q in list(self._subs):
             if q.full():
                 with _suppress():
@@ -75,7 +81,7 @@ class Channel:
 
     async def subscribe(self):
         q: asyncio.Queue = asyncio.Queue(QUEUE)
-        for text in self._last.values():
+        for text in self._last.values():  # the run's last pictures first, the state (the job, the outcome) after
             q.put_nowait(text)
         self._subs.add(q)
         try:
@@ -213,6 +219,14 @@ def dining_picture(world):
 def boxes_doc(dets, width: int, height: int) -> dict:
     return {"w": width, "h": height,
             "boxes": [{"label": d.label, "score": round(float(d.score), 3), "box": [int(v) for v in d.box]} for d in dets]}
+
+
+def show_view(channel: Channel, rgb, dets, index: int) -> None:
+    """One picture the robot looked at (while being taught) and its boxes, as a Bring's frames go."""
+    now = time.time()
+    h, w = rgb.shape[:2]
+    channel.publish("frame", {"jpeg": jpeg_b64(rgb), "w": w, "h": h, "index": index, "taken": now})
+    channel.publish("detections", {**boxes_doc(dets, w, h), "taken": now})
 
 
 def tap_detections(detect, channel: Channel):

@@ -33,10 +33,13 @@ class Served:
 
 # execute(items, steps) -> JSON-ready outcome with at least {"correct": bool}
 Execute = Callable[[tuple, list], dict]
+# announce(name, items, reason): told the choice before anything is executed (the study page names it)
+Announce = Callable[[str, tuple, str], None]
 
 
 def serve_once(
-    state, name: str | None, seed: int | None, k: int | None = None, execute: Execute | None = None
+    state, name: str | None, seed: int | None, k: int | None = None, execute: Execute | None = None,
+    announce: Announce | None = None,
 ) -> Served:
     """Serve ``name`` (or the least-eaten option), execute it if asked, and log it as the next day.
 
@@ -60,19 +63,22 @@ def serve_once(
         else:
             chosen = episodic.find(memory, stm.least_eaten(counts, seed, short.next_day))
             reason = "least-eaten"
-        return _carry_out(state, chosen.name, chosen.items, reason, counts, k, execute)
+        return _carry_out(state, chosen.name, chosen.items, reason, counts, k, execute, announce)
 
 
-def serve_items(state, name: str, items, k: int | None = None, execute: Execute | None = None) -> Served:
+def serve_items(state, name: str, items, k: int | None = None, execute: Execute | None = None,
+                announce: Announce | None = None) -> Served:
     """Serve a set that is not in memory (a surprise), logged under ``name``."""
     with state.store.locked():
         short = stm.load(state.store)
         counts = short.counts([b.name for b in episodic.load(state.store, state.catalog)])
-        return _carry_out(state, name, tuple(items), "surprise", counts, k, execute)
+        return _carry_out(state, name, tuple(items), "surprise", counts, k, execute, announce)
 
 
-def _carry_out(state, name, items, reason, counts, k, execute) -> Served:
+def _carry_out(state, name, items, reason, counts, k, execute, announce=None) -> Served:
     steps = plan(items, state.catalog, state.scene)
+    if announce is not None:
+        announce(name, tuple(items), reason)
     outcome = execute(items, steps) if execute is not None else None
     correct = None if outcome is None else bool(outcome["correct"])
     day = stm.log_day(state.store, name, items, reason, k, correct=correct)
