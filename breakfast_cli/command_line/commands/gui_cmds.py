@@ -77,6 +77,16 @@ def lan_addresses() -> list[str]:
     return out
 
 
+def page_urls(bind: str, port: int, token: str | None) -> list[str]:
+    """Where the page can be opened: bound to every address (0.0.0.0, ::), this machine's
+    addresses on its network first (a tablet cannot open 0.0.0.0), then its own loopback."""
+    query = f"?token={token}" if token else ""
+    hosts = [bind]
+    if ipaddress.ip_address(bind).is_unspecified:
+        hosts = [*lan_addresses(), "127.0.0.1"]
+    return [f"http://{f'[{h}]' if ':' in h else h}:{port}/{query}" for h in hosts]
+
+
 def require_gui_extra() -> None:
     try:
         import starlette  # noqa: F401
@@ -172,11 +182,7 @@ def run_server(settings, sock, bind: str, token: str | None, generated: bool, lo
     from breakfast_cli.gui.thumbnails import Thumbnails
 
     port = sock.getsockname()[1]
-    query = f"?token={token}" if token else ""
-    hosts = [bind]
-    if ipaddress.ip_address(bind).is_unspecified:  # 0.0.0.0 or ::: an address a tablet can open, then this machine's
-        hosts = [*lan_addresses(), "127.0.0.1"]
-    urls = [f"http://{f'[{h}]' if ':' in h else h}:{port}/{query}" for h in hosts]
+    urls = page_urls(bind, port, token)
     url = urls[0]
     pictures = Thumbnails(settings.state(sim=False).catalog)
     app = make_app(settings, token, allowed_hosts(bind, port) if loopback else None, pictures, session, record, strings)
