@@ -1,12 +1,15 @@
-"""docs/img/gui.png: the study page in the middle of a real session, from a real run.
+"""docs/img/gui.png and gui-WxH.png: the study page in a real session, from a real run.
 
     .venv/bin/python scripts/gui_screenshot.py [--out docs/img/gui.png] [--breakfast milk-in-a-cup]
+                                               [--sizes 1280x800,1024x768,800x600]
 
 A temporary store is taught the paper's seven breakfasts, `breakfast gui --sim` serves it on
 a free 127.0.0.1 port, and a headless Chromium asks for a surprise (the panel shows it and
 why it is valid), then brings BREAKFAST with the simulated robot and waits until it is done:
 the picture shows the last head-camera frame with its detection boxes, the room, the
-per-object outcome and the dining table.  Needs the gui extra, selenium and Debian's
+per-object outcome and the dining table.  Then the same page at each of ``--sizes`` (a
+laptop, a tablet, a small window) beside --out, as gui-WxH.png, as a participant sees it
+without scrolling; each PNG is reduced to 256 colours to stay small.  Needs the gui extra, selenium and Debian's
 chromium + chromium-driver.
 """
 
@@ -27,7 +30,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "img" / "gui.png")
     ap.add_argument("--breakfast", default="milk-in-a-cup")
+    ap.add_argument("--sizes", default="1280x800,1024x768,800x600")
     args = ap.parse_args(argv)
+    sizes = [tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",") if s]
 
     from selenium.webdriver.common.by import By
 
@@ -54,8 +59,23 @@ def main(argv=None) -> int:
             time.sleep(0.5)  # the last room view and the dining table's picture
             args.out.parent.mkdir(parents=True, exist_ok=True)
             d.save_screenshot(str(args.out))
-    print(f"wrote {args.out}")
+            small(args.out)
+            print(f"wrote {args.out}")
+            for w, h in sizes:
+                d.set_window_size(w, h)
+                time.sleep(0.5)
+                out = args.out.with_name(f"gui-{w}x{h}.png")
+                d.save_screenshot(str(out))
+                small(out)
+                print(f"wrote {out}")
     return 0
+
+
+def small(path: Path) -> None:
+    """The same picture in 256 colours (a page's flat colours survive; the camera's dither)."""
+    from PIL import Image
+
+    Image.open(path).convert("RGB").quantize(256, method=Image.Quantize.MEDIANCUT).save(path, optimize=True)
 
 
 if __name__ == "__main__":

@@ -21,10 +21,10 @@ def _wait(driver, condition, timeout=WAIT):
     return WebDriverWait(driver, timeout, poll_frequency=0.1).until(condition)
 
 
-def _message(driver, contains: str):
+def _message(driver, contains: str, timeout=WAIT):
     from selenium.webdriver.common.by import By
 
-    _wait(driver, lambda d: contains in d.find_element(By.ID, "message").text)
+    _wait(driver, lambda d: contains in d.find_element(By.ID, "message").text, timeout)
     return driver.find_element(By.ID, "message").text
 
 
@@ -362,3 +362,67 @@ def test_the_page_changes_no_run():
     assert view.frames >= 1 and view.done == ["apple"]
     for kind in ("frame", "detections", "room", "step", "progress", "table"):
         assert f"event: {kind}" in events
+
+
+SIZES = [(1280, 800), (1024, 768), (800, 600)]  # a laptop, a tablet in landscape, a small window
+
+
+def _on_screen(driver, css: str) -> dict:
+    """Where an element is in the window (the visible viewport, without scrolling)."""
+    return driver.execute_script(
+        "const e = document.querySelector(arguments[0]); const r = e.getBoundingClientRect();"
+        "return {top: r.top, bottom: r.bottom, left: r.left, right: r.right, w: innerWidth, h: innerHeight,"
+        "        scrolled: scrollY};", css)
+
+
+def _assert_in_view(driver, size, *selectors):
+    for css in selectors:
+        r = _on_screen(driver, css)
+        assert r["scrolled"] == 0, f"{size}: the page was scrolled"
+        assert r["top"] >= 0 and r["bottom"] <= r["h"] and r["left"] >= 0 and r["right"] <= r["w"], (
+            f"{size}: {css} at {r} is not on screen")
+
+
+@pytest.mark.slow
+def test_gui_study_session_with_the_robot(run, home, tmp_path):
+    """--participant/--condition/--record: a Bring at 1280x800, 1024x768 and 800x600 keeps the
+    camera, the step, the progress and (at the end) the outcome on screen without scrolling; the
+    replay is one MCAP named by participant, session and action, linked from its log line,
+    and every line carries the session's fields."""
+    from selenium.webdriver.common.by import By
+
+    browser_or_skip()
+    pytest.importorskip("mcap")
+    run("teach", "fruit", "--items", "apple,bowl")
+    replays = tmp_path / "replays"
+    args = ("--sim", "--participant", "P07", "--condition", "robot-first", "--record", replays, "--seed", "2", "--json")
+    with gui_server(home, *args) as (url, proc), chromium(tmp_path, size=SIZES[0]) as d:
+        session = proc.started["session"]
+        assert proc.started["participant"] == "P07" and "P07" in session
+        _open(d, url)
+        assert not d.find_element(By.ID, "items").is_displayed()  # the picker is collapsed outside Teach
+        d.find_element(By.ID, "bring").click()
+        _wait(d, lambda _: d.execute_script("return window.breakfastLive.frames") >= 1)
+        for w, h in SIZES:  # while the robot works
+            d.set_window_size(w, h)
+            _wait(d, lambda _: d.execute_script("return innerWidth") <= w)
+            _assert_in_view(d, (w, h), ".camera", "#step", "#progress", "#busy-why", "#bring")
+        _message(d, "The robot is done", timeout=600)
+        for w, h in SIZES:  # and its outcome: the table's head and first object
+            d.set_window_size(w, h)
+            _wait(d, lambda _: d.execute_script("return innerWidth") <= w)
+            _assert_in_view(d, (w, h), ".camera", "#step", "#progress", "#outcome tr:nth-child(2)")
+        assert d.find_element(By.ID, "bring").is_enabled()
+
+    files = sorted(p.name for p in replays.iterdir())
+    assert files == [f"P07_{session}_003-bring.mcap"], files  # seq 1: session start, 2: the page load
+    lines = _log(home, everything=True)
+    assert [e["action"] for e in lines] == ["session-start", "page-load", "bring", "session-end"]
+    bring = lines[2]
+    assert bring["outcome"]["record"]["path"] == str(replays / files[0]) and bring["page"] == 1
+    for e in lines:
+        assert (e["participant"], e["session"], e["condition"], e["seed"], e["robot"], e["sim"]) == (
+            "P07", session, "robot-first", 2, "realistic", True)
+        assert e["version"] and "household" in e and e["robot_seed"] == 0
+    info = run.json("record", "info", replays / files[0])
+    assert info["outcome"]["correct"] == bring["outcome"]["correct"]
