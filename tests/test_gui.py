@@ -426,3 +426,47 @@ def test_gui_study_session_with_the_robot(run, home, tmp_path):
         assert e["version"] and "household" in e and e["robot_seed"] == 0
     info = run.json("record", "info", replays / files[0])
     assert info["outcome"]["correct"] == bring["outcome"]["correct"]
+
+
+def _participant(run, home, tmp_path, participant: str, condition: str, accept: bool):
+    """One participant's session, in the browser: teach, bring, a surprise accepted or rejected."""
+    from selenium.webdriver.common.by import By
+
+    run("--home", home, "teach", "--from-file", "paper-7")
+    with gui_server(home, "--no-sim", "--seed", "1", "--participant", participant, "--condition", condition) as (url, _), \
+            chromium(tmp_path / participant) as d:
+        _open(d, url)
+        d.find_element(By.ID, "name").send_keys("toast")
+        _pick(d, "bread", "butter", "knife")
+        d.find_element(By.ID, "teach").click()
+        _message(d, "Taught 'toast'")
+        d.find_element(By.ID, "name").clear()
+        d.find_element(By.ID, "bring").click()
+        _message(d, "Planned")
+        d.find_element(By.ID, "surprise").click()
+        _message(d, "Here is a new breakfast")
+        # the proposal is in view, with why, in the participant's words
+        assert d.find_elements(By.CSS_SELECTOR, "#surprise-why li")
+        assert "thresholded" not in d.find_element(By.ID, "surprise-why").text
+        r = _on_screen(d, "#surprise-items")
+        assert 0 <= r["top"] and r["bottom"] <= r["h"]
+        d.find_element(By.ID, "surprise-accept" if accept else "surprise-reject").click()
+        _message(d, "Kept as" if accept else "will not be proposed again")
+    return home / "gui_log.jsonl"
+
+
+@pytest.mark.slow
+def test_three_participants_and_their_report(run, tmp_path):
+    """Three participants one after another, each in their own store, then `study report`."""
+    browser_or_skip()
+    logs = [_participant(run, tmp_path / p, tmp_path, p, c, a)
+            for p, c, a in (("P01", "A", True), ("P02", "B", False), ("P03", "A", True))]
+    out = tmp_path / "report"
+    doc = run.json("study", "report", *logs, "--out", out)
+    people = {p["participant"]: p for p in doc["participants"]}
+    assert sorted(people) == ["P01", "P02", "P03"]
+    assert [(people[p]["taught"], people[p]["brings"], people[p]["surprises"], people[p]["accepted"],
+             people[p]["rejected"]) for p in ("P01", "P02", "P03")] == [(1, 1, 1, 1, 0), (1, 1, 1, 0, 1), (1, 1, 1, 1, 0)]
+    assert doc["actions"] == 12 and people["P02"]["conditions"] == "B"
+    md = (out / "report.md").read_text()
+    assert "P01" in md and "P03" in md and "(accuracy.png)" in md
