@@ -1,6 +1,9 @@
 """Benchmark: the study page's speed (page ready, camera frame latency, CPU added to a setup).
 
-    .venv/bin/python bench/bench_gui.py [--loads 15] [--setups 3] [--items apple,bread] [--json]
+    .venv/bin/python bench/bench_gui.py [--loads 15] [--setups 3] [--items apple,bread] [--tabs 2] [--json]
+
+Every figure is taken with ``--tabs`` pages open on the server (a participant's and a
+researcher's, by default): the others stay connected to the event stream throughout.
 
 * page ready: `breakfast gui --no-sim` on a store taught paper-7, a headless Chromium loads
   the page ``--loads`` times; ready is the page's own mark (catalog, memory and STM shown,
@@ -46,7 +49,21 @@ def _pct(xs, q):
     return xs[min(len(xs) - 1, int(round(q * (len(xs) - 1))))] if xs else float("nan")
 
 
-def page_ready(tmp: Path, loads: int) -> dict:
+def _open_tabs(d, url: str, n: int) -> list[str]:
+    """n - 1 more tabs on the page, connected; the first tab is current again after."""
+    first = d.current_window_handle
+    others = []
+    for _ in range(n - 1):
+        d.switch_to.new_window("tab")
+        d.get(url)
+        while d.execute_script("return document.body.dataset.ready") != "1":
+            time.sleep(0.01)
+        others.append(d.current_window_handle)
+    d.switch_to.window(first)
+    return others
+
+
+def page_ready(tmp: Path, loads: int, tabs: int = 2) -> dict:
     from gui_support import chromium, gui_server
 
     home = tmp / "ready-home"
@@ -56,6 +73,8 @@ def page_ready(tmp: Path, loads: int) -> dict:
                    check=True, capture_output=True)
     times = []
     with gui_server(home, "--no-sim") as (url, _), chromium(tmp) as d:
+        d.get(url)
+        _open_tabs(d, url, tabs)
         for _ in range(loads + 1):
             d.get(url)
             t0 = time.monotonic()
@@ -64,10 +83,10 @@ def page_ready(tmp: Path, loads: int) -> dict:
                     raise RuntimeError("the page never became ready")
                 time.sleep(0.01)
             times.append(d.execute_script("return window.breakfastReadyMs"))
-    return {"first_ms": times[0], "median_ms": _median(times[1:]), "max_ms": max(times[1:]), "loads": loads}
+    return {"first_ms": times[0], "median_ms": _median(times[1:]), "max_ms": max(times[1:]), "loads": loads, "tabs": tabs}
 
 
-def frame_latency(tmp: Path, items: list[str]) -> dict:
+def frame_latency(tmp: Path, items: list[str], tabs: int = 2) -> dict:
     import subprocess
 
     from selenium.webdriver.common.by import By
@@ -81,6 +100,7 @@ def frame_latency(tmp: Path, items: list[str]) -> dict:
         d.get(url)
         while d.execute_script("return document.body.dataset.ready") != "1":
             time.sleep(0.01)
+        others = _open_tabs(d, url, tabs)
         cpu0 = _proc_cpu(proc.pid)
         t0 = time.monotonic()
         d.find_element(By.ID, "name").send_keys("bench")
@@ -92,9 +112,15 @@ def frame_latency(tmp: Path, items: list[str]) -> dict:
         wall = time.monotonic() - t0
         cpu = _proc_cpu(proc.pid) - cpu0
         live = d.execute_script("return window.breakfastLive")
-    lat = live["latencies"]
-    return {"frames": len(lat), "median_s": _median(lat), "p95_s": _pct(lat, 0.95), "max_s": max(lat) if lat else None,
-            "rooms": live["rooms"], "server_cpu_s": cpu, "wall_s": wall}
+        lat = list(live["latencies"])
+        per_tab = [len(lat)]
+        for h in others:  # every tab's frames count: the second one is the researcher's
+            d.switch_to.window(h)
+            more = d.execute_script("return window.breakfastLive.latencies")
+            per_tab.append(len(more))
+            lat += more
+    return {"frames": len(lat), "frames_per_tab": per_tab, "median_s": _median(lat), "p95_s": _pct(lat, 0.95),
+            "max_s": max(lat) if lat else None, "rooms": live["rooms"], "server_cpu_s": cpu, "wall_s": wall, "tabs": tabs}
 
 
 def _proc_cpu(pid: int) -> float:
@@ -104,7 +130,7 @@ def _proc_cpu(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def cpu_added(items: list[str], setups: int, seed: int = 0) -> dict:
+def cpu_added(items: list[str], setups: int, seed: int = 0, tabs: int = 2) -> dict:
     from breakfast_cli.gui.live import Channel, LiveView, tap_detections
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
@@ -125,7 +151,7 @@ def cpu_added(items: list[str], setups: int, seed: int = 0) -> dict:
             received["bytes"] += len(text)
 
     threading.Thread(target=loop.run_forever, daemon=True).start()
-    reader = asyncio.run_coroutine_threadsafe(page(), loop)
+    readers = [asyncio.run_coroutine_threadsafe(page(), loop) for _ in range(tabs)]  # every tab drains its own stream
     own = {"cpu": 0.0}  # CPU seconds spent in the page's observer and tap themselves (their threads)
 
     class TimedView(LiveView):
@@ -187,7 +213,8 @@ def cpu_added(items: list[str], setups: int, seed: int = 0) -> dict:
             outcomes.setdefault(key, json.dumps(doc["objects"], sort_keys=True))
     time.sleep(0.2)  # the last events drained
     loop_s = asyncio.run_coroutine_threadsafe(loop_cpu(), loop).result() - loop0
-    reader.cancel()
+    for reader in readers:
+        reader.cancel()
     time.sleep(0.05)
     loop.call_soon_threadsafe(loop.stop)
     base = _median([c for c, _ in rows["without"]])
@@ -196,7 +223,7 @@ def cpu_added(items: list[str], setups: int, seed: int = 0) -> dict:
     return {"items": items, "setups": setups, "cpu_s_without": base, "cpu_s_with": gui,
             "wall_s_without": _median([w for _, w in rows["without"]]), "wall_s_with": _median([w for _, w in rows["with"]]),
             "cpu_added_pct": 100.0 * (gui - base) / base, "gui_own_cpu_s": own_s, "gui_own_pct": 100.0 * own_s / base,
-            "events_per_setup": received["events"] / setups, "events": received["events"], "event_mb": received["bytes"] / 1e6,
+            "tabs": tabs, "events_per_setup": received["events"] / setups, "events": received["events"], "event_mb": received["bytes"] / 1e6,
             "same_outcome": outcomes["without"] == outcomes["with"]}
 
 
@@ -205,20 +232,22 @@ def main(argv=None) -> int:
     ap.add_argument("--loads", type=int, default=15)
     ap.add_argument("--setups", type=int, default=3)
     ap.add_argument("--items", default="milk,cup,apple")
+    ap.add_argument("--tabs", type=int, default=2)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     items = args.items.split(",")
     with tempfile.TemporaryDirectory(prefix="bench-gui-") as tmp:
-        ready = page_ready(Path(tmp), args.loads)
-        latency = frame_latency(Path(tmp), items)
-    cpu = cpu_added(items, args.setups)
+        ready = page_ready(Path(tmp), args.loads, args.tabs)
+        latency = frame_latency(Path(tmp), items, args.tabs)
+    cpu = cpu_added(items, args.setups, tabs=args.tabs)
     doc = {"page_ready": ready, "frame_latency": latency, "cpu": cpu}
     if args.json:
         print(json.dumps(doc, indent=2))
         return 0
+    print(f"{args.tabs} tabs open throughout")
     print(f"page ready: median {ready['median_ms']:.0f} ms over {ready['loads']} loads (max {ready['max_ms']:.0f}, "
           f"first load {ready['first_ms']:.0f}); target < 300 ms")
-    print(f"frame latency ({latency['frames']} head frames, Bring {args.items}): median {latency['median_s'] * 1000:.0f} ms, "
+    print(f"frame latency ({latency['frames']} head frames over the tabs {latency['frames_per_tab']}, Bring {args.items}): median {latency['median_s'] * 1000:.0f} ms, "
           f"p95 {latency['p95_s'] * 1000:.0f} ms, max {latency['max_s'] * 1000:.0f} ms; target < 500 ms "
           f"({latency['rooms']} room views; server {latency['server_cpu_s']:.2f} CPU s over {latency['wall_s']:.1f} wall s)")
     print(f"CPU added to a setup of {args.items}: the page's observer, tap and event loop spent "
