@@ -49,6 +49,6 @@ class Board:
         if pending.get("pending"):
             items = pending["pending"][0]["items"]
             known = self.last_surprise if self.last_surprise and self.last_surprise.get("items") == items else None
-            surprise = known or {"items": items, "words": [], "explain": []}
+            surprise = known or {"items": items, "story": [], "explain": []}
         return {"seq": self.seq, "jobs": jobs, "job": job, "last": self.last, "last_run": self.last_run,
                 "memory": memory, "stm": stm, "surprise": surprise}
