@@ -228,3 +228,48 @@ def test_a_tablet_gets_an_address_it_can_open(monkeypatch):
     assert gui_cmds.page_urls("127.0.0.1", 80, None) == ["http://127.0.0.1:80/"]
     monkeypatch.setattr(gui_cmds, "lan_addresses", lambda: [])  # no network: this machine's own address only
     assert gui_cmds.page_urls("0.0.0.0", 1, None) == ["http://127.0.0.1:1/"]
+
+
+# -- what a late page is sent -------------------------------------------------------------------------------
+def test_a_late_page_gets_the_state_and_the_runs_last_pictures_in_order():
+    import asyncio
+
+    from breakfast_cli.gui.live import Channel
+
+    async def scenario():
+        channel = Channel()
+        channel.bind(asyncio.get_running_loop())
+        channel.publish("state", {"n": 1})
+        channel.publish("frame", {"i": 1})
+        channel.publish("job", {"state": "running"})
+        channel.publish("state", {"n": 2})  # newer: replayed last, after the job it follows
+        await asyncio.sleep(0)
+        got = []
+        late = channel.subscribe()
+        for _ in range(3):
+            got.append((await late.__anext__()).split("\n")[:2])
+        channel.reset()  # a new robot job: the old pictures go, the state stays
+        await asyncio.sleep(0)
+        after = channel.subscribe()
+        first = (await after.__anext__()).split("\n")[:2]
+        await late.aclose()
+        await after.aclose()
+        return got, first, len(channel._last)
+
+    got, first, kept = asyncio.run(scenario())
+    assert got == [["event: frame", 'data: {"i":1}'], ["event: job", 'data: {"state":"running"}'],
+                   ["event: state", 'data: {"n":2}']]
+    assert first == ["event: state", 'data: {"n":2}'] and kept == 1
+
+
+def test_a_refused_request_is_not_every_pages_news():
+    from breakfast_cli.gui.board import Board
+
+    board = Board()
+    board.told(3, "bring", {}, 200, {"breakfast": "toast", "objects": []})
+    board.told(4, "bring", {}, 409, {"error": "the robot is busy"})
+    board.told(5, "teach", {}, 200, {"name": "x", "views": [{"jpeg": "a"}, {"jpeg": "b"}, {"jpeg": "c"}]})
+    snap = board.snapshot(None, {"breakfasts": []}, {}, {"pending": []}, jobs=5)
+    assert snap["last"]["seq"] == 5 and snap["last_run"]["seq"] == 3 and snap["seq"] == 5
+    assert snap["last"]["doc"]["views"] == [{"jpeg": "b"}]  # one view of what was taught, not all
+    assert snap["surprise"] is None and snap["jobs"] == 5
