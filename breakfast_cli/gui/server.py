@@ -148,7 +148,7 @@ def make_app(settings: actions.Settings, token: str | None = None, hosts: set[st
             raise
         if status != 200:
             outcome = {"ok": False, "status": status, "error": doc["error"]}
-        logged = {k: v for k, v in inputs.items() if k in ("name", "items", "confirm")} if isinstance(inputs, dict) else {}
+        logged = {k: v for k, v in inputs.items() if k in ("name", "items", "confirm")}
         page_no = page_of(request)
         await anyio.to_thread.run_sync(lambda: log.finish(seq, action, logged, outcome, started, page_no))
         board.told(seq, action, logged, status, doc)
@@ -157,8 +157,8 @@ def make_app(settings: actions.Settings, token: str | None = None, hosts: set[st
         return JSONResponse(doc, status, headers={"x-breakfast-seq": str(seq)})
 
     def page_of(request: Request) -> int | None:
-        value = request.headers.get("x-breakfast-page", "")
-        return int(value) if value.isdigit() and int(value) <= pages["count"] else None
+        value = request.headers.get("x-breakfast-page", "")  # the page's own number, from its HTML
+        return int(value) if value.isdigit() and len(value) < 10 and int(value) <= pages["count"] else None
 
     async def claimed(action: str, inputs: dict, check, run, robot: bool):
         """check(inputs) in a thread, then run(checked, job) as the robot's one job (every page told)."""
