@@ -9,8 +9,8 @@ import pytest
 
 from conftest import snapshot
 
-pb = pytest.importorskip("pybullet")
-pytest.importorskip("cv2")
+import pybullet as pb  # noqa: E402
+import cv2  # noqa: E402,F401
 
 
 def _synthetic_views(x_true, n=6, noise_px=0.0, seed=0):

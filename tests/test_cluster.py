@@ -14,9 +14,11 @@ from pathlib import Path
 
 import pytest
 
+from tests_support import require_extra
+
 from test_orchestration import FETCH_ONLY, SMALL, same_bytes
 
-pytest.importorskip("distributed", reason="the cluster extra: pip install 'breakfast-cli[cluster]'")
+require_extra("distributed", "cluster")
 
 HOST = "127.0.0.1"  # never any other address
 BLAS_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")

@@ -162,7 +162,6 @@ def test_fused_detections_weigh_lookalikes_at_one_place_and_views_go_where_nothi
 def test_a_distractor_beside_the_grasp_is_never_touched(tmp_path, seed):
     """A tall bottle 2.5 cm from the cup, where the usual (lateral) fingers would close: over
     several seeds (layout jitter, sensor noise) the robot grasps round it and never touches it."""
-    pytest.importorskip("pybullet")
     objects = {"cup": ("kitchen-1", (-0.20, 0.0), 0.0)}
     r = _run(tmp_path, objects, [_bottle("bottle", (-0.20, 0.097))], ["cup"], seed)
     doc = r.to_json()
@@ -176,7 +175,6 @@ def test_a_distractor_beside_the_grasp_is_never_touched(tmp_path, seed):
 def test_a_hidden_object_is_found_by_a_second_view(tmp_path):
     """The honey stands behind a tall, wide tin as seen from the table's approach pose: the
     head's scan does not see it; a base view further along the table does."""
-    pytest.importorskip("pybullet")
     # camera near (2.15, -1.8, 1.45); the honey at the table's far side, 0.38 m along; the tin
     # on the line of sight, nearer the robot
     honey = (0.12, -0.38)
@@ -194,7 +192,6 @@ def test_a_lookalike_swap_is_caught_before_the_grasp(tmp_path):
     """A detector that names milk juice and juice milk when it sees them from afar (the scan's
     320x240 frames): the close look at 640x480 sees what stands there, and the robot never closes
     its fingers on the juice."""
-    pytest.importorskip("pybullet")
     from breakfast_cli.sessions.episode import default_detector
 
     base = default_detector(CATALOG)
@@ -218,7 +215,6 @@ def test_a_lookalike_swap_is_caught_before_the_grasp(tmp_path):
 def test_an_object_walled_in_gets_the_robots_note_not_a_hang(tmp_path):
     """Honey with bottles close round it on every side: no grasp is free from any view; the
     robot says so and the setup ends inside its budget."""
-    pytest.importorskip("pybullet")
     at = (-0.15, 0.0)
     ring = [_bottle(f"b{k}", (at[0] + 0.078 * math.cos(a), at[1] + 0.078 * math.sin(a)), height=0.22, radius=0.03)
             for k, a in enumerate(np.linspace(0, 2 * math.pi, 6, endpoint=False))]

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 from breakfast_cli.house.catalog import load_catalog  # noqa: E402
 from breakfast_cli.robot.grasping import (

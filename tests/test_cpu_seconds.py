@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 
 @pytest.mark.slow

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 
 @pytest.mark.slow

@@ -10,9 +10,11 @@ from pathlib import Path
 
 import pytest
 
+from tests_support import require_extra
+
 ROOT = Path(__file__).resolve().parent.parent
 
-pytest.importorskip("mkdocs", reason="the docs extra is not installed: pip install -e '.[docs]'")
+require_extra("mkdocs", "docs")
 
 
 def build(config: Path, site: Path) -> subprocess.CompletedProcess:

@@ -18,7 +18,9 @@ import types
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+from tests_support import require_extra
+
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 # world-side data with no handle on anything (geometry and pixels), which the mind may hold
 WORLD_DATA = {"CameraPose", "Intrinsics", "Frame"}
@@ -119,7 +121,7 @@ def test_calibration_mind_reaches_no_world_object():
 
 @pytest.mark.slow
 def test_the_env_mind_reaches_no_world_object_and_info_holds_no_truth():
-    pytest.importorskip("gymnasium")
+    require_extra("gymnasium", "env")
     from breakfast_cli.env import BreakfastEnv, PlannerAgent
 
     env = BreakfastEnv(robot="realistic", max_steps=30)

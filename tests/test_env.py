@@ -9,8 +9,10 @@ import sys
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
-gymnasium = pytest.importorskip("gymnasium")
+from tests_support import require_extra
+
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
+gymnasium = require_extra("gymnasium", "env")
 
 
 @pytest.mark.slow

@@ -19,7 +19,7 @@ from breakfast_cli.house.scene import load_scene
 from breakfast_cli.planning.planner import Step, plan
 from breakfast_cli.robot.navigation import BASE_RADIUS, Navigator, OccupancyGrid
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 
 @pytest.fixture(scope="module")

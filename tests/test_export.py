@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
-cv2 = pytest.importorskip("cv2")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
+import cv2  # noqa: E402
 
 from breakfast_cli.house.catalog import load_catalog  # noqa: E402
 from breakfast_cli.house.household import household_scene_path  # noqa: E402

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 from breakfast_cli.body.camera import FETCH_HEAD, FETCH_HEAD_QVGA, head_camera_pose, look_at, project
 from breakfast_cli.world.camera import _neighbour_max_min, render_rgbd

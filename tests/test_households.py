@@ -50,7 +50,6 @@ def _upright(quat) -> float:
 
 @pytest.mark.parametrize("household", sorted(HOUSEHOLDS))
 def test_every_object_and_distractor_comes_to_rest_on_its_table(household):
-    pytest.importorskip("pybullet")
     import pybullet as p
 
     from breakfast_cli.world.world import open_world
@@ -76,7 +75,6 @@ def test_every_object_and_distractor_comes_to_rest_on_its_table(household):
 
 
 def test_scene_yaw_is_used_and_the_tidy_scene_builds_as_before():
-    pytest.importorskip("pybullet")
     from breakfast_cli.world.world import open_world
 
     scene = load_scene(household_scene_path("cluttered"), CATALOG)
@@ -140,7 +138,6 @@ def test_unknown_top_level_key_is_refused(tmp_path):
 # -- printed labels ------------------------------------------------------------------------
 
 def test_label_textures_are_deterministic_and_tell_the_look_alikes_apart(tmp_path, monkeypatch):
-    pytest.importorskip("cv2")
     from breakfast_cli.world.textures import texture_file, texture_image
 
     monkeypatch.setenv("BREAKFAST_CACHE", str(tmp_path))
@@ -161,7 +158,6 @@ def test_label_textures_are_deterministic_and_tell_the_look_alikes_apart(tmp_pat
 
 def test_the_renderer_shows_the_label(tmp_path, monkeypatch):
     """A labelled carton's pixels carry its band colour; an unlabelled catalog copy of it is flat."""
-    pytest.importorskip("pybullet")
     from dataclasses import replace
 
     from breakfast_cli.body.camera import CameraPose

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-pytest.importorskip("pybullet")
-cv2 = pytest.importorskip("cv2")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
+import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from breakfast_cli.base.errors import BreakfastError  # noqa: E402

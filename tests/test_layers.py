@@ -97,7 +97,7 @@ def _cycles(graph) -> list[list[str]]:
 
 
 def test_no_import_circles():
-    grimp = pytest.importorskip("grimp", reason="grimp comes with import-linter (the [test] extra)")
+    import grimp  # import-linter brings it (the test extra)
     graph = grimp.build_graph("breakfast_cli", cache_dir=None)  # no cache written into the repository
     assert len(graph.modules) > 100  # the whole package was read
     assert _cycles(graph) == []

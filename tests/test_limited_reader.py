@@ -122,7 +122,6 @@ def test_every_input_file_kind_goes_through_the_reader(run, taught, tmp_path):
 
 
 def test_camera_and_model_files_go_through_the_reader(run, tmp_path):
-    pytest.importorskip("cv2")
     rgb = tmp_path / "rgb.png"
     import cv2
     import numpy as np

@@ -17,7 +17,7 @@ import sys
 import numpy as np
 import pytest
 
-p = pytest.importorskip("pybullet")
+import pybullet as p  # noqa: E402
 
 from breakfast_cli.house import floor_map as fm  # noqa: E402
 from breakfast_cli.house import geometry as house_geometry  # noqa: E402

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
-cv2 = pytest.importorskip("cv2")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
+import cv2  # noqa: E402
 
 from breakfast_cli.base.errors import BreakfastError  # noqa: E402
 from breakfast_cli.body.camera import head_camera_pose, look_at

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
-pytest.importorskip("cv2")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
+import cv2  # noqa: E402,F401
 
 
 def _memory(run):

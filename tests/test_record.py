@@ -18,11 +18,13 @@ from collections import defaultdict
 import numpy as np
 import pytest
 
+from tests_support import require_extra
+
 from conftest import INTERRUPTIBLE, refused_before_any_run, snapshot
 
-pytest.importorskip("pybullet")
-pytest.importorskip("foxglove")
-pytest.importorskip("mcap_protobuf")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
+require_extra("foxglove", "record")
+require_extra("mcap_protobuf", "record")
 
 SCHEMAS = {
     "/head_camera/rgb/image_raw/compressed": "foxglove.CompressedImage",

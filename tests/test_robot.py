@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-p = pytest.importorskip("pybullet")
+import pybullet as p  # noqa: E402
 
 from breakfast_cli.house.catalog import CatalogObject  # noqa: E402
 from breakfast_cli.planning.motion import (box_sampler, euclidean, interpolate_extend,  # noqa: E402

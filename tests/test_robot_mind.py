@@ -14,7 +14,7 @@ import sys
 
 import pytest
 
-pb = pytest.importorskip("pybullet")
+import pybullet as pb  # noqa: E402
 
 # pybullet's pure maths: these take a client id but read no client's state
 PURE_MATH = {"getQuaternionFromEuler", "getEulerFromQuaternion", "getMatrixFromQuaternion", "multiplyTransforms",

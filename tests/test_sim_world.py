@@ -14,7 +14,7 @@ from breakfast_cli.house.resources import SCENES_DIR
 from breakfast_cli.house.scene import load_scene
 from breakfast_cli.world.objects import object_parts, wall_thickness
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 from breakfast_cli.body.camera import FETCH_HEAD, head_camera_pose, look_at, project
 from breakfast_cli.world.camera import render_rgbd  # noqa: E402

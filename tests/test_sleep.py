@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 from breakfast_cli.world.body import RobotBody  # noqa: E402
 from breakfast_cli.world.world import open_world  # noqa: E402

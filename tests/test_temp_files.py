@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 
 def test_the_calibration_card_is_loaded_from_the_cache_not_a_temporary_file(tmp_path, monkeypatch):

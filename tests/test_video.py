@@ -13,7 +13,7 @@ import pytest
 
 from conftest import refused_before_any_run, snapshot
 
-pytest.importorskip("pybullet")
+import pybullet  # noqa: E402,F401 - a dependency: imported, never skipped
 
 
 @pytest.fixture

@@ -103,6 +103,9 @@ def _streams() -> None:
 
 
 def main() -> None:
+    from breakfast_cli.base.numerics import reexec_pinned
+
+    reexec_pinned()  # libm's code is chosen when a process starts: start again with it pinned (base/numerics)
     code: int | str | None = 0
     try:
         _streams()

@@ -71,7 +71,7 @@ def _import_distributed():
 class DaskEngine:
     def __init__(self, address: str, workers: int | None):
         distributed = _import_distributed()
-        from breakfast_cli.orchestration.blas import BLAS_ENV
+        from breakfast_cli.orchestration.blas import worker_env
 
         self.cluster = None
         self._scratch = None
@@ -90,7 +90,7 @@ class DaskEngine:
                     self.cluster = distributed.LocalCluster(
                         n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                         dashboard_address=":0", silence_logs=logging.CRITICAL,
-                        env=dict(BLAS_ENV),  # failures come back through futures
+                        env=worker_env(),  # failures come back through futures
                         local_directory=self._scratch)
                 self.client = distributed.Client(self.cluster)
             except BaseException:

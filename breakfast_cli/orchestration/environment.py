@@ -14,12 +14,17 @@ PACKAGES = ("breakfast-cli", "pybullet", "numpy", "opencv-python-headless")
 
 
 def software_versions() -> dict[str, str | None]:
+    """The packages' versions, and how the numerics were chosen (base/numerics.py): a run pinned
+    and a run on a machine's native kernels need not agree to the millimetre."""
+    from breakfast_cli.base import numerics
+
     out = {}
     for name in PACKAGES:
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             out[name] = None
+    out["numerics"] = numerics.label()
     return out
 
 

@@ -128,7 +128,8 @@ def read_shard(path: Path) -> dict:
 _NAMES = {"stm_every": "--stm-every", "stm_days": "--stm-days (the STM window)", "breakfasts": "taught breakfasts",
           "setup_options": "setup_options (the robot's options)", "command": "command",
           "teach_seeds": "teaching-trial seeds", "surprise_seeds": "surprise seeds", "creativity_seeds": "--creativity-seeds",
-          "catalog": "catalog file (sha256)", "scene": "scene file (sha256)"}
+          "catalog": "catalog file (sha256)", "scene": "scene file (sha256)",
+          "numerics": "numerics (BREAKFAST_NUMERICS)"}
 
 
 def _short(value) -> str:

@@ -1,0 +1,144 @@
+"""The same numerics on every x86-64 CPU: one BLAS kernel, one thread, numpy's and libm's baseline code.
+
+A setup's figures move by millimetres with the code a library picks for the CPU it finds (issue 28):
+OpenBLAS's kernel (Haswell, Sandybridge, Nehalem and Prescott each round a product their own way),
+numpy's SIMD dispatch (its x86-64-v3 loops against its baseline), and glibc's libm, whose exp, log,
+pow, sin and cos have FMA and AVX2 variants chosen when the program loads.  Near a tolerance a
+millimetre moves an object between PE and correct, so a seed would not mean the same run on two
+machines.  `pin()` sets each library's own switch before the library loads:
+
+* OpenBLAS (numpy's copy and OpenCV's): the Prescott kernel, the generic SSE3 one that every x86-64
+  CPU numpy runs on has, and one thread (results of a threaded BLAS may depend on the split);
+* numpy: its dispatched targets above the x86-64-v2 baseline are disabled;
+* glibc's libm: its AVX, AVX2, FMA and FMA4 variants are masked (`GLIBC_TUNABLES`), so the SSE2
+  code runs.  The loader reads this once, when the process starts, so the `breakfast` executable
+  starts itself again with it set (`reexec_pinned`, about 30 ms) and every child inherits it.
+
+The program's choice wins over the environment's (`OPENBLAS_CORETYPE`, `*_NUM_THREADS`,
+`NPY_DISABLE_CPU_FEATURES`): the kernel it picks is safe on every x86-64 CPU, including those on
+which a machine sets OPENBLAS_CORETYPE to keep an old OpenBLAS off a kernel that crashes there.
+`BREAKFAST_NUMERICS=native` leaves all of it to the environment: a user's own kernel and thread
+counts are honoured, and a seed is then reproducible on that machine only.  Other platforms
+(macOS, arm64) get the BLAS and thread pins; their libm and SIMD differ by design.
+
+This module must not import numpy: it runs before numpy loads.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+
+NATIVE = "native"
+CORETYPE = "Prescott"
+THREADS = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+# numpy 2.x names its dispatch targets by x86-64 level; 1.x by feature.  Names it does not know are ignored.
+NUMPY_ABOVE_BASELINE = ("X86_V3 X86_V4 AVX512_ICL AVX512_SPR AVX512_SKX AVX512_CLX AVX512_CNL AVX512_KNL "
+                        "AVX512_KNM AVX512F AVX512CD AVX2 FMA3 F16C AVX")
+# glibc >= 2.33 spells the CPU features plainly; 2.26-2.32 with _Usable.  Unknown names are ignored.
+LIBM_MASK = "glibc.cpu.hwcaps=" + ",".join(f"-{f}" for f in (
+    "AVX", "AVX2", "FMA", "FMA4", "AVX_Usable", "AVX2_Usable", "FMA_Usable", "FMA4_Usable"))
+PINNED_VARIABLES = (*THREADS, "OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", "GLIBC_TUNABLES")
+REEXEC_MARK = "BREAKFAST_NUMERICS_REEXEC"  # set when the entry started itself again: never twice
+
+# The loader read GLIBC_TUNABLES when this process started; os.environ is still that, until pin() runs.
+_LIBM_AT_START = LIBM_MASK in os.environ.get("GLIBC_TUNABLES", "").split(":")
+_state = {"pinned": None, "numpy_loaded_first": None}
+_BEFORE_PIN = {k: os.environ.get(k) for k in PINNED_VARIABLES}  # what the environment asked for
+
+
+def environment_before_pin() -> dict:
+    """The pinned variables as the environment set them before pin() (None: unset)."""
+    return dict(_BEFORE_PIN)
+
+
+def wanted() -> bool:
+    """Whether this process pins its numerics (no BREAKFAST_NUMERICS=native in the environment)."""
+    return os.environ.get("BREAKFAST_NUMERICS", "").strip().lower() != NATIVE
+
+
+def is_x86_64_linux() -> bool:
+    return sys.platform.startswith("linux") and platform.machine().lower() in ("x86_64", "amd64")
+
+
+def pinned_env(env: dict | None = None) -> dict:
+    """The variables that pin a process started with `env` (a copy of os.environ by default)."""
+    env = dict(os.environ if env is None else env)
+    if env.get("BREAKFAST_NUMERICS", "").strip().lower() == NATIVE:
+        return env
+    env.update(THREADS)
+    env["OPENBLAS_CORETYPE"] = CORETYPE
+    env["NPY_DISABLE_CPU_FEATURES"] = NUMPY_ABOVE_BASELINE
+    if is_x86_64_linux():
+        tunables = env.get("GLIBC_TUNABLES", "")
+        if LIBM_MASK not in tunables.split(":"):
+            env["GLIBC_TUNABLES"] = f"{tunables}:{LIBM_MASK}" if tunables else LIBM_MASK
+    return env
+
+
+def libm_pinned() -> bool:
+    """Whether the loader started this process with libm's baseline code (GLIBC_TUNABLES read at start)."""
+    return _LIBM_AT_START
+
+
+def pin() -> None:
+    """Pin this process's BLAS kernel and threads and numpy's dispatch (idempotent; before numpy loads),
+    and set libm's mask for every process it starts."""
+    if _state["pinned"] is not None:
+        return
+    _state["pinned"] = wanted()
+    _state["numpy_loaded_first"] = "numpy" in sys.modules
+    if not _state["pinned"]:
+        return
+    os.environ.update(pinned_env())
+    if _state["numpy_loaded_first"]:  # too late for the kernel; the threads can still be limited
+        try:
+            from threadpoolctl import threadpool_limits
+        except ImportError:
+            return
+        threadpool_limits(limits=1)
+
+
+def reexec_pinned() -> None:
+    """Start this program again with libm pinned, if it was not started so (the `breakfast` entry's
+    first step; it returns when there is nothing to do).  Child processes inherit the environment."""
+    if not wanted() or not is_x86_64_linux() or _LIBM_AT_START or REEXEC_MARK in os.environ:
+        return
+    argv = list(getattr(sys, "orig_argv", []) or [])
+    if not argv or "numpy" in sys.modules:
+        return
+    env = pinned_env()
+    env[REEXEC_MARK] = "1"
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os.execve(sys.executable, [sys.executable, *argv[1:]], env)
+    except (OSError, ValueError, AttributeError):  # cannot start again: run on, with the BLAS pins alone
+        os.environ[REEXEC_MARK] = "0"
+
+
+def label() -> str:
+    """How this process's numerics were chosen, for a run's environment: "pinned" (the same
+    figures on every x86-64 machine) or "native" (BREAKFAST_NUMERICS=native: this machine's own)."""
+    return "pinned" if wanted() else NATIVE
+
+
+def status() -> dict:
+    """What this process runs with (for `--version --json`, tests and benches). Imports numpy."""
+    pin()
+    import numpy  # noqa: F401 - loads the BLAS so its kernel can be read
+
+    doc = {"pinned": bool(_state["pinned"]), "numpy_loaded_first": _state["numpy_loaded_first"],
+           "libm_baseline": libm_pinned() if is_x86_64_linux() else None,
+           "env": {k: os.environ.get(k) for k in PINNED_VARIABLES},
+           "pid": os.getpid()}
+    try:
+        from threadpoolctl import threadpool_info
+    except ImportError:
+        doc["pools"] = None
+    else:
+        doc["pools"] = [{"api": p["internal_api"], "num_threads": p["num_threads"],
+                         "kernel": p.get("architecture"), "library": os.path.basename(p["filepath"])}
+                        for p in threadpool_info()]
+    return doc

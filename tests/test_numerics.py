@@ -1,0 +1,124 @@
+"""Same seed, same table, on any x86-64 machine: the numerics a CPU would choose are pinned (base/numerics.py).
+
+Other CPUs are emulated on this one, each only in a child process the test starts, and only with
+what this CPU supports: OpenBLAS told to run another kernel, numpy without its AVX2 and AVX-512
+loops, glibc's libm without its FMA and AVX2 code, a user's own BLAS thread count.  Under each, one
+realistic setup through the `breakfast` executable must print byte-identical JSON, timings aside.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from breakfast_cli.base import numerics
+
+FLAGS = set()
+if Path("/proc/cpuinfo").exists():
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("flags"):
+            FLAGS = set(line.split(":", 1)[1].split())
+            break
+
+# OpenBLAS kernels and the CPU flags each needs (OpenBLAS's driver/others/dynamic.c).
+KERNELS = {"Core2": {"ssse3"}, "Nehalem": {"sse4_2"}, "Sandybridge": {"avx"}, "Haswell": {"avx2", "fma"},
+           "Zen": {"avx2", "fma"}, "SkylakeX": {"avx512f", "avx512bw", "avx512vl"}}
+
+
+def emulated_cpus() -> dict[str, dict]:
+    """name -> the environment a child starts with to behave as another CPU would."""
+    out = {f"OpenBLAS picks {k}": {"OPENBLAS_CORETYPE": k} for k, needs in KERNELS.items() if needs <= FLAGS}
+    if "avx2" in FLAGS:
+        out["numpy without AVX2 (x86-64-v2)"] = {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"}
+    if "avx512f" in FLAGS:
+        out["numpy without AVX-512"] = {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR"}
+    if "fma" in FLAGS:
+        out["libm without FMA and AVX2"] = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}
+    out["two BLAS threads"] = {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2"}
+    return out
+
+
+def clean_env(**extra) -> dict:
+    """This environment as the shell handed it over, before importing breakfast_cli pinned anything
+    (a machine's own OPENBLAS_* stay as it set them), with `extra` set for the child alone."""
+    env = {k: v for k, v in os.environ.items() if k not in (numerics.REEXEC_MARK, "BREAKFAST_NUMERICS")}
+    for k, v in numerics.environment_before_pin().items():
+        env.pop(k, None)
+        if v is not None:
+            env[k] = v
+    tunables = [t for t in env.get("GLIBC_TUNABLES", "").split(":") if t and t != numerics.LIBM_MASK]
+    env.pop("GLIBC_TUNABLES", None)
+    if tunables:
+        env["GLIBC_TUNABLES"] = ":".join(tunables)
+    env.update(extra)
+    return env
+
+
+def child_status(env: dict) -> dict:
+    """base/numerics.status() of a child started as the `breakfast` entry starts (pinned libm included)."""
+    code = ("from breakfast_cli.base import numerics; numerics.reexec_pinned(); import json; "
+            "print(json.dumps(numerics.status()))")
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def test_the_program_pins_one_kernel_and_one_thread_whatever_the_environment_says():
+    st = child_status(clean_env(OPENBLAS_CORETYPE="Haswell" if "avx2" in FLAGS else "Nehalem",
+                                OPENBLAS_NUM_THREADS="2"))
+    assert st["pinned"] and st["env"]["OPENBLAS_CORETYPE"] == numerics.CORETYPE
+    assert {p["num_threads"] for p in st["pools"]} == {1}
+    # OpenBLAS names its generic SSE3 kernel after the first CPU it stands for
+    assert {p["kernel"] for p in st["pools"]} <= {"Prescott", "Katmai"}
+    if numerics.is_x86_64_linux():
+        assert st["libm_baseline"] is True
+
+
+@pytest.mark.skipif(not ({"sse4_2"} <= FLAGS), reason="needs a CPU with SSE4.2 to pick another kernel")
+def test_native_honours_the_users_own_kernel_and_threads():
+    st = child_status(clean_env(BREAKFAST_NUMERICS="native", OPENBLAS_CORETYPE="Nehalem", OPENBLAS_NUM_THREADS="2"))
+    assert not st["pinned"] and st["libm_baseline"] is False
+    assert {p["kernel"] for p in st["pools"]} == {"Nehalem"}  # the emulation is real: the kernel did change
+    assert {p["num_threads"] for p in st["pools"]} == {2}
+
+
+def test_pinned_env_keeps_a_users_other_tunables_and_native_changes_nothing():
+    env = numerics.pinned_env({"GLIBC_TUNABLES": "glibc.malloc.check=3", "PATH": "/bin"})
+    if numerics.is_x86_64_linux():
+        assert env["GLIBC_TUNABLES"] == "glibc.malloc.check=3:" + numerics.LIBM_MASK
+    assert env["OPENBLAS_CORETYPE"] == "Prescott" and env["OPENBLAS_NUM_THREADS"] == "1"
+    mine = {"BREAKFAST_NUMERICS": "native", "OPENBLAS_CORETYPE": "Haswell"}
+    assert numerics.pinned_env(mine) == mine
+
+
+def _setup_json(env: dict, home: Path) -> str:
+    done = subprocess.run([sys.executable, "-m", "breakfast_cli", "--home", str(home), "serve", "milk-in-a-cup",
+                           "--sim", "--seed", "0", "--json"], env=env, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    doc.pop("wall_seconds"), doc.pop("timing")
+    return json.dumps(doc, sort_keys=True)
+
+
+@pytest.mark.slow  # one realistic setup under each emulated CPU
+def test_the_same_seed_gives_the_same_json_under_every_emulated_cpu(tmp_path):
+    taught = tmp_path / "taught"
+    subprocess.run([sys.executable, "-m", "breakfast_cli", "--home", str(taught), "teach", "--from-file",
+                    "paper-7"], env=clean_env(), check=True, capture_output=True, timeout=120)
+    runs = {"this CPU": {}, **emulated_cpus()}
+    assert len(runs) >= 3, f"too few CPUs to emulate here: {sorted(runs)}"
+    seen = {}
+    for name, extra in runs.items():
+        home = tmp_path / f"home-{len(seen)}"
+        shutil.copytree(taught, home)
+        seen[name] = _setup_json(clean_env(**extra), home)
+    reference = seen["this CPU"]
+    assert json.loads(reference)["sim_seconds"] > 10  # a real setup ran
+    differ = [name for name, doc in seen.items() if doc != reference]
+    assert not differ, f"these emulated CPUs printed other JSON than this one: {differ}"
