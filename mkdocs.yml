@@ -37,6 +37,7 @@ nav:
       - The STM study: stm.md
       - Running a study (breakfast gui): gui.md
       - Clusters and shards: clusters.md
+      - 'Same seed, any machine': reproducibility.md
   - Development:
       - Code layout: layout.md
       - Benchmarks: benchmarks.md

@@ -120,8 +120,11 @@ def reexec_pinned() -> None:
 
 def label() -> str:
     """How this process's numerics were chosen, for a run's environment: "pinned" (the same
-    figures on every x86-64 machine) or "native" (BREAKFAST_NUMERICS=native: this machine's own)."""
-    return "pinned" if wanted() else NATIVE
+    figures on every x86-64 machine), "pinned but libm" (a process not started pinned, such as a
+    script that did not call reexec_pinned) or "native" (BREAKFAST_NUMERICS=native)."""
+    if not wanted():
+        return NATIVE
+    return "pinned" if libm_pinned() or not is_x86_64_linux() else "pinned but libm"
 
 
 def status() -> dict:

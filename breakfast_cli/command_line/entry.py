@@ -103,11 +103,11 @@ def _streams() -> None:
 
 
 def main() -> None:
-    from breakfast_cli.base.numerics import reexec_pinned
-
-    reexec_pinned()  # libm's code is chosen when a process starts: start again with it pinned (base/numerics)
     code: int | str | None = 0
     try:
+        from breakfast_cli.base.numerics import reexec_pinned
+
+        reexec_pinned()  # libm's code is chosen when a process starts: start again with it pinned (base/numerics)
         _streams()
         from breakfast_cli.command_line.app import app  # typer's set-up: a Ctrl-C here is still one line and 130
 
