@@ -55,6 +55,12 @@ def _count_physics() -> dict:
 def worker(tree: str) -> int:
     """Read {"seed", "robot"} lines, run each setup, answer with one JSON line."""
     sys.path.insert(0, tree)
+    try:  # started as the `breakfast` executable starts: numerics pinned, libm's too (base/numerics.py)
+        from breakfast_cli.base.numerics import reexec_pinned
+    except ImportError:  # a checkout from before the pins
+        pass
+    else:
+        reexec_pinned()
     physics = _count_physics()
     import breakfast_cli
     from breakfast_cli.house.catalog import load_catalog
