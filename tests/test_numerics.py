@@ -2,7 +2,8 @@
 
 Other CPUs are emulated on this one, each only in a child process the test starts, and only with
 what this CPU supports: OpenBLAS told to run another kernel, numpy without its AVX2 and AVX-512
-loops, glibc's libm without its FMA and AVX2 code, a user's own BLAS thread count.  Under each, one
+loops, glibc's libm without its FMA and AVX2 code, a user's own BLAS thread count, OpenCV with the
+threads of a machine with more cores.  Under each, one
 realistic setup through the `breakfast` executable must print byte-identical JSON, timings aside.
 """
 
@@ -41,6 +42,7 @@ def emulated_cpus() -> dict[str, dict]:
     if "fma" in FLAGS:
         out["libm without FMA and AVX2"] = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}
     out["two BLAS threads"] = {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2"}
+    out["OpenCV on a four-core machine"] = {"OPENCV_FOR_THREADS_NUM": "4"}
     return out
 
 

@@ -9,6 +9,7 @@ machines.  `pin()` sets each library's own switch before the library loads:
 
 * OpenBLAS (numpy's copy and OpenCV's): the Prescott kernel, the generic SSE3 one that every x86-64
   CPU numpy runs on has, and one thread (results of a threaded BLAS may depend on the split);
+* OpenCV: one thread (it splits an image among the machine's cores, and its results depend on it);
 * numpy: its dispatched targets above the x86-64-v2 baseline are disabled;
 * glibc's libm: its AVX, AVX2, FMA and FMA4 variants are masked (`GLIBC_TUNABLES`), so the SSE2
   code runs.  The loader reads this once, when the process starts, so the `breakfast` executable
@@ -33,13 +34,16 @@ import sys
 NATIVE = "native"
 CORETYPE = "Prescott"
 THREADS = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+# OpenCV splits an image among as many threads as the machine has cores, and its results depend on
+# the split (seen: one thread against two gave other JSON); read when cv2 loads.
+OPENCV_THREADS = {"OPENCV_FOR_THREADS_NUM": "1"}
 # numpy 2.x names its dispatch targets by x86-64 level; 1.x by feature.  Names it does not know are ignored.
 NUMPY_ABOVE_BASELINE = ("X86_V3 X86_V4 AVX512_ICL AVX512_SPR AVX512_SKX AVX512_CLX AVX512_CNL AVX512_KNL "
                         "AVX512_KNM AVX512F AVX512CD AVX2 FMA3 F16C AVX")
 # glibc >= 2.33 spells the CPU features plainly; 2.26-2.32 with _Usable.  Unknown names are ignored.
 LIBM_MASK = "glibc.cpu.hwcaps=" + ",".join(f"-{f}" for f in (
     "AVX", "AVX2", "FMA", "FMA4", "AVX_Usable", "AVX2_Usable", "FMA_Usable", "FMA4_Usable"))
-PINNED_VARIABLES = (*THREADS, "OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", "GLIBC_TUNABLES")
+PINNED_VARIABLES = (*THREADS, *OPENCV_THREADS, "OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", "GLIBC_TUNABLES")
 REEXEC_MARK = "BREAKFAST_NUMERICS_REEXEC"  # set when the entry started itself again: never twice
 
 # The loader read GLIBC_TUNABLES when this process started; os.environ is still that, until pin() runs.
@@ -68,6 +72,7 @@ def pinned_env(env: dict | None = None) -> dict:
     if env.get("BREAKFAST_NUMERICS", "").strip().lower() == NATIVE:
         return env
     env.update(THREADS)
+    env.update(OPENCV_THREADS)
     env["OPENBLAS_CORETYPE"] = CORETYPE
     env["NPY_DISABLE_CPU_FEATURES"] = NUMPY_ABOVE_BASELINE
     if is_x86_64_linux():
