@@ -105,13 +105,20 @@ def pin() -> None:
         threadpool_limits(limits=1)
 
 
+def _computes_nothing(args: list[str]) -> bool:
+    """A shell completing a word, --version or --help alone: nothing numeric runs, so no second start."""
+    if any(name.startswith("_BREAKFAST_COMPLETE") for name in os.environ):
+        return True
+    return len(args) == 1 and args[0] in ("--version", "--help", "-h")
+
+
 def reexec_pinned() -> None:
     """Start this program again with libm pinned, if it was not started so (the `breakfast` entry's
     first step; it returns when there is nothing to do).  Child processes inherit the environment."""
     if not wanted() or not is_x86_64_linux() or _LIBM_AT_START or REEXEC_MARK in os.environ:
         return
     argv = list(getattr(sys, "orig_argv", []) or [])
-    if not argv or "numpy" in sys.modules:
+    if not argv or "numpy" in sys.modules or _computes_nothing(sys.argv[1:]):
         return
     env = pinned_env()
     env[REEXEC_MARK] = "1"
