@@ -43,6 +43,8 @@ def emulated_cpus() -> dict[str, dict]:
         out["libm without FMA and AVX2"] = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}
     out["two BLAS threads"] = {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2"}
     out["OpenCV on a four-core machine"] = {"OPENCV_FOR_THREADS_NUM": "4"}
+    if {"avx2", "avx", "f16c", "sse4_1", "sse4_2", "popcnt"} <= FLAGS:  # not pinned: found not to matter
+        out["OpenCV without AVX and SSE4"] = {"OPENCV_CPU_DISABLE": "AVX2,FP16,AVX,SSE4.2,SSE4.1,POPCNT"}
     return out
 
 
