@@ -392,7 +392,7 @@ def test_gui_study_session_with_the_robot(run, home, tmp_path):
     from selenium.webdriver.common.by import By
 
     browser_or_skip()
-    pytest.importorskip("mcap")
+    import mcap  # noqa: F401  (the record extra: make install has it; a missing one fails, as the suite does)
     run("teach", "fruit", "--items", "apple,bowl")
     replays = tmp_path / "replays"
     args = ("--sim", "--participant", "P07", "--condition", "robot-first", "--record", replays, "--seed", "2", "--json")
