@@ -169,6 +169,7 @@ def test_gui_with_the_robot(run, home, tmp_path):
         taught = run.json("memory", "show", "fruit")
         assert taught["source"] == "sim" and f"the robot saw {', '.join(taught['items'])}" in text
         assert d.find_element(By.ID, "head").get_attribute("src").startswith("data:image/jpeg")
+        assert d.execute_script("return window.breakfastLive.frames") >= 1  # Teach showed the robot's look live
 
         d.find_element(By.ID, "name").clear()
         d.find_element(By.ID, "bring").click()  # the empty name: the least eaten, the only one
@@ -379,7 +380,7 @@ def _assert_in_view(driver, size, *selectors):
     for css in selectors:
         r = _on_screen(driver, css)
         assert r["scrolled"] == 0, f"{size}: the page was scrolled"
-        assert r["top"] >= 0 and r["bottom"] <= r["h"] and r["left"] >= 0 and r["right"] <= r["w"], (
+        assert r["top"] >= 0 and r["bottom"] <= r["h"] + 1 and r["left"] >= 0 and r["right"] <= r["w"] + 1, (
             f"{size}: {css} at {r} is not on screen")
 
 
@@ -428,13 +429,13 @@ def test_gui_study_session_with_the_robot(run, home, tmp_path):
     assert info["outcome"]["correct"] == bring["outcome"]["correct"]
 
 
-def _participant(run, home, tmp_path, participant: str, condition: str, accept: bool):
+def _participant(run, home, tmp_path, participant: str, condition: str, accept: bool, size):
     """One participant's session, in the browser: teach, bring, a surprise accepted or rejected."""
     from selenium.webdriver.common.by import By
 
     run("--home", home, "teach", "--from-file", "paper-7")
     with gui_server(home, "--no-sim", "--seed", "1", "--participant", participant, "--condition", condition) as (url, _), \
-            chromium(tmp_path / participant) as d:
+            chromium(tmp_path / participant, size=size) as d:
         _open(d, url)
         d.find_element(By.ID, "name").send_keys("toast")
         _pick(d, "bread", "butter", "knife")
@@ -448,8 +449,10 @@ def _participant(run, home, tmp_path, participant: str, condition: str, accept: 
         # the proposal is in view, with why, in the participant's words
         assert d.find_elements(By.CSS_SELECTOR, "#surprise-why li")
         assert "thresholded" not in d.find_element(By.ID, "surprise-why").text
-        r = _on_screen(d, "#surprise-items")
-        assert 0 <= r["top"] and r["bottom"] <= r["h"]
+        for css in ("#surprise-items", "#surprise-why"):
+            r = _on_screen(d, css)
+            assert 0 <= r["top"] and r["bottom"] <= r["h"] + 1, (size, css, r)  # + 1: scrolling lands on sub-pixels
+        assert d.switch_to.active_element.get_attribute("id") == "surprise-heading"
         d.find_element(By.ID, "surprise-accept" if accept else "surprise-reject").click()
         _message(d, "Kept as" if accept else "will not be proposed again")
     return home / "gui_log.jsonl"
@@ -459,8 +462,8 @@ def _participant(run, home, tmp_path, participant: str, condition: str, accept: 
 def test_three_participants_and_their_report(run, tmp_path):
     """Three participants one after another, each in their own store, then `study report`."""
     browser_or_skip()
-    logs = [_participant(run, tmp_path / p, tmp_path, p, c, a)
-            for p, c, a in (("P01", "A", True), ("P02", "B", False), ("P03", "A", True))]
+    logs = [_participant(run, tmp_path / p, tmp_path, p, c, a, size)  # each at one of the three sizes
+            for (p, c, a), size in zip((("P01", "A", True), ("P02", "B", False), ("P03", "A", True)), SIZES)]
     out = tmp_path / "report"
     doc = run.json("study", "report", *logs, "--out", out)
     people = {p["participant"]: p for p in doc["participants"]}

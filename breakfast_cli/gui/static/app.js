@@ -67,6 +67,7 @@ async function post(path, action, body) {
   }
   const seq = Number(r.headers.get("X-Breakfast-Seq") || 0);
   tell({ seq, action, status: r.status, doc }, true);
+  if (r.ok && action === "surprise") focusSurprise();  // this page asked (the state event may have drawn it first)
   return r.ok ? doc : null;
 }
 
@@ -156,7 +157,7 @@ function tell(told, mine) {
   const act = told.action;
   if (act === "teach") showTaught(doc);
   else if (act === "bring" || act === "surprise-bring") { showServed(doc); shownRun = told.seq; }
-  else if (act === "surprise") { showSurprise(doc, mine); say(T("surprise_ready"), "ok"); }
+  else if (act === "surprise") { showSurprise(doc); say(T("surprise_ready"), "ok"); }
   else if (act === "accept") say(T("kept_as", { name: doc.name, items: list(doc.items) }), "ok");
   else if (act === "reject") say(T("rejected", { items: list(doc.items) }), "ok");
   else if (act === "forget") say(T("forgot", { name: doc.name }), "ok");
@@ -330,7 +331,7 @@ function storyLine(part) {
 }
 
 // the surprise on show: its items and why, in the participant's own food words
-function showSurprise(doc, focus) {
+function showSurprise(doc) {
   $("surprise-items").textContent = doc.items.map(words).join(", ");
   $("surprise-items").dataset.items = doc.items.join(",");
   const ul = $("surprise-why");
@@ -338,17 +339,21 @@ function showSurprise(doc, focus) {
   const lines = (doc.story || []).map(storyLine).filter((l) => l);
   if (!lines.length && doc.story) lines.push(T("story_none"));
   for (const line of lines) ul.append(el("li", line));
-  if ($("surprise-panel").hidden || focus) $("surprise-name").value = "";
+  if ($("surprise-items").dataset.shown !== doc.items.join(",")) $("surprise-name").value = "";
+  $("surprise-items").dataset.shown = doc.items.join(",");
   $("surprise-panel").hidden = false;
-  if (focus) {  // the heading takes the focus: the items and why stay in view, its buttons one Tab away
-    $("surprise-heading").focus({ preventScroll: true });
-    $("surprise-panel").scrollIntoView({ block: "nearest" });
-  }
+}
+
+// the heading takes the focus: the items and why stay in view, its buttons one Tab away
+function focusSurprise() {
+  $("surprise-heading").focus({ preventScroll: true });
+  $("surprise-why").scrollIntoView({ block: "nearest" });  // why in view, then its heading and items above it
+  $("surprise-heading").scrollIntoView({ block: "nearest" });
 }
 
 function showPending(s) {
   if (!s) { $("surprise-panel").hidden = true; return; }
-  if ($("surprise-items").dataset.items !== s.items.join(",") || !$("surprise-why").children.length) showSurprise(s, false);
+  if ($("surprise-items").dataset.items !== s.items.join(",") || !$("surprise-why").children.length) showSurprise(s);
 }
 
 async function surpriseBring() {
