@@ -231,6 +231,10 @@ def check_options(values: dict, outputs: dict[str, str]) -> None:
             from breakfast_cli.recording.files import check_record_target
 
             check_record_target(Path(values[param]), kind, _flag(param))
+        elif kind == "lerobot":  # breakfast_cli.recording.lerobot_format: empty, new or one of ours; the extra
+            from breakfast_cli.recording.lerobot_format import check_lerobot_dir
+
+            check_lerobot_dir(Path(values[param]), _flag(param))
         else:
             (check_output_dir if kind == "dir" else check_output_file)(Path(values[param]), _flag(param))
 

@@ -110,12 +110,14 @@ class Plan:
 
 
 def build_plan(config: RunConfig, state, captures: str | None = None, videos: Path | None = None,
-               report_video: Path | None = None, records: Path | None = None, report_record: Path | None = None) -> Plan:
+               report_video: Path | None = None, records: Path | None = None, report_record: Path | None = None,
+               lerobot: Path | None = None) -> Plan:
     """The schedule and its tasks.  ``captures="all"``: every setup keeps every camera view
     (simulate-days --captures); the report's pictures come from ``config.report_pictures``.
     ``videos``: every setup is filmed into that directory (video_name: seed and day in the
     name); ``report_video``: the report's first setup is filmed into that file.  ``records`` and
-    ``report_record`` likewise for MCAP recordings (breakfast_cli.recording)."""
+    ``report_record`` likewise for MCAP recordings (breakfast_cli.recording).  ``lerobot``: every
+    setup and surprise stages a LeRobot episode in that directory (lerobot_stages lists them)."""
     from breakfast_cli.recording.files import record_name
 
     from breakfast_cli.memory import episodic
@@ -143,6 +145,8 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
         _mark_report_video(tasks, Path(report_video))
     if report_record is not None:
         _mark_report_video(tasks, Path(report_record), field="record")
+    if lerobot is not None:
+        _mark_lerobot(tasks, Path(lerobot), [SETUP])
     for seed in config.teach_seeds:
         for i, b in enumerate(memory):
             check_placement(list(b.items), scene, catalog)  # before any work, not in a worker
@@ -155,7 +159,24 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
             where = f"surprises/seed-{seed}/surprise-{i}" if config.report_pictures else f"surprise-{i}"
             tasks.append(Task(SURPRISE, seed, i, tuple(served["items"]), day_seed(seed, 500 + i), world, opts,
                               picture, where if picture else None))
+    if lerobot is not None:
+        _mark_lerobot(tasks, Path(lerobot), [SURPRISE])
     return Plan(config, memory, days, surprises, tasks)
+
+
+def _mark_lerobot(tasks: list[Task], stage_root: Path, kinds) -> None:
+    """Each setup (or surprise) task stages its LeRobot episode under its own name."""
+    import dataclasses
+
+    for i, t in enumerate(tasks):
+        if t.kind in kinds:
+            tasks[i] = dataclasses.replace(t, lerobot=str(stage_root.absolute() / f"{t.kind}-{t.seed}-{t.index:03d}"))
+
+
+def lerobot_stages(plan: Plan) -> list[Path]:
+    """The staged episodes in the plan's order (seed, day; then the surprises): the dataset's
+    episode order, the same on any worker count."""
+    return [Path(t.lerobot) for t in plan.tasks if t.lerobot]
 
 
 def task_counts(config: RunConfig) -> dict[str, int]:

@@ -17,11 +17,13 @@ def day_seed(seed: int, day: int) -> int:
 
 
 def sim_executor(state, seed: int, captures: Path | None = None, detect=None, setup_options: dict | None = None,
-                 video: Path | None = None, record: Path | None = None, observers=()):
+                 video: Path | None = None, record: Path | None = None, observers=(), lerobot: Path | None = None,
+                 kind: str = "serve"):
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
     ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there;
     ``record``: an MCAP recording of it, breakfast_cli.recording; ``observers``: watch it, as a
-    terminal's step line does)."""
+    terminal's step line does); ``lerobot``: each setup stages a LeRobot episode in that directory,
+    listed in ``execute.staged`` for the caller to append (recording/lerobot_dataset.py)."""
     from breakfast_cli.recording.setup import setup_outcome
     from breakfast_cli.sessions.episode import run_setup
 
@@ -29,7 +31,13 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
     options = dict(state.setup_options if setup_options is None else setup_options)
 
     def execute(items, steps):
-        labels = {"items": ",".join(items), "seed": seed, **options}
+        labels = {"items": ",".join(items), "seed": seed, "kind": kind, **options}
+        episode = None
+        if lerobot is not None:
+            from breakfast_cli.world.lerobot_recorder import EpisodeRecorder
+
+            stage = Path(lerobot) / f"{kind}-{len(execute.staged) + 1:03d}"
+            episode = EpisodeRecorder(stage, items, seed)
 
         def run(where):
             return lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
@@ -37,7 +45,10 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
                                           observers=[*observers, *more], **options)
 
         if captures is None:
-            return setup_outcome(run(None), record, labels)
+            doc = setup_outcome(run(None), record, labels, episode)
+            if episode is not None:
+                execute.staged.append(episode.stage)
+            return doc
         import tempfile
 
         from breakfast_cli.base.outputs import publish_files
@@ -45,8 +56,11 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
         # the pictures are taken in a scratch directory, then copied one file at a time (atomically) into
         # --captures: a full disk there is one line (ENOSPC), never an empty DIR after libpng's warnings
         with tempfile.TemporaryDirectory(prefix="breakfast-captures-") as tmp:
-            doc = setup_outcome(run(Path(tmp)), record, labels)
+            doc = setup_outcome(run(Path(tmp)), record, labels, episode)
             publish_files(Path(tmp), captures, "--captures")
+        if episode is not None:
+            execute.staged.append(episode.stage)
         return doc
 
+    execute.staged = []
     return execute

@@ -51,6 +51,9 @@ class Task:
     video: str | None = None
     # an MCAP recording of the setup (.mcap, breakfast_cli.recording), likewise written by the worker
     record: str | None = None
+    # a LeRobot episode of the setup (breakfast_cli.world.lerobot_recorder), staged in this directory by
+    # the worker that runs it; the caller appends the staged episodes to the dataset in plan order
+    lerobot: str | None = None
 
     @property
     def key(self) -> str:
@@ -92,6 +95,11 @@ def _setup(task: Task) -> dict:
     detect = cached_detector(world.catalog, world.model_dir).detect
     video = Path(task.video) if task.video else None
     record = Path(task.record) if task.record else None
+    episode = None
+    if task.lerobot:
+        from breakfast_cli.world.lerobot_recorder import EpisodeRecorder
+
+        episode = EpisodeRecorder(Path(task.lerobot), task.items, task.world_seed)
     labels = {"items": ",".join(task.items), "seed": task.seed, "day": task.index, "kind": task.kind,
               "world_seed": task.world_seed, **task.setup_options}
 
@@ -101,9 +109,9 @@ def _setup(task: Task) -> dict:
                                            observers=observers, **task.setup_options)
 
     if task.capture is None:
-        return {"outcome": setup_outcome(run(None), record, labels), "captures": {}}
+        return {"outcome": setup_outcome(run(None), record, labels, episode), "captures": {}}
     with tempfile.TemporaryDirectory(prefix="breakfast-task-") as tmp:
-        outcome = setup_outcome(run(Path(tmp)), record, labels)
+        outcome = setup_outcome(run(Path(tmp)), record, labels, episode)
         pictures = {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir())
                     if p.is_file() and (task.capture == "all" or p.name == "dining-final.png")}
     return {"outcome": outcome, "captures": pictures}

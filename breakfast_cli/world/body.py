@@ -9,6 +9,7 @@ and motor commands only.
                                            # (steps merge two by two while only the robot moves)
     body.every(0.5, fn)                    # world side: fn(sim_time) every 0.5 simulated s of
                                            # stepping (a video's frames); body.every(None, None) stops
+    body.every(0.2, fn, key="dataset")     # another timer beside it, by its own key
     body.set_joint_targets({"shoulder_pan": 0.3, "head_pan": 0.1, ...})   # position servos
     body.command_base(v, w)                # forward speed (m/s) and turn rate (rad/s), robot frame
     body.finger_command(target, force), body.finger_relax()
@@ -100,7 +101,8 @@ class RobotBody:
         self._since_wake_check = 0
         self._near = True  # whether an object was near the robot at the last check
         self.physics_steps = 0  # engine steps taken (fewer than dt steps when they merge)
-        self._timer = None  # [next simulated time, interval, fn]: see every()
+        self._timers: dict = {}  # key -> [next simulated time, interval, fn]: see every()
+        self._timer = None  # the soonest of them (None: no timer)
         self.reset(start)
 
     # -- set-up ---------------------------------------------------------------------------
@@ -150,16 +152,27 @@ class RobotBody:
         self._physics_dt(self.dt)
         self.sim_time += n * self.dt
 
-    def every(self, interval: float | None, fn) -> None:
+    def every(self, interval: float | None, fn, key: str = "default") -> None:
         """Call ``fn(sim_time)`` each time another ``interval`` simulated seconds have been
-        stepped (world side only: a recorder; it must not step or move anything)."""
-        self._timer = None if interval is None else [self.sim_time + interval, float(interval), fn]
+        stepped (world side only: a recorder; it must not step or move anything).  Each ``key``
+        holds one timer (a video's and a dataset's run side by side); ``interval`` None stops it."""
+        if interval is None:
+            self._timers.pop(key, None)
+        else:
+            self._timers[key] = [self.sim_time + interval, float(interval), fn]
+        self._soonest()
+
+    def _soonest(self) -> None:
+        self._timer = min(self._timers.values(), key=lambda tm: tm[0]) if self._timers else None
 
     def _fire(self, t: float) -> None:
-        timer = self._timer
-        while timer[0] <= t + 1e-9:  # one call however many intervals a merged step crossed
-            timer[0] += timer[1]
-        timer[2](t)
+        for timer in sorted(self._timers.values(), key=lambda tm: tm[0]):  # in the order they fall due
+            if timer[0] > t + 1e-9:
+                continue
+            while timer[0] <= t + 1e-9:  # one call however many intervals a merged step crossed
+                timer[0] += timer[1]
+            timer[2](t)
+        self._soonest()
 
     def _physics_dt(self, dt: float) -> None:
         if dt != self._engine_dt:

@@ -20,8 +20,9 @@
 
 The mind never holds this object: breakfast_cli.world.driver serves it over a channel, and
 the mind gets a breakfast_cli.port.FetchPort.  `observers` (world side: a video, a GUI, a
-recording) are handed each frame (with its true pose), each scan and odometry reading, and
-whatever the mind publishes; they return nothing to the robot.
+recording, a dataset) are handed each frame (with its true pose), each scan and odometry reading,
+whatever the mind publishes, and each motor command it sends (``on_command``: "joints",
+"base", "gripper"); they return nothing to the robot.
 
 A camera frame carries no pose: the mind works out where its camera was from its own
 estimate and kinematics.  `mocap_pose` exists only for the ideal robot (the comparison
@@ -94,18 +95,26 @@ class Hardware:
     # -- motors -----------------------------------------------------------------------
     def set_joint_targets(self, values: dict[str, float]) -> None:
         self._body.set_joint_targets(values)
+        if self._observers:  # what the mind commanded (a dataset's action), one way
+            self._tell("on_command", "joints", {k: float(v) for k, v in values.items()})
 
     def command_base(self, v: float, w: float) -> None:
         self._body.command_base(v, w)
+        if self._observers:
+            self._tell("on_command", "base", {"linear": float(v), "angular": float(w)})
 
     def gripper_command(self, target: float, force: float, max_velocity: float = 0.1) -> None:
         """A gripper action goal: each finger to `target` (m from the middle) with at most `force` N."""
         self._gripper_goal = (2 * float(target), float(force))
         self._body.finger_command(target, force, max_velocity)
+        if self._observers:
+            self._tell("on_command", "gripper", {"opening": 2 * float(target), "effort": float(force)})
 
     def gripper_relax(self) -> None:
         self._gripper_goal = None
         self._body.finger_relax()
+        if self._observers:
+            self._tell("on_command", "gripper", {"opening": None, "effort": 0.0})
 
     # -- sensors ----------------------------------------------------------------------
     def encoders(self, names) -> dict[str, float]:

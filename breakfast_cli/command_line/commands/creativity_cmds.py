@@ -29,6 +29,7 @@ from breakfast_cli.command_line.support import (
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.progress import progress_bar
 from breakfast_cli.command_line.completion import choices
+from breakfast_cli.command_line.lerobot_option import LEROBOT_HELP, lerobot_append, lerobot_line, lerobot_run
 from breakfast_cli.sessions.app_state import apply_sim_options
 
 FORMATS = ("text", "json", "dot", "png")
@@ -124,7 +125,7 @@ def _reproduce_table(results, jitter: float, seeds: list[int]):
 
 
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
-    @callback(surprise_app, outputs={"captures": "dir", "video": "video", "record": "record"})
+    @callback(surprise_app, outputs={"captures": "dir", "video": "video", "record": "record", "lerobot": "lerobot"})
     def surprise_cmd(
         ctx: typer.Context,
         seed: Optional[int] = typer.Option(None, "--seed", help="Seed (same seed, same surprise); default: fresh randomness."),
@@ -138,6 +139,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                                              "(with --count N: NAME-1.gif ... NAME-N.gif beside it)."),
         record: Optional[Path] = typer.Option(None, "--record", help="With --sim: record the setup into this .mcap "
                                               "file for Foxglove (with --count N: NAME-1.mcap ... beside it)."),
+        lerobot: Optional[Path] = typer.Option(None, "--lerobot", help=LEROBOT_HELP),
         rules_from: str = typer.Option("taught", "--rules-from", help=RULES_HELP),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -151,7 +153,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         The proposal is remembered: answer it with `surprise accept` or `surprise reject`."""
         if ctx.invoked_subcommand is not None:
             if seed is not None or count != 1 or json_out or explain or jitter is not None or sim or captures or video \
-                    or record or rules_from != "taught" or robot != "realistic" or household or not recovery or robot_seed \
+                    or record or lerobot or rules_from != "taught" or robot != "realistic" or household or not recovery or robot_seed \
                     or ros or dry_run or yes:
                 raise BreakfastError(f"options of `surprise` go without `{ctx.invoked_subcommand}` (put them after it if it has them)")
             return
@@ -170,10 +172,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             ros_execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out)
         if count < 1:
             raise BreakfastError(f"--count must be at least 1 (got {count})")
-        flag = sim_output_flag(captures, video, record)
+        flag = sim_output_flag(captures, video, record) or ("--lerobot" if lerobot is not None else None)
         if not sim and flag:
             raise BreakfastError(f"{flag} needs --sim")
         feedback.check_rules_from(rules_from)
+        summary = None
         store = state.store
         if not state.memory():  # checked before locking, so a failed surprise creates nothing
             raise BreakfastError("no breakfasts are taught yet: teach some first (e.g. `breakfast teach --from-file paper-7`)")
@@ -187,21 +190,27 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             docs = [s.to_json() for s in found]
             served = []
             if sim:
-                from breakfast_cli.experiments.sim_days import sim_executor
-                from breakfast_cli.planning.serving import serve_items
+                with lerobot_run(lerobot) as stage:
+                    from breakfast_cli.experiments.sim_days import sim_executor
+                    from breakfast_cli.planning.serving import serve_items
 
-                for i, s in enumerate(found, 1):
-                    where = captures / f"surprise-{i}" if captures is not None and count > 1 else captures
-                    film = video.with_name(f"{video.stem}-{i}{video.suffix}") if video is not None and count > 1 else video
-                    rec = record.with_name(f"{record.stem}-{i}{record.suffix}") if record is not None and count > 1 else record
-                    label = "surprise --sim" + (f" ({i} of {count})" if count > 1 else "")
-                    with sim_status(label, quiet=json_out) as status:
-                        served.append(serve_items(state, "surprise", s.items,
-                                                  execute=sim_executor(state, (seed or 0) + i - 1, where, video=film,
-                                                                       record=rec, observers=status.observers)))
-                    doc = served[-1].to_json()
-                    doc.pop("plan")
-                    docs[i - 1] = {**doc, **docs[i - 1]}
+                    staged = []
+                    for i, s in enumerate(found, 1):
+                        where = captures / f"surprise-{i}" if captures is not None and count > 1 else captures
+                        film = video.with_name(f"{video.stem}-{i}{video.suffix}") if video is not None and count > 1 else video
+                        rec = record.with_name(f"{record.stem}-{i}{record.suffix}") if record is not None and count > 1 else record
+                        label = "surprise --sim" + (f" ({i} of {count})" if count > 1 else "")
+                        with sim_status(label, quiet=json_out) as status:
+                            execute = sim_executor(state, (seed or 0) + i - 1, where, video=film, record=rec,
+                                                   observers=status.observers,
+                                                   lerobot=None if stage is None else stage / f"surprise-{i:03d}",
+                                                   kind="surprise")
+                            served.append(serve_items(state, "surprise", s.items, execute=execute))
+                            staged += execute.staged
+                        doc = served[-1].to_json()
+                        doc.pop("plan")
+                        docs[i - 1] = {**doc, **docs[i - 1]}
+                    summary = lerobot_append(lerobot, staged)
             if ros_execute is not None:
                 from breakfast_cli.planning.serving import serve_items
                 from breakfast_cli.sessions.ros_mind import serve_dry
@@ -216,9 +225,12 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                 docs[0] = {**doc, **docs[0]}
             feedback.propose(store, [(s.items, served[i].day if served else None) for i, s in enumerate(found)])
         if json_out:
-            emit_json(docs[0] if count == 1 else docs)
+            # one surprise: its document gets the dataset's summary; several: a list, as before
+            emit_json({**docs[0], **({"lerobot": summary} if summary else {})} if count == 1 else docs)
             return
         out = console()
+        if summary is not None:
+            out.print(lerobot_line(summary), markup=False, highlight=False)
         for i, s in enumerate(found, 1):
             _print_surprise(out, i if count > 1 else 0, s, explain, seed)
             if served:

@@ -31,6 +31,7 @@ from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.text import every, plural, yes_no
 from breakfast_cli.command_line.completion import breakfast_names
 from breakfast_cli.command_line.sim_reports import print_shard_written, sim_protocol_doc
+from breakfast_cli.command_line.lerobot_option import LEROBOT_HELP, lerobot_append, lerobot_line, lerobot_run
 from breakfast_cli.sessions.app_state import AppState, apply_sim_options
 
 VIDEO_HELP = ("With --sim: film the setup into this .gif or .mp4 (a room camera at 320x240 every 0.5 simulated s, "
@@ -167,7 +168,7 @@ def _protocol_state(state, preset: Optional[str], mode: str):
 
 
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
-    @command(app, "serve", outputs={"captures": "dir", "video": "video", "record": "record"})
+    @command(app, "serve", outputs={"captures": "dir", "video": "video", "record": "record", "lerobot": "lerobot"})
     def serve(
         ctx: typer.Context,
         name: Optional[str] = typer.Argument(None, help="Breakfast to serve; none: the least eaten of the last k days.",
@@ -178,6 +179,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save the camera views and the final table here."),
         video: Optional[Path] = typer.Option(None, "--video", help=VIDEO_HELP),
         record: Optional[Path] = typer.Option(None, "--record", help=RECORD_HELP),
+        lerobot: Optional[Path] = typer.Option(None, "--lerobot", help=LEROBOT_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -195,9 +197,10 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         state = get_state(ctx)
         check_ros_flags(ros, sim, dry_run, yes, robot, captures, video, record)
         apply_sim_options(state, robot, household, recovery, robot_seed, sim=sim)
-        flag = sim_output_flag(captures, video, record)
+        flag = sim_output_flag(captures, video, record) or ("--lerobot" if lerobot is not None else None)
         if not sim and flag:
             raise BreakfastError(f"{flag} needs --sim")
+        summary = None
         if ros:
             from breakfast_cli.sessions.ros_mind import ros_executor, serve_dry
 
@@ -207,22 +210,26 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                 emit_json(dry) if json_out else None
                 return
         else:
-            with sim_status("serve --sim", quiet=json_out or not sim) as status:
+            with lerobot_run(lerobot) as stage, sim_status("serve --sim", quiet=json_out or not sim) as status:
                 execute = None
                 if sim:
                     from breakfast_cli.experiments.sim_days import sim_executor
 
                     status.update("loading the detector")
                     execute = sim_executor(state, seed or 0, captures, video=video, record=record,
-                                           observers=status.observers)
+                                           observers=status.observers, lerobot=stage)
                     status.update("building the household")
                 served = serve_once(state, name, seed, stm_days, execute=execute)
+                summary = lerobot_append(lerobot, execute.staged if execute is not None else [])
         if json_out:
-            emit_json(served.to_json())
+            emit_json({**served.to_json(), **({"lerobot": summary} if summary is not None else {})})
         else:
             print_served(served, stm_days or stm.load(state.store).k)
+            if summary is not None:
+                console().print(lerobot_line(summary), markup=False, highlight=False)
 
-    @command(app, "simulate-days", outputs={"captures": "dir", "video": "video-dir", "record": "record-dir"})
+    @command(app, "simulate-days", outputs={"captures": "dir", "video": "video-dir", "record": "record-dir",
+                                            "lerobot": "lerobot"})
     def simulate_days(
         ctx: typer.Context,
         days: int = typer.Option(15, "--days", help="Number of days (breakfasts) to run."),
@@ -248,6 +255,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         captures: Optional[Path] = typer.Option(None, "--captures", help="With --sim: save camera views and final tables here."),
         video: Optional[Path] = typer.Option(None, "--video", help=VIDEO_DIR_HELP),
         record: Optional[Path] = typer.Option(None, "--record", help=RECORD_DIR_HELP),
+        lerobot: Optional[Path] = typer.Option(None, "--lerobot", help=LEROBOT_HELP),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
         robot: str = ROBOT_OPTION,
         household: Optional[str] = HOUSEHOLD_OPTION,
@@ -269,12 +277,15 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             from breakfast_cli.orchestration.execute import engine_options
 
             opts = engine_options(scheduler, workers, shard, out, out_only_for_shards=True)
+            if lerobot is not None and shard is not None:
+                raise BreakfastError("--lerobot goes without --shard: the episodes are appended by the run that "
+                                     "ran them all (run the shards without it)")
             _simulate_days_sim(state, days, stm_every, stm_days, preset, parse_seed_range(seeds or str(seed), cap=MAX_SIM_SEEDS),
-                               opts, captures, json_out, video, record)
+                               opts, captures, json_out, video, record, lerobot)
             return
-        if any(v is not None for v in (seeds, workers, captures, scheduler, shard, out, video, record)):
-            raise BreakfastError("--seeds, --workers, --captures, --video, --record, --scheduler, --shard and --out "
-                                 "need --sim")
+        if any(v is not None for v in (seeds, workers, captures, scheduler, shard, out, video, record, lerobot)):
+            raise BreakfastError("--seeds, --workers, --captures, --video, --record, --lerobot, --scheduler, --shard "
+                                 "and --out need --sim")
         with _protocol_state(state, preset, mode) as run_state:
             served = run_days(run_state, days, stm_every, stm_days, seed)
             names = [b.name for b in run_state.memory()]
@@ -319,8 +330,8 @@ def _print_protocol(served, rows, days, stm_every, k, seed) -> None:
 
 
 def _simulate_days_sim(state, days, stm_every, k, preset, seeds, opts, captures, json_out, video=None,
-                       record=None) -> None:
-    from breakfast_cli.experiments.robot_runs import build_plan, run_config
+                       record=None, lerobot=None) -> None:
+    from breakfast_cli.experiments.robot_runs import build_plan, lerobot_stages, run_config
     from breakfast_cli.orchestration.execute import execute, shard_summary
 
     config = run_config("simulate-days", state, seeds, days, stm_every, k, preset, use_home_memory=True,
@@ -331,15 +342,23 @@ def _simulate_days_sim(state, days, stm_every, k, preset, seeds, opts, captures,
         for d in dirs:
             d.mkdir(parents=True, exist_ok=True)
 
-    plan, results = execute(lambda: build_plan(config, state, captures="all" if captures else None, videos=video,
-                                               records=record),
-                            opts, json_out, captures_root=captures, before_run=make_dirs if dirs else None)
+    with lerobot_run(lerobot) as stage:
+        plan, results = execute(lambda: build_plan(config, state, captures="all" if captures else None, videos=video,
+                                                   records=record, lerobot=stage),
+                                opts, json_out, captures_root=captures, before_run=make_dirs if dirs else None)
+        # every task finished (run_tasks raised otherwise): the episodes in plan order, on any worker count
+        summary = lerobot_append(lerobot, lerobot_stages(plan)) if results is not None else None
     if results is None:
         print_shard_written(shard_summary(plan, opts), json_out)
         return
     from breakfast_cli.command_line.commands.reproduce_cmds import emit_robot_doc
 
-    emit_robot_doc(config, sim_protocol_doc(plan, results, state), json_out)
+    doc = sim_protocol_doc(plan, results, state)
+    if summary is not None:
+        doc["lerobot"] = summary
+    emit_robot_doc(config, doc, json_out)
+    if summary is not None and not json_out:
+        console().print(lerobot_line(summary), markup=False, highlight=False)
 
 
 
