@@ -279,7 +279,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         apply_sim_options(state, robot, household, recovery, robot_seed)
         _run_table(state, _config("table3", state, (), surprise_seeds=seeds_), scheduler, workers, shard, out, json_out)
 
-    @command(reproduce_app, "all")  # --out: a directory, or with --shard a file (checked below)
+    @command(reproduce_app, "all", outputs={"lerobot": "lerobot"})  # --out: a directory, or with --shard a file (checked below)
     def reproduce_all(
         ctx: typer.Context,
         seeds: Optional[str] = typer.Option(None, "--seeds", help=SEEDS_HELP + f" [default: {FULL['seeds']}; "
@@ -309,6 +309,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                                    "its GIF goes into report.md."),
         record: bool = typer.Option(False, "--record", help="Record the first setup of each robot and household "
                                     "as an .mcap for Foxglove (needs breakfast-cli[record]); report.md links it."),
+        lerobot: Optional[Path] = typer.Option(None, "--lerobot", help="Add every setup and surprise the robot "
+                                               "sets up to this LeRobot v3.0 dataset (needs breakfast-cli[lerobot])."),
     ) -> None:
         """Every table of the paper, ours beside theirs, for each robot and household, into OUT/report.md."""
         from breakfast_cli.experiments.robot_runs import build_plan, video_name
@@ -326,6 +328,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if record and shard is not None:
             raise BreakfastError("--record goes without --shard: the report that links the recording is made by "
                                  "`reproduce merge`")
+        if lerobot is not None and shard is not None:
+            raise BreakfastError("--lerobot goes without --shard: the episodes are appended by the run that ran them all")
         if record:
             from breakfast_cli.recording.files import require_record
 
@@ -345,15 +349,23 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             plan, _ = execute(lambda: build_plan(config, run_state), opts, json_out)
             print_shard_written(shard_summary(plan, opts), json_out)
             return
+        from breakfast_cli.command_line.lerobot_option import lerobot_append, lerobot_run
+        from breakfast_cli.experiments.robot_runs import lerobot_stages
+
         docs = []
         for label, run_state, config in configs:
             where = out / label if len(configs) > 1 else out
             film = where / VIDEOS / video_name(seeds_[0], 1) if video else None
             rec = where / RECORDINGS / record_name(seeds_[0], 1) if record else None
-            plan, results = execute(lambda: build_plan(config, run_state, report_video=film, report_record=rec), opts,
-                                    json_out,
-                                    captures_root=where / "captures", before_run=lambda: make_report_dir(where))
+            with lerobot_run(lerobot) as stage:
+                plan, results = execute(lambda: build_plan(config, run_state, report_video=film, report_record=rec,
+                                                           lerobot=stage), opts,
+                                        json_out,
+                                        captures_root=where / "captures", before_run=lambda: make_report_dir(where))
+                summary = lerobot_append(lerobot, lerobot_stages(plan))  # each robot's and household's in turn
             doc = robot_doc(plan, results, run_state, where)
+            if summary is not None:
+                doc["lerobot"] = summary
             write_results(where, doc)
             docs.append((label, doc))
         if len(docs) == 1:
