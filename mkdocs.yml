@@ -29,6 +29,7 @@ nav:
       - The robot and what it knows: robot.md
       - Perception and datasets: perception.md
       - Videos and recordings: recordings.md
+      - Episodes for robot learning (LeRobot): lerobot.md
       - The Gymnasium environment: env.md
       - On a Fetch, over ROS 1: ros.md
   - Experiments:

@@ -18,33 +18,23 @@ av = pytest.importorskip("av")
 
 from breakfast_cli.recording import lerobot_format as fmt  # noqa: E402
 from breakfast_cli.recording.lerobot_dataset import JOURNAL, append_episodes, recover  # noqa: E402
-from breakfast_cli.recording.lerobot_stats import ImageStats, vector_stats  # noqa: E402
-from breakfast_cli.recording.lerobot_video import (EpisodeVideo, dequantize_depth_mm,  # noqa: E402
-                                                   quantize_depth_mm)
+from breakfast_cli.recording.lerobot_stage import StagedEpisode, episode_labels  # noqa: E402
+from breakfast_cli.recording.lerobot_video import dequantize_depth_mm, quantize_depth_mm  # noqa: E402
 
 
 def fake_stage(where: Path, n: int, seed: int, tasks=("set the breakfast milk: pick milk from kitchen-1",)) -> Path:
     """A staged episode as world/lerobot_recorder.py leaves one, from made-up rows and frames."""
     rng = np.random.default_rng(seed)
-    where.mkdir(parents=True)
-    rgb, depth = EpisodeVideo(where / "head.mp4", depth=False), EpisodeVideo(where / "head_depth.mp4", depth=True)
-    rs, ds = ImageStats(3, 256, 1 / 255), ImageStats(1, 65536, 1.0)
+    stage = StagedEpisode(where)
     for i in range(n):
         img = np.full((fmt.HEIGHT, fmt.WIDTH, 3), (i * 20) % 256, dtype=np.uint8)
         dep = np.full((fmt.HEIGHT, fmt.WIDTH), 800 + 10 * i, dtype=np.uint16)
-        rgb.add(img), depth.add(dep), rs.add(img), ds.add(dep)
-    rgb.close(), depth.close()
-    state = rng.normal(size=(n, len(fmt.STATE_NAMES))).astype(np.float32)
-    action = rng.normal(size=(n, len(fmt.ACTION_NAMES))).astype(np.float32)
-    task_of_row = np.arange(n) % len(tasks)
-    np.savez(where / "rows.npz", state=state, action=action, task_of_row=task_of_row)
-    labels = {"correct": seed % 2 == 0, "items": ["milk"], "delivered": [True], "pe": [False], "me": [seed % 2 == 1],
-              "ge": [False], "user_fetch": [False], "pose_error_m": [0.01], "seed": seed, "day": 1, "kind": "setup",
-              "robot": "ideal", "household": "tidy", "world_seed": seed}
-    doc = {"length": n, "tasks": list(tasks), "labels": labels,
-           "stats": {"observation.state": vector_stats(state), "action": vector_stats(action),
-                     fmt.HEAD: rs.stats(), fmt.HEAD_DEPTH: ds.stats()}}
-    (where / "episode.json").write_text(json.dumps(doc))
+        stage.add(img, dep, rng.normal(size=len(fmt.STATE_NAMES)).astype(np.float32),
+                  rng.normal(size=len(fmt.ACTION_NAMES)).astype(np.float32), tasks[i % len(tasks)])
+    outcome = {"correct": seed % 2 == 0, "objects": [{"item": "milk", "delivered": True, "pe": False, "me": seed % 2 == 1,
+                                                      "ge": False, "user_fetch": False, "pose_error_m": 0.01}],
+               "robot": {"kind": "ideal", "household": "tidy"}}
+    stage.write(episode_labels(outcome, {"seed": seed, "day": 1, "kind": "setup"}, "made up"))
     return where
 
 
@@ -109,6 +99,8 @@ def test_two_appends_keep_the_indices_consistent(tmp_path):
     check_consistent(ds)
     assert [t["task"] for t in sorted(ds["tasks"], key=lambda t: t["task_index"])] == [
         "set the breakfast milk: pick milk from kitchen-1", "a new task"]  # an old task keeps its index
+    # each episode's tasks, as LeRobot lists them, and a row's task_index names one of them
+    assert ds["episodes"][2]["tasks"] == ["a new task", "set the breakfast milk: pick milk from kitchen-1"]
     # the outcome labels are per episode, beside LeRobot's columns, never in a row
     assert [e["labels/correct"] for e in ds["episodes"]] == [True, False, True]
     assert ds["episodes"][1]["labels/me"] == [True]
@@ -269,6 +261,9 @@ def test_simulate_days_gives_the_same_dataset_on_two_workers(run, milk_home, tmp
     doc = run.json(*args, "--lerobot", one)
     run.json(*args, "--workers", "2", "--lerobot", two)
     assert doc["lerobot"]["episodes"] == 2
+    if _files(one) != _files(two):  # TEMP debug
+        import shutil
+        shutil.copytree(one, "/tmp/keep_one", dirs_exist_ok=True); shutil.copytree(two, "/tmp/keep_two", dirs_exist_ok=True)
     assert _files(one) == _files(two)  # byte for byte
     assert not [p for p in one.iterdir() if p.name.startswith(".lerobot-staging")]
     ds = read_dataset(one)

@@ -124,8 +124,11 @@ def test_serve_record_holds_what_the_robot_sensed_and_believed_beside_the_truth(
     assert frames >= 3 and scans > 10  # a look, a closer look, a check of the set-down
     for t in ("/head_camera/rgb/image_raw/compressed", "/head_camera/depth_registered/image_raw",
               "/head_camera/rgb/camera_info", "/head_camera/rgb/detections", "/head_camera/pose",
-              "/truth/head_camera/pose", "/joint_states"):
+              "/truth/head_camera/pose"):
         assert len(topics[t]) == frames, t
+    # the encoders at 20 Hz besides, and what the mind commanded (for `record export --lerobot`)
+    assert len(topics["/joint_states"]) > frames
+    assert topics["/cmd_vel"] and topics["/arm_controller/command"] and topics["/gripper_controller/gripper_action/goal"]
     assert len(topics["/base_scan"]) == scans
     assert len(topics["/amcl_pose"]) == len(topics["/particlecloud"]) == scans  # a correction per scan
     # time stamps: simulated time, monotonic per topic, over the run's simulated seconds

@@ -23,7 +23,11 @@ Topics (Fetch's names where Fetch has them), all stamped in simulated time:
     /head_camera/pose                       PoseInFrame (map)        where it believed the camera was
     /base_scan                              LaserScan (base_link)    every scan it took
     /odom                                   Odometry                 wheel odometry, ODOM_HZ
-    /joint_states                           JointStates              at every frame
+    /joint_states                           JointStates              the encoders, ODOM_HZ and at every frame
+    /cmd_vel                                JSON (geometry_msgs/Twist's shape)   each base command the mind sent
+    /arm_controller/command                 JSON {"joints": {name: target}}      each joint target command
+    /gripper_controller/gripper_action/goal JSON (control_msgs/GripperCommand's shape: position, max_effort;
+                                            position null: relaxed)              each gripper goal
     /tf                                     FrameTransforms          believed: map->odom (at each
                                                                      laser correction), odom->base_link
                                                                      (odometry), base_link->camera
@@ -88,6 +92,14 @@ TOPICS = {
     "/truth/head_camera/pose": "PoseInFrameChannel",
     "/truth/objects": "SceneUpdateChannel",
 }
+# what the mind commanded, as JSON in the shape of the ROS messages a Fetch's controllers take
+COMMAND_TOPICS = {"base": "/cmd_vel", "joints": "/arm_controller/command",
+                  "gripper": "/gripper_controller/gripper_action/goal"}
+JSON_SCHEMAS = {
+    "/cmd_vel": {"type": "object", "properties": {"linear": {"type": "object"}, "angular": {"type": "object"}}},
+    "/arm_controller/command": {"type": "object", "properties": {"joints": {"type": "object"}}},
+    "/gripper_controller/gripper_action/goal": {"type": "object", "properties": {"command": {"type": "object"}}},
+}
 
 
 class McapRecorder:
@@ -137,9 +149,14 @@ class McapRecorder:
     def on_publish(self, t: float, topic: str, data) -> None:
         self._guard(self._published, t, topic, data)
 
+    def on_command(self, t: float, kind: str, data) -> None:
+        self._guard(self._command, t, kind, data)
+
     def finish(self) -> None:
         """The run is over (sessions/episode.py): nothing more is written until close() adds the outcome."""
         self._done = True
+        if getattr(self, "_body", None) is not None:
+            self._body.every(None, None, key="record")
 
     def close(self, outcome: dict | None = None) -> dict:
         """Store the scored outcome in the file's metadata, close the file and rename it into
@@ -184,9 +201,13 @@ class McapRecorder:
 
         ch = self._channels.get(topic)
         if ch is None:
+            import foxglove
             import foxglove.channels
 
-            ch = getattr(foxglove.channels, TOPICS[topic])(topic, context=self._ctx)
+            if topic in JSON_SCHEMAS:
+                ch = foxglove.Channel(topic, schema=JSON_SCHEMAS[topic], message_encoding="json", context=self._ctx)
+            else:
+                ch = getattr(foxglove.channels, TOPICS[topic])(topic, context=self._ctx)
             self._channels[topic] = ch
         # log times stay monotonic per topic (a detection is stamped with its frame's time)
         n = max(nanos(t), self._last.get(topic, 0))
@@ -195,6 +216,8 @@ class McapRecorder:
         self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def _close(self) -> None:
+        if self._attached and getattr(self, "_body", None) is not None:
+            self._body.every(None, None, key="record")
         if self._writer is not None:
             writer, self._writer = self._writer, None
             for ch in self._channels.values():
@@ -227,6 +250,24 @@ class McapRecorder:
                                              m.boxes_entity(t, "walls", walls, MAP_RGBA["wall"])]))
         self._truth_base(t)
         self._truth_objects(t)
+        self._joints(t)
+        self._body.every(1.0 / ODOM_HZ, lambda now: self._guard(self._joints, now), key="record")
+
+    def _joints(self, t: float) -> None:
+        """The encoders at ODOM_HZ (a Fetch publishes /joint_states at 100 Hz), as the Hardware reads them."""
+        from breakfast_cli.port.fetch import SENSED
+        from breakfast_cli.recording import messages as m
+
+        self._log("/joint_states", t, m.joint_states(t, self._body.encoders(list(SENSED))))
+
+    def _command(self, t: float, kind: str, data) -> None:
+        if kind == "base":
+            msg = {"linear": {"x": data["linear"], "y": 0.0, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": data["angular"]}}
+        elif kind == "joints":
+            msg = {"joints": dict(data)}
+        else:
+            msg = {"command": {"position": data["opening"], "max_effort": data["effort"]}}
+        self._log(COMMAND_TOPICS[kind], t, msg)
 
     def _truth_base(self, t: float) -> None:
         from breakfast_cli.recording import messages as m

@@ -1,4 +1,5 @@
-"""record info: what a recording (serve --sim --record run.mcap) holds; record layout: a Foxglove layout for it."""
+"""record info: what a recording (serve --sim --record run.mcap) holds; record layout: a Foxglove layout for it;
+record export: recordings as LeRobot episodes."""
 
 from __future__ import annotations
 
@@ -60,6 +61,31 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             emit_json({"out": str(out)})
             return
         typer.echo(f"layout written to {out} (in Foxglove: Layouts > Import from file)")
+
+    @command(record_app, "export", outputs={"lerobot": "lerobot"})
+    def export(
+        paths: list[Path] = typer.Argument(..., help="Recordings (.mcap) written with --record."),
+        lerobot: Path = typer.Option(..., "--lerobot", help="The LeRobot v3.0 dataset directory to add them to "
+                                     "(one episode each; needs breakfast-cli[lerobot])."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Add recordings to a LeRobot dataset, one episode each: the robot's own frames (held from look
+        to look), joint readings, believed base and commands, with the outcome as labels."""
+        from breakfast_cli.command_line.lerobot_option import lerobot_append, lerobot_line, lerobot_run
+        from breakfast_cli.recording.lerobot_export import check_exportable, stage_recording
+
+        for p in paths:  # every file before any is read in full: a bad one is one line, nothing written
+            check_exportable(p)
+        with lerobot_run(lerobot) as stage:
+            staged = []
+            for i, p in enumerate(paths, 1):
+                stage_recording(p, stage / f"recording-{i:03d}")
+                staged.append(stage / f"recording-{i:03d}")
+            summary = lerobot_append(lerobot, staged)
+        if json_out:
+            emit_json(summary)
+            return
+        typer.echo(lerobot_line(summary))
 
     app.add_typer(record_app, name="record")
 
