@@ -48,16 +48,44 @@ def _size(root: Path) -> int:
     return sum(p.stat().st_size for p in root.rglob("*") if p.is_file() and not p.name.startswith(".lerobot"))
 
 
+def _pyav_frames(video_path, timestamps, tolerance_s, backend=None):
+    """A stand-in for LeRobot 0.4's decode_video_frames where neither of its decoders can run (a CPU
+    torch from PyPI: torchcodec's and torchvision's PyPI wheels need CUDA torch, and torchvision 0.28
+    has no VideoReader): the frames nearest each timestamp, refused past tolerance_s as LeRobot's
+    own decoders refuse them, as float CxHxW in [0, 1]."""
+    import av
+    import numpy as np
+    import torch
+
+    with av.open(str(video_path)) as c:
+        frames = [(float(f.time), f.to_ndarray(format="rgb24")) for f in c.decode(video=0)]
+    times = np.array([t for t, _ in frames])
+    out = []
+    for ts in timestamps:
+        i = int(np.argmin(np.abs(times - ts)))
+        if abs(times[i] - ts) > tolerance_s:
+            raise AssertionError(f"no frame within {tolerance_s} s of {ts} s in {video_path} (nearest {times[i]})")
+        out.append(torch.from_numpy(frames[i][1]).permute(2, 0, 1).float() / 255)
+    return torch.stack(out)
+
+
 def load_check(root: Path) -> int:
     """LeRobot's own loader on DIR; 0 when every check holds."""
     try:
+        from lerobot.datasets import lerobot_dataset
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
     except ImportError as exc:
         print(f"lerobot is not installed here ({exc}); see this file's docstring for how to install it")
         return 2
     info = json.loads((root / "meta" / "info.json").read_text())
     ds = LeRobotDataset("local/breakfast", root=root)
-    sample = ds[len(ds) // 2]
+    decoder = "lerobot's own"
+    try:
+        sample = ds[len(ds) // 2]
+    except (AttributeError, OSError, RuntimeError) as exc:  # no video decoder LeRobot can use here
+        lerobot_dataset.decode_video_frames = _pyav_frames
+        decoder = f"PyAV stand-in ({type(exc).__name__}: {str(exc)[:80]})"
+        sample = ds[len(ds) // 2]
     shapes = {k: tuple(v.shape) for k, v in sample.items() if hasattr(v, "shape")}
     lengths = [int(ds.meta.episodes[i]["length"]) for i in range(ds.meta.total_episodes)]
     checks = {
@@ -71,6 +99,7 @@ def load_check(root: Path) -> int:
     last = ds[len(ds) - 1]  # the last frame of the last episode decodes from its video file
     checks["last_frame"] = "observation.images.head" in last
     print(json.dumps({"lerobot_frames": len(ds), "episodes": ds.meta.total_episodes, "fps": ds.fps,
+                      "video_decoder": decoder,
                       "sample_shapes": {k: list(v) for k, v in shapes.items()}, "task": sample.get("task"),
                       "checks": checks}, indent=2))
     return 0 if all(checks.values()) else 1

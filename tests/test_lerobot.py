@@ -185,6 +185,9 @@ BAD = [
      "--lerobot goes without --shard"),
     (["reproduce", "all", "--lerobot", "{tmp}/not-a-dataset", "--robot", "ideal", "--household", "tidy"],
      "not a LeRobot dataset"),
+    (["record", "export", "{tmp}/missing.mcap", "--lerobot", "{tmp}/ds"], "no such recording"),
+    (["record", "export", "{tmp}/a-file", "--lerobot", "{tmp}/ds"], "not a readable MCAP file"),
+    (["record", "export", "{tmp}/a-file", "--lerobot", "{tmp}/not-a-dataset"], "not a LeRobot dataset"),
 ]
 
 
@@ -269,3 +272,45 @@ def test_simulate_days_gives_the_same_dataset_on_two_workers(run, milk_home, tmp
     ds = read_dataset(one)
     check_consistent(ds)
     assert [(e["labels/seed"], e["labels/day"]) for e in ds["episodes"]] == [(4, 1), (4, 2)]
+
+
+def _old_recording(path: Path) -> None:
+    """An MCAP file as --record wrote them before it recorded the commands: a step and an outcome."""
+    import foxglove
+    import foxglove.channels
+    from foxglove.messages import Log, LogLevel, Timestamp
+
+    ctx = foxglove.Context()
+    writer = foxglove.open_mcap(path, allow_overwrite=True, context=ctx)
+    ch = foxglove.channels.LogChannel("/narration", context=ctx)
+    ch.log(Log(timestamp=Timestamp(sec=1, nsec=0), level=LogLevel.Info, message="pick milk", name="executor"),
+           log_time=10**9)
+    writer.write_metadata("outcome", {"json": json.dumps({"correct": True, "objects": []})})
+    ch.close()
+    writer.close()
+
+
+def test_record_export_refuses_a_recording_without_commands(run, tmp_path):
+    pytest.importorskip("foxglove")
+    old = tmp_path / "old.mcap"
+    _old_recording(old)
+    err = run("record", "export", old, "--lerobot", tmp_path / "ds", code=2).stderr
+    assert "holds no commands" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "ds").exists()
+
+
+@pytest.mark.slow
+def test_record_export_makes_an_episode_of_a_recording(run, milk_home, tmp_path):
+    pytest.importorskip("foxglove")
+    rec, root = tmp_path / "run.mcap", tmp_path / "ds"
+    served = run.json("serve", "just-milk", "--sim", "--seed", "2", "--robot", "ideal", "--record", rec)
+    summary = run.json("record", "export", rec, "--lerobot", root)
+    assert summary["episodes_added"] == 1 and summary["frames"] > 10
+    ds = read_dataset(root)
+    check_consistent(ds)
+    ep = ds["episodes"][0]
+    assert ep["labels/image_source"] == "robot's frames, held" and ep["labels/correct"] == served["correct"]
+    assert abs(ep["length"] / fmt.FPS - served["sim_seconds"]) < 3.0
+    action = np.array([r["action"] for r in ds["data"]])
+    assert np.any(action[:, fmt.ACTION_NAMES.index("base.linear_mps")] > 0)
+    assert np.ptp(action[:, fmt.ACTION_NAMES.index("shoulder_lift.target")]) > 0.1
