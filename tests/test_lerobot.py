@@ -10,11 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests_support import require_extra
+
 from conftest import refused_before_any_run
 
-pa = pytest.importorskip("pyarrow")
-pq = pytest.importorskip("pyarrow.parquet")
-av = pytest.importorskip("av")
+pa = require_extra("pyarrow", "lerobot")
+pq = require_extra("pyarrow.parquet", "lerobot")
+av = require_extra("av", "lerobot")
 
 from breakfast_cli.recording import lerobot_format as fmt  # noqa: E402
 from breakfast_cli.recording.lerobot_dataset import JOURNAL, append_episodes, recover  # noqa: E402
@@ -115,7 +117,7 @@ def test_two_appends_keep_the_indices_consistent(tmp_path):
 
 
 def test_hugging_face_datasets_loads_the_data_files(tmp_path):
-    datasets = pytest.importorskip("datasets")
+    datasets = require_extra("datasets", "test")
     root = tmp_path / "ds"
     append_episodes(root, [fake_stage(tmp_path / "s0", 6, 0)])
     data = datasets.load_dataset("parquet", data_files=str(root / "data/*/*.parquet"), split="train",
@@ -291,7 +293,7 @@ def _old_recording(path: Path) -> None:
 
 
 def test_record_export_refuses_a_recording_without_commands(run, tmp_path):
-    pytest.importorskip("foxglove")
+    require_extra("foxglove", "record")
     old = tmp_path / "old.mcap"
     _old_recording(old)
     err = run("record", "export", old, "--lerobot", tmp_path / "ds", code=2).stderr
@@ -301,7 +303,7 @@ def test_record_export_refuses_a_recording_without_commands(run, tmp_path):
 
 @pytest.mark.slow
 def test_record_export_makes_an_episode_of_a_recording(run, milk_home, tmp_path):
-    pytest.importorskip("foxglove")
+    require_extra("foxglove", "record")
     rec, root = tmp_path / "run.mcap", tmp_path / "ds"
     served = run.json("serve", "just-milk", "--sim", "--seed", "2", "--robot", "ideal", "--record", rec)
     summary = run.json("record", "export", rec, "--lerobot", root)
