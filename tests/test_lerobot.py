@@ -260,15 +260,19 @@ def test_serve_sim_writes_an_episode_of_the_robots_own_view(run, milk_home, tmp_
 
 
 @pytest.mark.slow
-def test_simulate_days_gives_the_same_dataset_on_two_workers(run, milk_home, tmp_path):
-    args = ["simulate-days", "--sim", "--days", "2", "--stm-every", "2", "--seeds", "4", "--robot", "ideal"]
+def test_simulate_days_gives_the_same_dataset_on_two_workers(milk_home, tmp_path):
+    """Run as a user runs it: the `breakfast` executable (its numerics pinned before numpy loads; this
+    test process's libm is not, so an in-process run is not the reference)."""
+    import subprocess
+    import sys
+
+    exe = Path(sys.executable).with_name("breakfast")
+    args = [str(exe), "--home", str(milk_home), "simulate-days", "--sim", "--days", "2", "--stm-every", "2",
+            "--seeds", "4", "--robot", "ideal", "--json"]
     one, two = tmp_path / "one", tmp_path / "two"
-    doc = run.json(*args, "--lerobot", one)
-    run.json(*args, "--workers", "2", "--lerobot", two)
-    assert doc["lerobot"]["episodes"] == 2
-    if _files(one) != _files(two):  # TEMP debug
-        import shutil
-        shutil.copytree(one, "/tmp/keep_one", dirs_exist_ok=True); shutil.copytree(two, "/tmp/keep_two", dirs_exist_ok=True)
+    docs = [json.loads(subprocess.run([*args, *more], check=True, capture_output=True, text=True).stdout)
+            for more in (["--workers", "1", "--lerobot", str(one)], ["--workers", "2", "--lerobot", str(two)])]
+    assert docs[0]["lerobot"]["episodes"] == 2 and docs[1]["lerobot"]["path"] == str(two)
     assert _files(one) == _files(two)  # byte for byte
     assert not [p for p in one.iterdir() if p.name.startswith(".lerobot-staging")]
     ds = read_dataset(one)
@@ -312,7 +316,22 @@ def test_record_export_makes_an_episode_of_a_recording(run, milk_home, tmp_path)
     check_consistent(ds)
     ep = ds["episodes"][0]
     assert ep["labels/image_source"] == "robot's frames, held" and ep["labels/correct"] == served["correct"]
-    assert abs(ep["length"] / fmt.FPS - served["sim_seconds"]) < 3.0
+    # from the robot's first look (its first frame) to the end
+    assert 0.5 * served["sim_seconds"] < ep["length"] / fmt.FPS <= served["sim_seconds"] + 0.5
     action = np.array([r["action"] for r in ds["data"]])
     assert np.any(action[:, fmt.ACTION_NAMES.index("base.linear_mps")] > 0)
     assert np.ptp(action[:, fmt.ACTION_NAMES.index("shoulder_lift.target")]) > 0.1
+
+
+def test_a_failed_run_leaves_no_dataset_and_no_stage(tmp_path):
+    from breakfast_cli.recording.lerobot_dataset import staging
+
+    new, old = tmp_path / "new", tmp_path / "old"
+    append_episodes(old, [fake_stage(tmp_path / "s0", 3, 0)])
+    before = _files(old)
+    for root in (new, old):
+        with pytest.raises(RuntimeError), staging(root) as stage:
+            fake_stage(stage / "setup-001", 2, 1)
+            raise RuntimeError("the setup failed")
+    assert not new.exists()  # created by this run, nothing appended: gone again
+    assert _files(old) == before and not [p for p in old.iterdir() if p.name.startswith(".lerobot-staging")]
