@@ -335,3 +335,27 @@ def test_a_failed_run_leaves_no_dataset_and_no_stage(tmp_path):
             raise RuntimeError("the setup failed")
     assert not new.exists()  # created by this run, nothing appended: gone again
     assert _files(old) == before and not [p for p in old.iterdir() if p.name.startswith(".lerobot-staging")]
+
+
+def test_body_timers_by_key_run_side_by_side():
+    """A video's timer and a dataset's on one body: each at its own interval; stopping one leaves the other."""
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.world.body import RobotBody
+    from breakfast_cli.world.world import open_world
+
+    catalog = load_catalog()
+    scene = load_scene(catalog=catalog)
+    with open_world(scene, catalog, seed=0) as world:
+        body = RobotBody(world.client, start=scene.robot_start)
+        video, rows = [], []
+        body.every(0.5, video.append)
+        body.every(0.2, rows.append, key="lerobot")
+        body.step(int(round(1.0 / body.dt)))
+        assert len(video) == 2 and len(rows) == 5
+        body.every(None, None)  # the video stops; the dataset's timer goes on
+        body.step(int(round(1.0 / body.dt)))
+        assert len(video) == 2 and len(rows) == 10
+        body.every(None, None, key="lerobot")
+        body.step(10)
+        assert len(rows) == 10
