@@ -15,11 +15,18 @@ nothing of this project, so it runs in a separate environment that has lerobot; 
 torch, which stays out of `make test`.  One way (Python 3.11; LeRobot 0.4.4 is the last release
 for 3.11 and reads v3.0, and caps torch below what is on PyPI for 3.11 today, hence --no-deps):
 
-    python3 -m venv /tmp/lr && /tmp/lr/bin/pip install torch==2.13.0 "torchvision==0.28.*"
-    /tmp/lr/bin/pip install --no-deps lerobot==0.4.4
+    python3 -m venv /tmp/lr && /tmp/lr/bin/pip install torch==2.13.0      # the CPU wheel
+    /tmp/lr/bin/pip install --no-deps "torchvision==0.28.*" lerobot==0.4.4
     /tmp/lr/bin/pip install "datasets>=4,<5" "huggingface-hub>=0.34.2,<0.36" "av>=15,<16" pyarrow pandas \\
-        jsonlines draccus==0.10.0 einops deepdiff termcolor imageio "packaging<26"
+        jsonlines draccus==0.10.0 einops deepdiff termcolor imageio "packaging<26" accelerate
     /tmp/lr/bin/python bench/bench_lerobot.py --load DIR
+
+PyPI's torchvision wheel is built against CUDA torch: beside the CPU torch its C ops do not load,
+and `import torchvision` fails registering them; emptying torchvision/_meta_registrations.py and
+_autograd_registrations.py in that throwaway environment lets LeRobot import (it uses torchvision's
+transforms, not those ops).  Neither of LeRobot 0.4's video decoders runs there (torchcodec's wheel
+needs CUDA torch too, torchvision 0.28 has no VideoReader), so --load then decodes the frames LeRobot
+asks for with PyAV (_pyav_frames) and says so in its output ("video_decoder").
 """
 
 from __future__ import annotations
