@@ -109,7 +109,7 @@ def test_two_appends_keep_the_indices_consistent(tmp_path):
     assert not any(k.startswith("labels") for k in ds["data"][0])
     # the third episode's depth frames decode to what was staged (800 + 10 i mm)
     depth = [a for t, a in ds["videos"][fmt.HEAD_DEPTH]][11:]
-    assert np.allclose([dequantize_depth_mm(a).mean() for a in depth], 800 + 10 * np.arange(5), atol=6)
+    assert np.allclose([dequantize_depth_mm(a).mean() for a in depth], 800 + 10 * np.arange(5), atol=1.0)  # lossless
     # aggregated stats are the count-weighted mean of the episodes'
     means = [np.array(e["stats/action/mean"]) for e in ds["episodes"]]
     assert np.allclose(ds["stats"]["action"]["mean"], (7 * means[0] + 4 * means[1] + 5 * means[2]) / 16, atol=1e-6)

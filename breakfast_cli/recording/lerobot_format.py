@@ -68,14 +68,14 @@ ACTION_NAMES = ([f"{j}.target" for j in JOINTS]
 # the RGB video (libx264: a codec LeRobot's VALID_VIDEO_CODECS names; "g" 2 and crf 30 as LeRobot's
 # VideoEncoderConfig defaults, no B-frames so episodes concatenate packet by packet)
 RGB_CODEC, RGB_PIX_FMT, RGB_OPTIONS = "h264", "yuv420p", {"g": "2", "crf": "30", "bf": "0", "threads": "1"}
-# the depth video: LeRobot's DepthEncoderConfig codec and pixel format (HEVC Main 12, 12-bit grey) and
-# its quantization, but lossy (crf 18, preset ultrafast) where LeRobot defaults to lossless: lossless
-# took 34 kB and 10 ms a frame here, this 8 kB and 7 ms, and the depth it gives back stays within a
-# few mm of the sensor's (tests/test_lerobot.py), under the head camera's own noise
-# (body/sensors.py).  Single-threaded so the bytes are the same on any machine.
-DEPTH_CODEC, DEPTH_PIX_FMT, DEPTH_CRF = "hevc", "gray12le", 18
-DEPTH_OPTIONS = {"x265-params": "pools=1:frame-threads=1:log-level=error", "crf": str(DEPTH_CRF),
-                 "preset": "ultrafast", "bf": "0", "g": "2"}
+# the depth video: LeRobot's DepthEncoderConfig (HEVC Main 12, 12-bit grey, x265 lossless), at x265's
+# preset ultrafast (LeRobot leaves x265's medium): measured on the head camera's noisy depth, lossless
+# gave it back to within 1 mm (the 12-bit codes' own step) at 51 kB and 16 ms a frame; lossy crf 8
+# was 20 kB but off by 7 mm median and 30 mm at the 95th percentile, as much as the sensor's own noise
+# (world/camera.py depth_noise), and crf 18 worse.  Single-threaded so the bytes are the same anywhere.
+DEPTH_CODEC, DEPTH_PIX_FMT = "hevc", "gray12le"
+DEPTH_OPTIONS = {"x265-params": "lossless=1:pools=1:frame-threads=1:log-level=error", "preset": "ultrafast",
+                 "bf": "0", "g": "2"}
 DEPTH_MIN_M, DEPTH_MAX_M, DEPTH_SHIFT_M, DEPTH_USE_LOG = 0.01, 10.0, 3.5, True
 DEPTH_QMAX = 4095  # 12 bits
 
@@ -111,7 +111,8 @@ def features() -> dict:
         HEAD_DEPTH: _video(1, {"video.codec": DEPTH_CODEC, "video.pix_fmt": DEPTH_PIX_FMT,
                                "video.depth_min": DEPTH_MIN_M, "video.depth_max": DEPTH_MAX_M,
                                "video.shift": DEPTH_SHIFT_M, "video.use_log": DEPTH_USE_LOG,
-                               "video.g": 2, "video.crf": DEPTH_CRF, "video.preset": "ultrafast",
+                               "video.g": 2, "video.preset": "ultrafast",
+                               "video.extra_options": {"x265-params": "lossless=1"},
                                "is_depth_map": True, "depth_unit": "mm"}),
         "timestamp": {"dtype": "float32", "shape": [1], "names": None},
         "frame_index": {"dtype": "int64", "shape": [1], "names": None},
