@@ -18,7 +18,6 @@ an older one is refused with one line.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -63,9 +62,6 @@ def _messages(path: Path):
     factory, decoders = DecoderFactory(), {}
     with open(path, "rb") as f:
         for schema, channel, message in make_reader(f).iter_messages(topics=sorted(READ), log_time_order=True):
-            if channel.message_encoding == "json":
-                yield message.log_time / 1e9, channel.topic, json.loads(message.data)
-                continue
             dec = decoders.get(channel.id)
             if dec is None:
                 dec = decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
@@ -134,12 +130,14 @@ def stage_recording(path: Path, where: Path) -> dict:
             elif topic == "/narration":
                 rows.on_narration(msg.message)
             elif topic == "/cmd_vel":
-                rows.on_command("base", {"linear": msg["linear"]["x"], "angular": msg["angular"]["z"]})
+                v = {j.name: float(j.velocity) for j in msg.joints}
+                rows.on_command("base", {"linear": v["linear_x"], "angular": v["angular_z"]})
             elif topic == "/arm_controller/command":
-                rows.on_command("joints", msg["joints"])
+                rows.on_command("joints", {j.name: float(j.position) for j in msg.joints})
             elif topic == "/gripper_controller/gripper_action/goal":
-                rows.on_command("gripper", {"opening": msg["command"]["position"],
-                                            "effort": msg["command"]["max_effort"]})
+                g = msg.joints[0]
+                rows.on_command("gripper", {"opening": None if math.isnan(g.position) else float(g.position),
+                                            "effort": float(g.effort)})
             elif topic == "/head_camera/rgb/image_raw/compressed":
                 rgb = _rgb(msg)
             elif topic == "/head_camera/depth_registered/image_raw":

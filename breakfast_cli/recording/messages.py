@@ -164,6 +164,21 @@ def joint_states(t: float, positions: dict) -> fm.JointStates:
                           joints=[fm.JointState(name=str(n), position=float(v)) for n, v in sorted(positions.items())])
 
 
+def command(t: float, kind: str, data) -> fm.JointStates:
+    """A command the mind sent, as JointStates: "joints" {name: target} as positions; "base" as the
+    velocities of "linear_x" (m/s) and "angular_z" (rad/s); "gripper" as "gripper" with the opening
+    asked for as its position (NaN: relaxed) and the max effort (N) as its effort."""
+    if kind == "joints":
+        joints = [fm.JointState(name=str(n), position=float(v)) for n, v in sorted(data.items())]
+    elif kind == "base":
+        joints = [fm.JointState(name="linear_x", velocity=float(data["linear"])),
+                  fm.JointState(name="angular_z", velocity=float(data["angular"]))]
+    else:
+        opening = float("nan") if data["opening"] is None else float(data["opening"])
+        joints = [fm.JointState(name="gripper", position=opening, effort=float(data["effort"]))]
+    return fm.JointStates(timestamp=stamp(t), joints=joints)
+
+
 def log(t: float, text: str, name: str) -> fm.Log:
     return fm.Log(timestamp=stamp(t), level=fm.LogLevel.Info, message=str(text), name=name)
 

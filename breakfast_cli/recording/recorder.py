@@ -24,10 +24,11 @@ Topics (Fetch's names where Fetch has them), all stamped in simulated time:
     /base_scan                              LaserScan (base_link)    every scan it took
     /odom                                   Odometry                 wheel odometry, ODOM_HZ
     /joint_states                           JointStates              the encoders, ODOM_HZ and at every frame
-    /cmd_vel                                JSON (geometry_msgs/Twist's shape)   each base command the mind sent
-    /arm_controller/command                 JSON {"joints": {name: target}}      each joint target command
-    /gripper_controller/gripper_action/goal JSON (control_msgs/GripperCommand's shape: position, max_effort;
-                                            position null: relaxed)              each gripper goal
+    /cmd_vel                                JointStates: "linear_x" and "angular_z" velocities
+                                                                     each base command the mind sent
+    /arm_controller/command                 JointStates (position: the target)   each joint target command
+    /gripper_controller/gripper_action/goal JointStates "gripper": position the opening (NaN: relaxed),
+                                                                     effort the max effort   each gripper goal
     /tf                                     FrameTransforms          believed: map->odom (at each
                                                                      laser correction), odom->base_link
                                                                      (odometry), base_link->camera
@@ -92,14 +93,10 @@ TOPICS = {
     "/truth/head_camera/pose": "PoseInFrameChannel",
     "/truth/objects": "SceneUpdateChannel",
 }
-# what the mind commanded, as JSON in the shape of the ROS messages a Fetch's controllers take
+# what the mind commanded: JointStates (a schema every MCAP reader decodes) on the Fetch controllers' topics
 COMMAND_TOPICS = {"base": "/cmd_vel", "joints": "/arm_controller/command",
                   "gripper": "/gripper_controller/gripper_action/goal"}
-JSON_SCHEMAS = {
-    "/cmd_vel": {"type": "object", "properties": {"linear": {"type": "object"}, "angular": {"type": "object"}}},
-    "/arm_controller/command": {"type": "object", "properties": {"joints": {"type": "object"}}},
-    "/gripper_controller/gripper_action/goal": {"type": "object", "properties": {"command": {"type": "object"}}},
-}
+TOPICS.update({topic: "JointStatesChannel" for topic in COMMAND_TOPICS.values()})
 
 
 class McapRecorder:
@@ -201,13 +198,9 @@ class McapRecorder:
 
         ch = self._channels.get(topic)
         if ch is None:
-            import foxglove
             import foxglove.channels
 
-            if topic in JSON_SCHEMAS:
-                ch = foxglove.Channel(topic, schema=JSON_SCHEMAS[topic], message_encoding="json", context=self._ctx)
-            else:
-                ch = getattr(foxglove.channels, TOPICS[topic])(topic, context=self._ctx)
+            ch = getattr(foxglove.channels, TOPICS[topic])(topic, context=self._ctx)
             self._channels[topic] = ch
         # log times stay monotonic per topic (a detection is stamped with its frame's time)
         n = max(nanos(t), self._last.get(topic, 0))
@@ -261,13 +254,9 @@ class McapRecorder:
         self._log("/joint_states", t, m.joint_states(t, self._body.encoders(list(SENSED))))
 
     def _command(self, t: float, kind: str, data) -> None:
-        if kind == "base":
-            msg = {"linear": {"x": data["linear"], "y": 0.0, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": data["angular"]}}
-        elif kind == "joints":
-            msg = {"joints": dict(data)}
-        else:
-            msg = {"command": {"position": data["opening"], "max_effort": data["effort"]}}
-        self._log(COMMAND_TOPICS[kind], t, msg)
+        from breakfast_cli.recording import messages as m
+
+        self._log(COMMAND_TOPICS[kind], t, m.command(t, kind, data))
 
     def _truth_base(self, t: float) -> None:
         from breakfast_cli.recording import messages as m
