@@ -21,10 +21,10 @@ def _wait(driver, condition, timeout=WAIT):
     return WebDriverWait(driver, timeout, poll_frequency=0.1).until(condition)
 
 
-def _message(driver, contains: str):
+def _message(driver, contains: str, timeout=WAIT):
     from selenium.webdriver.common.by import By
 
-    _wait(driver, lambda d: contains in d.find_element(By.ID, "message").text)
+    _wait(driver, lambda d: contains in d.find_element(By.ID, "message").text, timeout)
     return driver.find_element(By.ID, "message").text
 
 
@@ -33,8 +33,20 @@ def _open(driver, url):
     _wait(driver, lambda d: d.execute_script("return document.body.dataset.ready") == "1")
 
 
-def _log(home) -> list[dict]:
-    return [json.loads(line) for line in (home / "gui_log.jsonl").read_text().splitlines()]
+def _log(home, everything=False) -> list[dict]:
+    """The study log's lines (the actions only, unless ``everything``: session and page events too)."""
+    lines = [json.loads(line) for line in (home / "gui_log.jsonl").read_text().splitlines()]
+    return lines if everything else [e for e in lines if e["action"] not in ("session-start", "session-end", "page-load")]
+
+
+def _pick(driver, *items):
+    """Open the picker (collapsed outside Teach) and tick ITEMS."""
+    from selenium.webdriver.common.by import By
+
+    if not driver.execute_script("return document.getElementById('picker').open"):
+        driver.find_element(By.ID, "picker-summary").click()
+    for item in items:
+        driver.find_element(By.CSS_SELECTOR, f"#items input[value={item}]").click()
 
 
 def _request(url, method="GET", body=None, headers=None):
@@ -61,8 +73,8 @@ def test_gui_without_the_simulation(run, home, tmp_path):
         assert d.find_element(By.CSS_SELECTOR, "label[for=name]").text == "Breakfast name"
         # Teach: the name, three pictures (one by keyboard), the button by keyboard
         d.find_element(By.ID, "name").send_keys("toast")
-        for item in ("bread", "butter"):
-            d.find_element(By.CSS_SELECTOR, f"#items input[value={item}]").click()
+        assert not d.find_element(By.CSS_SELECTOR, "#items input[value=bread]").is_displayed()  # collapsed outside Teach
+        _pick(d, "bread", "butter")
         d.find_element(By.CSS_SELECTOR, "#items input[value=knife]").send_keys(Keys.SPACE)
         img = d.find_element(By.CSS_SELECTOR, "label.item img[src*='bread']")
         _wait(d, lambda _: d.execute_script("return arguments[0].naturalWidth", img) > 0)
@@ -74,6 +86,7 @@ def test_gui_without_the_simulation(run, home, tmp_path):
         # a misspelt item: the CLI's own message, in the page
         d.find_element(By.ID, "name").clear()
         d.find_element(By.ID, "name").send_keys("typo")
+        _pick(d)
         d.find_element(By.ID, "typed").send_keys("bread, mlik")
         d.find_element(By.ID, "teach").click()
         assert "unknown object 'mlik' (did you mean 'milk'?)" in _message(d, "did you mean")
@@ -137,7 +150,7 @@ def test_gui_without_the_simulation(run, home, tmp_path):
     assert log[3]["outcome"]["reason"] == "least-eaten" and log[5]["outcome"]["name"] == "robot-idea"
     assert log[7]["outcome"]["items"] == second
     for e in log:
-        assert set(e) == {"time", "finished", "action", "inputs", "outcome"} and e["time"] <= e["finished"]
+        assert {"time", "finished", "action", "inputs", "outcome"} <= set(e) and e["time"] <= e["finished"]
 
 
 @pytest.mark.slow
@@ -150,28 +163,45 @@ def test_gui_with_the_robot(run, home, tmp_path):
     with gui_server(home, "--sim") as (url, _), chromium(tmp_path) as d:
         _open(d, url)
         d.find_element(By.ID, "name").send_keys("fruit")
-        d.find_element(By.CSS_SELECTOR, "#items input[value=apple]").click()
+        _pick(d, "apple")
         d.find_element(By.ID, "teach").click()
         text = _message(d, "Taught 'fruit'")
         taught = run.json("memory", "show", "fruit")
         assert taught["source"] == "sim" and f"the robot saw {', '.join(taught['items'])}" in text
         assert d.find_element(By.ID, "head").get_attribute("src").startswith("data:image/jpeg")
+        assert d.execute_script("return window.breakfastLive.frames") >= 1  # Teach showed the robot's look live
 
         d.find_element(By.ID, "name").clear()
         d.find_element(By.ID, "bring").click()  # the empty name: the least eaten, the only one
         _wait(d, lambda _: d.execute_script("return document.body.dataset.job") == "running")
-        # a second Bring from another page while the robot works
+        # the STM's choice is named as the run starts, and every control that needs the robot is off, saying why
+        _wait(d, lambda _: "bringing 'fruit'" in d.find_element(By.ID, "robot-state").text)
+        for button in ("teach", "bring", "surprise"):
+            assert not d.find_element(By.ID, button).is_enabled()
+        assert "fruit" in d.find_element(By.ID, "busy-why").text
+        # a second page opened mid-run: the same job, the same disabled buttons, the live view
         first = d.current_window_handle
         d.switch_to.new_window("tab")
         _open(d, url)
-        assert "working" in d.find_element(By.ID, "robot-state").text
-        d.find_element(By.ID, "bring").click()
-        assert "the robot is busy" in _message(d, "busy")
-        d.close()
-        d.switch_to.window(first)
+        second = d.current_window_handle
+        assert "bringing 'fruit'" in d.find_element(By.ID, "robot-state").text
+        assert not d.find_element(By.ID, "bring").is_enabled() and d.find_element(By.ID, "busy-why").is_displayed()
+        # a request sent anyway (a script, a stale page): refused, its own news only
+        origin = url.rstrip("/")
+        status, body, _ = _request(url + "api/bring", "POST", {"name": "fruit"},
+                                   {"Content-Type": "application/json", "Origin": origin})
+        assert status == 409 and "the robot is busy" in json.loads(body)["error"]
         # a CLI command on the same store meanwhile waits for the store's lock, then works
         cli = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(home), "teach", "toast",
                                 "--items", "bread,butter"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        # the second page gets the outcome too: the message, the objects' table, the recent day
+        _message(d, "The robot is done")
+        assert "busy" not in d.find_element(By.ID, "message").text
+        _wait(d, lambda _: d.find_element(By.ID, "bring").is_enabled())
+        for item in taught["items"]:
+            assert item in d.find_element(By.ID, "outcome").text
+        _wait(d, lambda _: "fruit" in d.find_element(By.ID, "stm").text)
+        d.switch_to.window(first)
 
         _message(d, "The robot is done")
         live = d.execute_script("return window.breakfastLive")
@@ -188,11 +218,21 @@ def test_gui_with_the_robot(run, home, tmp_path):
         out, err = cli.communicate(timeout=120)
         assert cli.returncode == 0, err
         assert [b["name"] for b in run.json("memory", "list")] == ["fruit", "toast"]
+        # a page opened after the run shows its outcome and the dining table
+        d.switch_to.window(second)
+        d.close()
+        d.switch_to.window(first)
+        d.switch_to.new_window("tab")
+        _open(d, url)
+        _message(d, "The robot is done: fruit")
+        assert "fruit" in d.find_element(By.ID, "result").text and d.find_element(By.ID, "outcome").text
+        _wait(d, lambda _: d.find_element(By.ID, "table-figure").is_displayed())
 
-    log = _log(home)
-    assert [(e["action"], e["outcome"]["status"]) for e in log] == [("teach", 200), ("bring", 409), ("bring", 200)]
-    assert "the robot is busy" in log[1]["outcome"]["error"]
-    assert {o["item"] for o in log[2]["outcome"]["objects"]} == set(taught["items"])
+    log = _log(home)  # in request order: the refused Bring after the one it met
+    assert [(e["action"], e["outcome"]["status"]) for e in log] == [("teach", 200), ("bring", 200), ("bring", 409)]
+    assert "the robot is busy" in log[2]["outcome"]["error"]
+    assert {o["item"] for o in log[1]["outcome"]["objects"]} == set(taught["items"])
+    assert [e["seq"] for e in _log(home, everything=True)] == list(range(1, len(_log(home, everything=True)) + 1))
 
 
 def test_gui_token_and_origin(run, home):
@@ -238,7 +278,7 @@ def test_gui_page_with_a_token(run, home, tmp_path):
     with gui_server(home, "--token", token) as (url, _), chromium(tmp_path) as d:
         _open(d, url)
         d.find_element(By.ID, "name").send_keys("toast")
-        d.find_element(By.CSS_SELECTOR, "#items input[value=bread]").click()
+        _pick(d, "bread")
         d.find_element(By.ID, "teach").click()
         _message(d, "Taught 'toast': bread")
         _wait(d, lambda _: "toast" in d.find_element(By.ID, "memory").text)
@@ -323,3 +363,113 @@ def test_the_page_changes_no_run():
     assert view.frames >= 1 and view.done == ["apple"]
     for kind in ("frame", "detections", "room", "step", "progress", "table"):
         assert f"event: {kind}" in events
+
+
+SIZES = [(1280, 800), (1024, 768), (800, 600)]  # a laptop, a tablet in landscape, a small window
+
+
+def _on_screen(driver, css: str) -> dict:
+    """Where an element is in the window (the visible viewport, without scrolling)."""
+    return driver.execute_script(
+        "const e = document.querySelector(arguments[0]); const r = e.getBoundingClientRect();"
+        "return {top: r.top, bottom: r.bottom, left: r.left, right: r.right, w: innerWidth, h: innerHeight,"
+        "        scrolled: scrollY};", css)
+
+
+def _assert_in_view(driver, size, *selectors):
+    for css in selectors:
+        r = _on_screen(driver, css)
+        assert r["scrolled"] == 0, f"{size}: the page was scrolled"
+        assert r["top"] >= 0 and r["bottom"] <= r["h"] + 1 and r["left"] >= 0 and r["right"] <= r["w"] + 1, (
+            f"{size}: {css} at {r} is not on screen")
+
+
+@pytest.mark.slow
+def test_gui_study_session_with_the_robot(run, home, tmp_path):
+    """--participant/--condition/--record: a Bring at 1280x800, 1024x768 and 800x600 keeps the
+    camera, the step, the progress and (at the end) the outcome on screen without scrolling; the
+    replay is one MCAP named by participant, session and action, linked from its log line,
+    and every line carries the session's fields."""
+    from selenium.webdriver.common.by import By
+
+    browser_or_skip()
+    import mcap  # noqa: F401  (the record extra: make install has it; a missing one fails, as the suite does)
+    run("teach", "fruit", "--items", "apple,bowl")
+    replays = tmp_path / "replays"
+    args = ("--sim", "--participant", "P07", "--condition", "robot-first", "--record", replays, "--seed", "2", "--json")
+    with gui_server(home, *args) as (url, proc), chromium(tmp_path, size=SIZES[0]) as d:
+        session = proc.started["session"]
+        assert proc.started["participant"] == "P07" and "P07" in session
+        _open(d, url)
+        assert not d.find_element(By.ID, "items").is_displayed()  # the picker is collapsed outside Teach
+        d.find_element(By.ID, "bring").click()
+        _wait(d, lambda _: d.execute_script("return window.breakfastLive.frames") >= 1)
+        for w, h in SIZES:  # while the robot works
+            d.set_window_size(w, h)
+            _wait(d, lambda _: d.execute_script("return innerWidth") <= w)
+            _assert_in_view(d, (w, h), ".camera", "#step", "#progress", "#busy-why", "#bring")
+        _message(d, "The robot is done", timeout=600)
+        for w, h in SIZES:  # and its outcome: the table's head and first object
+            d.set_window_size(w, h)
+            _wait(d, lambda _: d.execute_script("return innerWidth") <= w)
+            _assert_in_view(d, (w, h), ".camera", "#step", "#progress", "#outcome tr:nth-child(2)")
+        assert d.find_element(By.ID, "bring").is_enabled()
+
+    files = sorted(p.name for p in replays.iterdir())
+    assert files == [f"P07_{session}_003-bring.mcap"], files  # seq 1: session start, 2: the page load
+    lines = _log(home, everything=True)
+    assert [e["action"] for e in lines] == ["session-start", "page-load", "bring", "session-end"]
+    bring = lines[2]
+    assert bring["outcome"]["record"]["path"] == str(replays / files[0]) and bring["page"] == 1
+    for e in lines:
+        assert (e["participant"], e["session"], e["condition"], e["seed"], e["robot"], e["sim"]) == (
+            "P07", session, "robot-first", 2, "realistic", True)
+        assert e["version"] and "household" in e and e["robot_seed"] == 0
+    info = run.json("record", "info", replays / files[0])
+    assert info["outcome"]["correct"] == bring["outcome"]["correct"]
+
+
+def _participant(run, home, tmp_path, participant: str, condition: str, accept: bool, size):
+    """One participant's session, in the browser: teach, bring, a surprise accepted or rejected."""
+    from selenium.webdriver.common.by import By
+
+    run("--home", home, "teach", "--from-file", "paper-7")
+    with gui_server(home, "--no-sim", "--seed", "1", "--participant", participant, "--condition", condition) as (url, _), \
+            chromium(tmp_path / participant, size=size) as d:
+        _open(d, url)
+        d.find_element(By.ID, "name").send_keys("toast")
+        _pick(d, "bread", "butter", "knife")
+        d.find_element(By.ID, "teach").click()
+        _message(d, "Taught 'toast'")
+        d.find_element(By.ID, "name").clear()
+        d.find_element(By.ID, "bring").click()
+        _message(d, "Planned")
+        d.find_element(By.ID, "surprise").click()
+        _message(d, "Here is a new breakfast")
+        # the proposal is in view, with why, in the participant's words
+        assert d.find_elements(By.CSS_SELECTOR, "#surprise-why li")
+        assert "thresholded" not in d.find_element(By.ID, "surprise-why").text
+        for css in ("#surprise-items", "#surprise-why"):
+            r = _on_screen(d, css)
+            assert 0 <= r["top"] and r["bottom"] <= r["h"] + 1, (size, css, r)  # + 1: scrolling lands on sub-pixels
+        assert d.switch_to.active_element.get_attribute("id") == "surprise-heading"
+        d.find_element(By.ID, "surprise-accept" if accept else "surprise-reject").click()
+        _message(d, "Kept as" if accept else "will not be proposed again")
+    return home / "gui_log.jsonl"
+
+
+@pytest.mark.slow
+def test_three_participants_and_their_report(run, tmp_path):
+    """Three participants one after another, each in their own store, then `study report`."""
+    browser_or_skip()
+    logs = [_participant(run, tmp_path / p, tmp_path, p, c, a, size)  # each at one of the three sizes
+            for (p, c, a), size in zip((("P01", "A", True), ("P02", "B", False), ("P03", "A", True)), SIZES)]
+    out = tmp_path / "report"
+    doc = run.json("study", "report", *logs, "--out", out)
+    people = {p["participant"]: p for p in doc["participants"]}
+    assert sorted(people) == ["P01", "P02", "P03"]
+    assert [(people[p]["taught"], people[p]["brings"], people[p]["surprises"], people[p]["accepted"],
+             people[p]["rejected"]) for p in ("P01", "P02", "P03")] == [(1, 1, 1, 1, 0), (1, 1, 1, 0, 1), (1, 1, 1, 1, 0)]
+    assert doc["actions"] == 12 and people["P02"]["conditions"] == "B"
+    md = (out / "report.md").read_text()
+    assert "P01" in md and "P03" in md and "(accuracy.png)" in md
