@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Optional
 
 import typer
+from typer.core import TyperGroup
 
 from breakfast_cli import __version__
 from breakfast_cli.base.errors import BreakfastError
@@ -23,9 +24,27 @@ COMMAND_MODULES = ["memory_cmds", "serve_cmds", "creativity_cmds", "perception_c
                    "stm_sweep_cmds", "feedback_cmds", "merge_cmds", "calibrate_cmds", "gui_cmds", "record_cmds", "ros_cmds"]
 
 _PLAIN = dict(rich_markup_mode=None, pretty_exceptions_enable=False, no_args_is_help=True)
+
+
+class _Group(TyperGroup):
+    """The root group: a malformed shell-completion request completes to nothing, not a traceback."""
+
+    def _main_shell_completion(self, ctx_args, prog_name, complete_var=None):
+        import os
+        import sys
+
+        from breakfast_cli.command_line.completion import bash_request_is_malformed
+
+        var = complete_var or f"_{prog_name}_COMPLETE".replace("-", "_").upper()
+        if bash_request_is_malformed(os.environ, var):
+            sys.exit(0)
+        return super()._main_shell_completion(ctx_args, prog_name, complete_var)
+
+
 app = typer.Typer(
     help="A household robot that learns your breakfasts, lays the table and invents new ones.",
     add_completion=True,  # --install-completion / --show-completion (bash, zsh, fish, PowerShell)
+    cls=_Group,
     **_PLAIN,
 )
 reproduce_app = typer.Typer(help="Reproduce the paper's experiments, ours printed beside theirs.", **_PLAIN)

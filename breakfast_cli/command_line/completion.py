@@ -48,3 +48,13 @@ def households(incomplete: str) -> list[str]:
     from breakfast_cli.house.resources import HOUSEHOLDS
 
     return _matching(HOUSEHOLDS, incomplete)
+
+
+def bash_request_is_malformed(environ, complete_var: str) -> bool:
+    """A bash completion request whose COMP_CWORD is not a word index (``abc``, ``''``, ``1.5``) or
+    that lacks COMP_WORDS: completed to nothing (typer would raise ValueError on int())."""
+    instruction = environ.get(complete_var, "")
+    if not instruction.startswith("complete_bash"):
+        return False
+    cword = environ.get("COMP_CWORD", "")
+    return "COMP_WORDS" not in environ or not (cword.isascii() and cword.isdigit())

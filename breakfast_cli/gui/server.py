@@ -1,6 +1,6 @@
 """The page's server: Starlette routes over gui/actions.py, one robot job at a time, SSE.
 
-    app = make_app(settings, token=None, hosts={"127.0.0.1:8765", ...})
+    app = make_app(settings, token=None, hosts=guard.allowed_hosts("127.0.0.1", 8765))
     uvicorn.Server(uvicorn.Config(app, ...)).run(sockets=[sock])     (command_line/commands/gui_cmds.py)
 
 Routes (JSON in and out; the page is static/index.html):
@@ -26,14 +26,13 @@ from __future__ import annotations
 
 import contextlib
 import html
-import json
 import sys
 import traceback
 from pathlib import Path
 
 import anyio
 from starlette.applications import Starlette
-from starlette.requests import Request
+from starlette.requests import ClientDisconnect, Request
 from starlette.responses import HTMLResponse, JSONResponse, Response, StreamingResponse
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
@@ -41,7 +40,7 @@ from starlette.staticfiles import StaticFiles
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.gui import actions
 from breakfast_cli.gui.desk import Busy, Desk
-from breakfast_cli.gui.guard import MAX_BODY, Guard
+from breakfast_cli.gui.guard import MAX_BODY, Guard, parse_body
 from breakfast_cli.gui.live import Channel, LiveView, tap_detections
 from breakfast_cli.gui.study_log import StudyLog, now
 
@@ -54,19 +53,14 @@ class BadRequest(BreakfastError):
 
 async def read_inputs(request: Request) -> dict:
     body = b""
-    async for chunk in request.stream():
-        body += chunk
-        if len(body) > MAX_BODY:
-            raise BadRequest(f"request body over {MAX_BODY} bytes")
-    if not body.strip():
-        return {}
     try:
-        doc = json.loads(body)
-    except (ValueError, UnicodeDecodeError):
-        raise BadRequest("the request body is not JSON") from None
-    if not isinstance(doc, dict):
-        raise BadRequest("the request body must be a JSON object")
-    return doc
+        async for chunk in request.stream():
+            body += chunk
+            if len(body) > MAX_BODY:
+                raise BadRequest(f"request body over {MAX_BODY} bytes")
+    except ClientDisconnect:  # the client went away mid-body: a 400 in the log, no traceback
+        raise BadRequest("the client disconnected before its request body arrived") from None
+    return parse_body(body)
 
 
 def summary(action: str, doc: dict) -> dict:
@@ -84,8 +78,7 @@ def summary(action: str, doc: dict) -> dict:
     return {k: doc[k] for k in keep if k in doc}
 
 
-def make_app(settings: actions.Settings, token: str | None = None, hosts: set[str] | None = None,
-             pictures=None) -> Guard:
+def make_app(settings: actions.Settings, token: str | None, hosts, pictures=None) -> Guard:
     channel = Channel()
     desk = Desk(channel)
     log = StudyLog(settings.home if settings.home is not None else settings.state(sim=False).home)

@@ -53,8 +53,7 @@ class Store:
 
     def _ensure_home(self) -> list[Path]:
         """Create the home if need be; returns the directories this call created (outermost first)."""
-        if self.home.exists() and not self.home.is_dir():
-            raise BreakfastError(f"home {self.home} exists and is not a directory")
+        self.check_home()
         created = []
         p = self.home.absolute()
         while not os.path.lexists(p) and p != p.parent:
@@ -116,10 +115,18 @@ class Store:
                 with contextlib.suppress(OSError):
                     p.unlink()
 
+    def check_home(self) -> None:
+        """A home that exists is a directory: a regular file, a FIFO or /dev/null named as the home
+        is one line, not an empty store (whose next write would fail, or whose memory reads as none)."""
+        if os.path.lexists(self.home) and not self.home.is_dir():
+            what = "a symbolic link that leads nowhere" if not self.home.exists() else "not a directory"
+            raise BreakfastError(f"home {self.home} exists and is {what}")
+
     def read_text(self, name: str, limits=None) -> str | None:
         """A store file's text, or None when it does not exist yet (read through yamlio's limits)."""
         from breakfast_cli.base.yamlio import DEFAULT_LIMITS, read_text
 
+        self.check_home()
         return read_text(self.path(name), limits or DEFAULT_LIMITS, missing_ok=True)
 
     def read_json(self, name: str):

@@ -110,7 +110,7 @@ def run_server(settings, sock, bind: str, token: str | None, generated: bool, lo
     shown = f"[{bind}]" if ":" in bind else bind
     url = f"http://{shown}:{port}/" + (f"?token={token}" if token else "")
     pictures = Thumbnails(settings.state(sim=False).catalog)
-    app = make_app(settings, token, allowed_hosts(bind, port) if loopback else None, pictures)
+    app = make_app(settings, token, allowed_hosts(bind, port), pictures)  # a Host allow-list on every address
     if json_out:
         import json
 
