@@ -153,23 +153,32 @@ SPECIAL_COMMANDS = [
     ["simulate-days", "--sim", "--days", "1", "--preset", "PRESET", "--shard", "1/1", "--out", "T"],
     ["capture", "--views", "1", "--out", "T"],
     ["serve", "fruit-plate", "--sim", "--video", "T"],
+    ["record", "layout", "--out", "T"],
 ]
 
 
 def _special_targets(scratch: Path) -> dict[str, Path]:
+    """Special files to aim outputs at.  The devices are nodes of the case's own (mknod, root):
+    a writer that wrongly replaced one replaces that copy, never the system's /dev/null."""
     d = scratch / "specials"
     d.mkdir()
+    nodes = {}
+    for name in ("null", "zero", "full"):
+        try:
+            os.mknod(d / name, stat.S_IFCHR | 0o666, os.stat(f"/dev/{name}").st_rdev)
+            nodes[f"/dev/{name}"] = d / name
+        except OSError:  # not root: the system's, which a correct writer only writes through
+            nodes[f"/dev/{name}"] = Path(f"/dev/{name}")
     os.mkfifo(d / "fifo")
     sock = socket.socket(socket.AF_UNIX)
     sock.bind(str(d / "sock"))
     sock.close()
-    (d / "to-zero").symlink_to("/dev/zero")
-    (d / "to-full").symlink_to("/dev/full")
+    (d / "to-zero").symlink_to(nodes["/dev/zero"])
+    (d / "to-full").symlink_to(nodes["/dev/full"])
     (d / "to-fifo").symlink_to(d / "fifo")
     (d / "nowhere").symlink_to(d / "missing")
     (d / "dir").mkdir()
-    return {"/dev/full": Path("/dev/full"), "/dev/null": Path("/dev/null"), "/dev/zero": Path("/dev/zero"),
-            "fifo": d / "fifo", "socket": d / "sock", "link to /dev/zero": d / "to-zero",
+    return {**nodes, "fifo": d / "fifo", "socket": d / "sock", "link to /dev/zero": d / "to-zero",
             "link to /dev/full": d / "to-full", "link to a fifo": d / "to-fifo", "dangling link": d / "nowhere",
             "directory": d / "dir"}
 
@@ -192,7 +201,11 @@ def run_special_case(rng, files, work) -> fc.Outcome:
     changed = [k for k, p in targets.items() if not os.path.lexists(p) or _mark(p) != marks[k]]
     if changed:
         o.failures.append(f"replaced:{','.join(changed)}")
-    if o.exit_code == 0 and label not in ("/dev/null", "directory"):
+    # written through (exit 0): /dev/null and /dev/zero, and links to them; /dev/full is ENOSPC
+    # (exit 2); a FIFO no one reads, a socket, a dangling link: refused; a directory is what
+    # directory outputs (capture --out, merge --out) want
+    through = ("/dev/null", "/dev/zero", "link to /dev/zero")
+    if o.exit_code == 0 and label not in (*through, "directory"):
         o.failures.append(f"accepted:{label}")
     o.args = [f"<{label}>", *o.args]
     return o

@@ -114,8 +114,8 @@ def test_output_validators(tmp_path):
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
     t0 = time.perf_counter()
-    with pytest.raises(BreakfastError, match="is a FIFO, not a regular file"):
-        outputs.check_output_file(fifo, "--out")  # never opened (it could block), never replaced
+    with pytest.raises(BreakfastError, match="a FIFO that no one reads"):
+        outputs.check_output_file(fifo, "--out")  # opened without blocking, never replaced
     assert time.perf_counter() - t0 < 1
 
 

@@ -60,10 +60,11 @@ FILE_OUTPUTS = [
 ]
 
 
-@pytest.mark.parametrize("kind", ["device", "fifo", "link to a device", "link to a fifo", "link to nothing",
-                                  "directory"])
+@pytest.mark.parametrize("kind", ["device", "fifo", "link to a fifo", "link to nothing", "directory"])
 @pytest.mark.parametrize("argv", FILE_OUTPUTS, ids=lambda a: " ".join(a[:2]))
 def test_a_file_output_that_is_not_a_regular_file_is_refused_before_work(run, taught, specials, argv, kind):
+    """A FIFO no one reads, a link to nothing, a directory: refused; /dev/full: written through,
+    its ENOSPC one line.  None of them is replaced."""
     target = specials[kind]
     before, devices = os.lstat(target), _devices()
     store = snapshot(taught)
@@ -74,14 +75,14 @@ def test_a_file_output_that_is_not_a_regular_file_is_refused_before_work(run, ta
     assert _same_devices(devices) and snapshot(taught) == store
 
 
-def test_a_shard_out_that_is_a_device_or_fifo_is_refused_before_the_run(run, specials, tmp_path):
+def test_a_shard_out_that_is_a_fifo_no_one_reads_is_refused_before_the_run(run, specials, tmp_path):
     preset = tmp_path / "fetch.yaml"
     preset.write_text(FETCH_ONLY)
     devices = _devices()
-    for kind in ("device", "fifo", "link to a device"):
+    for kind in ("fifo", "link to a fifo"):
         err = run("simulate-days", "--sim", "--days", "1", "--preset", preset, "--shard", "1/1", "--out",
                   specials[kind], code=2).stderr
-        assert "not a regular file" in err
+        assert "a FIFO that no one reads" in err
     assert _same_devices(devices) and stat.S_ISFIFO(os.lstat(specials["fifo"]).st_mode)
 
 
@@ -189,8 +190,6 @@ def test_write_file_on_enospc_keeps_the_old_file_and_no_temporary(tmp_path, monk
 
     target = tmp_path / "out.txt"
     target.write_text("old")
-    real_fdopen = os.fdopen
-
     class Full:
         def __init__(self, fh):
             self.fh = fh
@@ -204,7 +203,10 @@ def test_write_file_on_enospc_keeps_the_old_file_and_no_temporary(tmp_path, monk
         def write(self, data):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(os, "fdopen", lambda fd, *a, **kw: Full(real_fdopen(fd, *a, **kw)))
+    import builtins
+
+    real_open = builtins.open
+    monkeypatch.setattr(outputs, "open", lambda *a, **kw: Full(real_open(*a, **kw)), raising=False)
     with pytest.raises(BreakfastError, match="No space left on device"):
         outputs.write_file(target, "new")
     assert target.read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]

@@ -225,7 +225,10 @@ def test_reproduce_all_record_marks_the_report_setup_of_each_run(tmp_path):
 
 
 @pytest.mark.slow
-def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path):
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path, sig, code):
+    """Ctrl-C or SIGTERM mid-run: no file under the final name, no partial file (SIGTERM left
+    .run.partial-PID.mcap behind, issue 35)."""
     path = tmp_path / "run.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(milk_home), "serve", "just-milk",
                              "--sim", "--record", str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
@@ -236,14 +239,15 @@ def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path
             time.sleep(0.1)
         assert proc.poll() is None, proc.stderr.read().decode()
         time.sleep(1.0)  # mid-run
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode != 0
+    assert proc.returncode == code, proc.stderr.read().decode()
     assert not path.exists() and not list(tmp_path.glob(".*partial*"))
+    assert "Traceback" not in proc.stderr.read().decode()
 
 
 @pytest.mark.slow

@@ -38,3 +38,10 @@ def closest(name: str, choices) -> str:
 
     match = difflib.get_close_matches(name, list(choices), n=1, cutoff=0.5)
     return f" (did you mean '{match[0]}'?)" if match else ""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread (command_line/entry.py) so a run unwinds as it does on
+    Ctrl-C: partial recordings, videos and temporary files removed; exit 143 (128 + SIGTERM)."""
+
+    exit_code = 143

@@ -1,24 +1,29 @@
-"""Writing the files and directories a user names (--out, --plot, --captures, a shard): never a
-partial file under the final name, never replacing what is not a regular file.
+"""The one writer of every file the program writes (--out, --plot, --captures, a shard, --record,
+--video, a layout): never a partial file under the final name, never a special file replaced.
 
-    check_target(path, "--out")            # before any work: a special file or a directory is refused
-    write_file(path, text_or_bytes)        # temp file beside it, fsync, os.replace; /dev/null: written through
-    with staged_file(path) as tmp:         # for libraries that write to a file name (savefig, imwrite)
+    check_target(path, "--out")            # before any work: a directory, block device, socket, dangling link refused
+    write_file(path, text_or_bytes)        # temp file beside it, fsync, os.replace; a device or FIFO: written through
+    with staged_file(path) as tmp:         # for libraries that write to a file name (savefig, imwrite, ffmpeg)
         fig.savefig(tmp)
+    tmp = staging_path(path); ...; publish(tmp, path)   # the same in two steps (a recording, a video)
     with staged_dir(out) as tmp:           # a directory built beside OUT, moved into place when complete
         ...
 
-/dev/null is the one special file accepted, where a command is told to discard its output: it
-is opened and written through, never replaced.  Every other character or block device, FIFO
-or socket (or a symbolic link to one) is refused, as is a directory where a file is wanted and
-a symbolic link that points nowhere.  A symbolic link to a regular file is followed: the file it
-names is replaced, the link stays.  An OSError while writing (ENOSPC, EIO, EDQUOT) is one line,
-``cannot write PATH: No space left on device``, and the temporary file is removed.
+Where the path names a character device (/dev/null, /dev/stdout, a terminal) or a FIFO (a
+shell's process substitution), the file is opened and written through, never replaced; a FIFO
+that no one reads is refused at once (it would block).  A symbolic link is followed: the file
+it names is written (replaced, if regular), the link stays.  A file that is created gets the
+mode a plain create would (0666 less the umask: the temporary file's own 0600 would hide an
+output from its readers); a file that is replaced keeps its mode.  A block device, a socket, a
+directory where a file is wanted and a symbolic link that points nowhere are refused.  An
+OSError while writing (ENOSPC, EIO, EDQUOT) is one line, ``cannot write PATH: No space left on
+device``, and the temporary file is removed; so is it on Ctrl-C and SIGTERM (command_line/entry.py).
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import shutil
 import stat
@@ -28,8 +33,13 @@ from pathlib import Path
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.limits import NAME_MAX, PATH_MAX
 
+THROUGH = "through"  # a character device or FIFO: opened and written
+REPLACE = "replace"  # a new or regular file: a temporary file renamed onto it
+
 
 def os_error(path, exc: OSError) -> BreakfastError:
+    if exc.errno == errno.ENXIO:
+        return BreakfastError(f"cannot write {path}: a FIFO that no one reads")
     return BreakfastError(f"cannot write {path}: {exc.strerror or exc.__class__.__name__}")
 
 
@@ -42,8 +52,18 @@ def is_devnull(path) -> bool:
     return stat.S_ISCHR(st.st_mode) and st.st_rdev == null.st_rdev
 
 
+def written_through(path) -> bool:
+    """``path`` is (or links to) a character device or a FIFO: written through, never replaced."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)
+
+
 def check_target(path, name: str = "--out", discard_ok: bool = True) -> Path:
-    """A file path that may be written: missing, a regular file (or a link to one), or /dev/null."""
+    """A file path that may be written: missing, a regular file, a character device or a FIFO
+    (or a symbolic link to one of them).  ``discard_ok=False``: regular files only."""
     path = Path(path)
     if not os.path.lexists(path):
         return path
@@ -55,52 +75,121 @@ def check_target(path, name: str = "--out", discard_ok: bool = True) -> Path:
         raise BreakfastError(f"{name} {path} is a directory; give a file name")
     if stat.S_ISREG(st.st_mode):
         return path
-    if discard_ok and is_devnull(path):
+    if discard_ok and (stat.S_ISCHR(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
         return path
     what = {stat.S_ISCHR: "a character device", stat.S_ISBLK: "a block device", stat.S_ISFIFO: "a FIFO",
             stat.S_ISSOCK: "a socket"}
     kind = next((w for test, w in what.items() if test(st.st_mode)), "not a regular file")
     raise BreakfastError(f"{name} {path} is {kind}, not a regular file: give a file name"
-                         + (" (/dev/null discards)" if discard_ok else ""))
+                         + (" (a character device or a FIFO is written through)" if discard_ok else ""))
 
 
-def _write_through(path: Path, data: bytes) -> None:
+def final_target(path) -> tuple[str, Path]:
+    """How ``path`` is written: (THROUGH, path) for a character device or FIFO, else (REPLACE, the
+    file to replace: the path, or the file a symbolic link names)."""
+    path = Path(path)
+    if written_through(path):
+        return THROUGH, path
+    return REPLACE, Path(os.path.realpath(path)) if path.is_symlink() else path
+
+
+def _open_through(path: Path) -> int:
+    """A write descriptor on a device or FIFO; O_NONBLOCK so a FIFO without a reader fails (ENXIO)
+    at once instead of blocking, then blocking again for the writes."""
+    import fcntl
+
+    fd = os.open(path, os.O_WRONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    with contextlib.suppress(OSError):
+        fcntl.fcntl(fd, fcntl.F_SETFL, fcntl.fcntl(fd, fcntl.F_GETFL) & ~os.O_NONBLOCK)
+    return fd
+
+
+def _write_through(path: Path, data: bytes | Path) -> None:
+    """``data`` (bytes, or a finished file's path) written into a device or FIFO."""
     try:
-        with open(path, "wb") as fh:  # /dev/null: opened for writing, never replaced
-            fh.write(data)
+        fd = _open_through(path)
+        try:
+            if isinstance(data, Path):
+                with open(data, "rb") as src:
+                    while chunk := src.read(1 << 20):
+                        _write_all(fd, chunk)
+            else:
+                _write_all(fd, data)
+        finally:
+            os.close(fd)
     except OSError as exc:
         raise os_error(path, exc) from None
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def staging_path(path, suffix: str | None = None) -> Path:
+    """A new, empty, hidden file to build ``path`` in: beside the file it will replace (one
+    filesystem, so the rename is atomic), or in the temporary directory for a device or FIFO.
+    ``suffix``: what a library needs to see (savefig, ffmpeg pick a format from it)."""
+    path = Path(path)
+    how, target = final_target(path)
+    suffix = path.suffix if suffix is None else suffix
+    where = Path(tempfile.gettempdir()) if how == THROUGH else target.absolute().parent
+    stem = os.fsencode(target.stem)[:120].decode("utf-8", "ignore")  # room for the marker under NAME_MAX
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{stem}.partial-{os.getpid()}-", suffix=suffix, dir=where)
+        os.close(fd)
+    except OSError as exc:
+        raise os_error(path, exc) from None
+    return Path(tmp)
+
+
+def publish(tmp, path, durable: bool = True) -> int:
+    """A finished staged file onto ``path``: written through a device or FIFO (and removed), else
+    given its mode (the replaced file's, or the umask's for a new one) and renamed into place.
+    Its size in bytes.  The staged file is gone afterwards, whatever happens."""
+    tmp, path = Path(tmp), Path(path)
+    try:
+        size = tmp.stat().st_size
+        how, target = final_target(path)
+        if how == THROUGH:
+            _write_through(path, tmp)
+        else:
+            os.chmod(tmp, _mode_for(target))
+            if durable:
+                rename_durably(tmp, target)
+                _fsync_dir(target.absolute().parent)
+            else:
+                os.replace(tmp, target)
+        return size
+    except OSError as exc:
+        raise os_error(path, exc) from None
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
 
 
 def write_file(path, data, name: str = "--out", durable: bool = True) -> Path:
     """Atomically write ``data`` (str: UTF-8) to ``path``; returns the path written."""
     path = check_target(path, name)
     blob = data.encode("utf-8") if isinstance(data, str) else bytes(data)
-    if is_devnull(path):
+    if written_through(path):
         _write_through(path, blob)
         return path
-    target = Path(os.path.realpath(path)) if path.is_symlink() else path
+    tmp = staging_path(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name[:200]}.", suffix=".tmp", dir=target.absolute().parent)
-    except OSError as exc:
-        raise os_error(path, exc) from None
-    try:
-        with contextlib.suppress(OSError):
-            os.fchmod(fd, _mode_for(target))  # mkstemp's 0600 would hide an output from its readers
-        with os.fdopen(fd, "wb") as fh:
+        with open(tmp, "wb") as fh:
             fh.write(blob)
             fh.flush()
             if durable:
                 os.fsync(fh.fileno())
-        os.replace(tmp, target)
     except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         if isinstance(exc, OSError):
             raise os_error(path, exc) from None
         raise
-    if durable:
-        _fsync_dir(target.absolute().parent)
+    publish(tmp, path, durable)
     return path
 
 
@@ -116,33 +205,18 @@ def rename_durably(tmp: Path, target: Path) -> None:
 
 @contextlib.contextmanager
 def staged_file(path, name: str = "--out", suffix: str | None = None):
-    """A temporary path beside ``path`` for a library to write; renamed onto ``path`` when the
-    block ends without an exception (removed otherwise).  For /dev/null the file is written
-    through to it and removed.  ``suffix``: what the library needs to see (savefig picks the
-    format from it); the default is ``path``'s own."""
+    """A temporary path for a library to write ``path`` in; published onto ``path`` (renamed, or
+    written through a device or FIFO) when the block ends without an exception, removed
+    otherwise.  ``suffix``: what the library needs to see; the default is ``path``'s own."""
     path = check_target(path, name)
-    suffix = path.suffix if suffix is None else suffix
-    devnull = is_devnull(path)
-    target = Path(os.path.realpath(path)) if path.is_symlink() and not devnull else path
-    where = Path(tempfile.gettempdir()) if devnull else target.absolute().parent
+    tmp = staging_path(path, path.suffix if suffix is None else suffix)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name[:200]}.", suffix=f".tmp{suffix}", dir=where)
-        os.close(fd)
-    except OSError as exc:
-        raise os_error(path, exc) from None
-    try:
-        yield Path(tmp)
-        if devnull:
-            _write_through(path, Path(tmp).read_bytes())
-        else:
-            with contextlib.suppress(OSError):
-                os.chmod(tmp, _mode_for(target))
-            rename_durably(Path(tmp), target)
-    except OSError as exc:
-        raise os_error(path, exc) from None
-    finally:
+        yield tmp
+    except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        raise
+    publish(tmp, path)
 
 
 @contextlib.contextmanager
@@ -156,6 +230,7 @@ def staged_dir(out, name: str = "--out"):
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name[:200]}.", suffix=".tmp", dir=parent))
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp's 0700 would hide a new --out from its readers
     except OSError as exc:
         raise os_error(out, exc) from None
     try:
@@ -224,14 +299,18 @@ def publish_files(src: Path, dest: Path, name: str = "--captures") -> list[Path]
     return written
 
 
+def _umask() -> int:
+    umask = os.umask(0)  # the one way to read it; set straight back
+    os.umask(umask)
+    return umask
+
+
 def _mode_for(target: Path) -> int:
     """The mode a rewritten file keeps: its current one, else what a plain create would give (umask)."""
     try:
         return stat.S_IMODE(os.stat(target).st_mode)
     except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+        return 0o666 & ~_umask()
 
 
 def _fsync_dir(path: Path) -> None:
@@ -294,7 +373,7 @@ def check_output_file(path: Path, name: str) -> Path:
     """A file in an existing, writable directory; not a directory itself."""
     path = Path(path)
     check_path_names(path, name)
-    check_target(path, name)  # a device, FIFO, socket (but /dev/null), directory or dangling link: refused
+    check_target(path, name)  # a directory, block device, socket or dangling link: refused
     parent = path.absolute().parent
     if not parent.is_dir():
         raise BreakfastError(f"{name} {path}: directory {parent} does not exist")
@@ -302,8 +381,9 @@ def check_output_file(path: Path, name: str) -> Path:
         try:  # O_NONBLOCK: a FIFO without a reader fails at once instead of blocking
             os.close(os.open(path, os.O_WRONLY | os.O_APPEND | getattr(os, "O_NONBLOCK", 0)))
         except OSError as exc:
-            raise BreakfastError(f"{name} {path}: cannot write it ({exc.strerror or exc})") from None
-        if is_devnull(path):
+            why = "a FIFO that no one reads" if exc.errno == errno.ENXIO else exc.strerror or exc
+            raise BreakfastError(f"{name} {path}: cannot write it ({why})") from None
+        if written_through(path):
             return path
         parent = Path(os.path.realpath(path)).parent  # the file is replaced by a rename in its directory
     _probe_dir(parent, name, path)

@@ -3,6 +3,7 @@
 * **Ctrl-C at any moment**, the first tenth of a second included (while typer and the commands
   are imported), ends with exit 130 and one line, never a KeyboardInterrupt traceback.  Work
   already under way unwinds as an exception does: atomic writes remove their temporary files.
+  **SIGTERM** does the same (base.errors.Terminated, a KeyboardInterrupt) and ends with 143.
 * **A standard output that is closed, full or a broken pipe** ends the command with exit 1 and
   one line on stderr saying whether the store was changed, never a traceback (and never the
   interpreter's own exit 120 at shutdown).
@@ -18,6 +19,7 @@ import signal
 import sys
 
 INTERRUPTED = 130  # 128 + SIGINT, what shells report for a Ctrl-C
+TERMINATED = 143  # 128 + SIGTERM
 
 
 class StdoutGone(Exception):
@@ -86,10 +88,27 @@ def _store_note() -> str:
     return "the store's change was committed" if n else "nothing was changed in the store"
 
 
-def _interrupted() -> int:
+def _interrupted(exc: BaseException | None = None) -> int:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C while we leave changes nothing
-    _say("interrupted")
-    return INTERRUPTED
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    terminated = getattr(exc, "exit_code", None) == TERMINATED
+    _say("terminated" if terminated else "interrupted")
+    return TERMINATED if terminated else INTERRUPTED
+
+
+_MAIN_PID = os.getpid()
+
+
+def _terminate(signum, frame) -> None:
+    """SIGTERM in the command's process: unwind as Ctrl-C does.  In a child forked from it (a
+    worker pool's process) the default: its parent is the one that cleans up."""
+    if os.getpid() != _MAIN_PID:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGTERM)
+        return
+    from breakfast_cli.base.errors import Terminated
+
+    raise Terminated()
 
 
 def _streams() -> None:
@@ -105,6 +124,9 @@ def _streams() -> None:
 def main() -> None:
     code: int | str | None = 0
     try:
+        global _MAIN_PID
+        _MAIN_PID = os.getpid()
+        signal.signal(signal.SIGTERM, _terminate)
         _streams()
         from breakfast_cli.command_line.app import app  # typer's set-up: a Ctrl-C here is still one line and 130
 
@@ -113,8 +135,8 @@ def main() -> None:
         except SystemExit as exc:
             code = exc.code
         sys.stdout.flush()  # a full device is found here, not by the interpreter at exit
-    except KeyboardInterrupt:
-        code = _interrupted()
+    except KeyboardInterrupt as exc:
+        code = _interrupted(exc)
         _silence_stdout()
     except StdoutGone as exc:
         _say(f"error: cannot write to standard output ({exc}); {_store_note()}")

@@ -76,9 +76,10 @@ def command(app: typer.Typer, name: str | None = None, outputs: dict[str, str] |
                     typer.echo(f"  {line}", err=True)
                 typer.echo(f"error: {exc}", err=True)
                 raise typer.Exit(exc.exit_code) from None
-            except KeyboardInterrupt:  # Ctrl-C: work unwound (atomic writes removed their temporaries)
-                typer.echo("interrupted", err=True)
-                raise typer.Exit(130) from None
+            except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: work unwound (temporaries removed)
+                code = getattr(exc, "exit_code", 130)
+                typer.echo("terminated" if code == 143 else "interrupted", err=True)
+                raise typer.Exit(code) from None
             except OSError as exc:  # the last net: a file fault no check above foresaw is one line, not a traceback
                 where = f"{exc.filename}: " if exc.filename else ""
                 fail(f"{where}{exc.strerror or type(exc).__name__}")

@@ -4,7 +4,8 @@
                                             # the [record] extra installed
     check_record_dir(Path("runs"))          # a directory for one recording per setup
     record_name(seed, day) -> "seed-0-day-01.mcap"
-    partial_path(path)                      # the hidden name a recording is written under
+    partial_path(path)                      # the hidden file a recording is written in
+    publish_file(tmp, path)                 # ... and published onto its name (base/outputs.py)
     require_record()                        # the one-line error naming the extra when missing
 
 A recording appears under its own name only when the run is done: messages go to a hidden
@@ -76,30 +77,16 @@ def record_name(seed: int, day: int) -> str:
 
 
 def partial_path(path: Path) -> Path:
-    """Hidden, beside the final file (so the rename stays on one filesystem), one per process."""
-    path = Path(path)
-    return path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
+    """The hidden file a recording is built in (base/outputs.staging_path: beside the file it will
+    replace, or the one a link names; in the temporary directory for a device or FIFO)."""
+    from breakfast_cli.base.outputs import staging_path
+
+    return staging_path(path)
 
 
-def rename_target(path: Path) -> Path | None:
-    """Where the finished file is renamed to: the path, or the regular file a symbolic link
-    names (the link stays, as breakfast_cli.base.outputs does); None for /dev/null (discarded)."""
-    from breakfast_cli.base.outputs import is_devnull
+def publish_file(tmp: Path, path: Path) -> int:
+    """The finished partial file onto ``path`` through the one output writer (renamed into place,
+    or written through a device or FIFO); its size in bytes."""
+    from breakfast_cli.base.outputs import publish
 
-    path = Path(path)
-    if is_devnull(path):
-        return None
-    return Path(os.path.realpath(path)) if path.is_symlink() else path
-
-
-def publish_file(tmp: Path, target: Path | None) -> int:
-    """fsync the finished partial file and rename it onto ``target`` (None: /dev/null, the file is
-    dropped); its size in bytes."""
-    from breakfast_cli.base.outputs import rename_durably
-
-    size = Path(tmp).stat().st_size
-    if target is None:
-        os.unlink(tmp)
-        return size
-    rename_durably(Path(tmp), target)
-    return size
+    return publish(tmp, path)

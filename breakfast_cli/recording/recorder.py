@@ -50,13 +50,12 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.recording.files import partial_path, publish_file, rename_target, require_record
+from breakfast_cli.recording.files import partial_path, publish_file, require_record
 
 ODOM_HZ = 20.0  # /odom, odom->base_link and the true base pose (the odometry arrives every physics step)
 TRUTH_OBJECTS_HZ = 2.0  # /truth/objects between frames (objects move only when carried)
@@ -94,8 +93,7 @@ class McapRecorder:
     def __init__(self, path: Path, labels: dict | None = None):
         require_record()
         self.path = Path(path)
-        self._target = rename_target(self.path)  # a link's file; None for /dev/null
-        self.tmp = partial_path(self._target or Path(tempfile.gettempdir()) / self.path.name)
+        self.tmp = None  # the partial file, made when the run starts (attach)
         self.labels = {k: v if isinstance(v, str) else json.dumps(v, sort_keys=True) for k, v in (labels or {}).items()}
         self.error: Exception | None = None
         self.counts: dict[str, int] = {}
@@ -120,7 +118,8 @@ class McapRecorder:
         self._catalog, self._scene = world.catalog, world.scene
         self._attached = True
         try:
-            self.tmp.parent.mkdir(parents=True, exist_ok=True)
+            self.path.absolute().parent.mkdir(parents=True, exist_ok=True)
+            self.tmp = partial_path(self.path)
             self._ctx = foxglove.Context()
             self._writer = foxglove.open_mcap(self.tmp, allow_overwrite=True, context=self._ctx)
         except Exception as exc:  # noqa: BLE001 - the run goes on; close() reports it
@@ -154,7 +153,7 @@ class McapRecorder:
             self._close()
             if self.error is not None:
                 raise BreakfastError(f"--record {self.path}: recording failed ({type(self.error).__name__}: {self.error})")
-            size = publish_file(self.tmp, self._target)
+            size = publish_file(self.tmp, self.path)
         except OSError as exc:
             raise BreakfastError(f"--record {self.path}: cannot write it ({exc.strerror or exc})") from None
         finally:
@@ -202,6 +201,8 @@ class McapRecorder:
             writer.close()
 
     def _unlink_tmp(self) -> None:
+        if self.tmp is None:
+            return
         try:
             os.unlink(self.tmp)
         except OSError:  # not there (never opened, or renamed into place)

@@ -16,7 +16,6 @@ video runs at PLAYBACK_FPS * FRAME_INTERVAL (5x) the robot's pace.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from breakfast_cli.base.errors import BreakfastError
@@ -69,10 +68,12 @@ def check_video_dir(path: Path, name: str = "--video") -> Path:
 
 
 def _partial(path: Path) -> Path:
-    # the real suffix last: ffmpeg picks its container from it
-    # the stem cut short: a name near 255 bytes must leave room for the marker (ENAMETOOLONG otherwise)
-    stem = os.fsencode(path.stem)[:120].decode("utf-8", "ignore") if isinstance(path.stem, str) else path.stem
-    return path.with_name(f".{stem}.partial-{os.getpid()}{path.suffix}")
+    """The hidden file a video is built in (base/outputs.py: beside the file a link names, or in
+    the temporary directory for a device or FIFO); its real suffix last: ffmpeg picks its
+    container from it."""
+    from breakfast_cli.base.outputs import staging_path
+
+    return staging_path(path)
 
 
 class GifSink:
@@ -91,21 +92,20 @@ class GifSink:
     def close(self) -> int:
         if not self.frames:
             raise BreakfastError(f"--video {self.path}: no frames were recorded")
-        tmp = _partial(self.path)
+        from breakfast_cli.base.outputs import os_error, publish
+
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = _partial(self.path)
         try:
             self.frames[0].save(tmp, format="GIF", save_all=True, append_images=self.frames[1:],
                                 duration=round(1000 / PLAYBACK_FPS), loop=0, optimize=False)
-            os.replace(tmp, self.path)
-        except OSError as exc:  # a full disk: one line, and no partial video left
-            from breakfast_cli.base.outputs import os_error
-
-            raise os_error(self.path, exc) from None
-        finally:
-            if tmp.exists():
-                tmp.unlink()
+        except BaseException as exc:  # a full disk: one line, and no partial video left
+            tmp.unlink(missing_ok=True)
+            if isinstance(exc, OSError):
+                raise os_error(self.path, exc) from None
+            raise
         self.frames = []
-        return self.path.stat().st_size
+        return publish(tmp, self.path)
 
     def discard(self) -> None:
         self.frames = []
@@ -116,7 +116,7 @@ class Mp4Sink:
 
     def __init__(self, path: Path):
         self.path = Path(path)
-        self.tmp = _partial(self.path)
+        self.tmp = None  # made with the first frame (a run that fails before it leaves nothing)
         self.writer = None
         self.size = None
 
@@ -124,6 +124,7 @@ class Mp4Sink:
         if self.writer is None:
             imageio_ffmpeg = require_mp4_writer()
             self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.tmp = _partial(self.path)
             h, w = rgb.shape[:2]
             self.size = (w, h)
             self.writer = imageio_ffmpeg.write_frames(str(self.tmp), (w, h), fps=PLAYBACK_FPS, codec="libx264",
@@ -134,18 +135,18 @@ class Mp4Sink:
     def close(self) -> int:
         if self.writer is None:
             raise BreakfastError(f"--video {self.path}: no frames were recorded")
+        from breakfast_cli.base.outputs import os_error, publish
+
         try:
             self.writer.close()
-            os.replace(self.tmp, self.path)
-        except OSError as exc:
-            from breakfast_cli.base.outputs import os_error
-
-            raise os_error(self.path, exc) from None
+        except BaseException as exc:
+            self.tmp.unlink(missing_ok=True)
+            if isinstance(exc, OSError):
+                raise os_error(self.path, exc) from None
+            raise
         finally:
             self.writer = None
-            if self.tmp.exists():
-                self.tmp.unlink()
-        return self.path.stat().st_size
+        return publish(self.tmp, self.path)
 
     def discard(self) -> None:
         if self.writer is not None:
@@ -153,8 +154,8 @@ class Mp4Sink:
                 self.writer.close()
             finally:
                 self.writer = None
-        if self.tmp.exists():
-            self.tmp.unlink()
+        if self.tmp is not None:
+            self.tmp.unlink(missing_ok=True)
 
 
 def open_video(path: Path):

@@ -55,31 +55,12 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         belief beside the truth, the narration, the believed and true base position over time."""
         from breakfast_cli.recording.layout import layout_json
 
-        _write_atomic(out, layout_json() + "\n")
+        from breakfast_cli.base.outputs import write_file
+
+        write_file(out, layout_json() + "\n", "--out")  # the one writer: a device written through, a link followed
         if json_out:
             emit_json({"out": str(out)})
             return
         typer.echo(f"layout written to {out} (in Foxglove: Layouts > Import from file)")
 
     app.add_typer(record_app, name="record")
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    import os
-    import tempfile
-
-    from breakfast_cli.base.errors import BreakfastError
-
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.absolute().parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-    except OSError as exc:
-        raise BreakfastError(f"{path}: cannot write it ({exc.strerror or exc})") from None
