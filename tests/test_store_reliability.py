@@ -12,7 +12,7 @@ import yaml
 
 from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.memory import episodic
-from breakfast_cli.memory.store import Store
+from breakfast_cli.memory.store import Store, temp_prefix
 from conftest import cli_subprocess
 
 # 200 distinct item sets: a food, with at most one utensil and one more food, enumerated deterministically
@@ -115,7 +115,12 @@ def test_a_killed_writers_temp_file_is_swept_by_the_next_writer(tmp_path):
     store = Store(tmp_path / "h")
     with store.locked():
         store.write_text("memory.yaml", "schema_version: 1\nbreakfasts: []\n")
-    dead = store.home / ".memory.yaml.abc123.tmp"  # what a writer SIGKILLed before os.replace leaves
+    import subprocess
+
+    gone = subprocess.Popen(["true"])
+    gone.wait()  # a PID no process has any more
+    # what a writer SIGKILLed before os.replace leaves: its name carries the dead writer's PID
+    dead = store.home / (temp_prefix("memory.yaml").replace(f"-{os.getpid()}-", f"-{gone.pid}-") + "abc123.tmp")
     dead.write_text("half a file")
     with store.locked():
         store.write_text("stm.json", "{}")

@@ -258,3 +258,21 @@ def check_schema(doc, source: str, kind: str) -> dict:
             f"{source}: written by a newer breakfast-cli (schema {version} > {SCHEMA_VERSION}); upgrade to read it"
         )
     return doc
+
+
+def check_keys(doc: dict, source: str, known, what: str = "top-level key") -> dict:
+    """No key but ``known`` (in their order) in the mapping ``doc``; otherwise one line that names
+    the file, says which keys it may hold and suggests the nearest of ours ("did you mean").
+    The unknown key itself is never printed: a file that is not ours (``--catalog /etc/shadow``)
+    must not have its contents shown, since the tool may run with more rights than whoever
+    chose the path, and a near-copy of one of our keys (``root`` for ``robot``) is contents too."""
+    import difflib
+
+    known = list(known)
+    unknown = [k for k in doc if k not in known]
+    if not unknown:
+        return doc
+    near = [m for k in unknown for m in difflib.get_close_matches(str(k).lower(), known, n=1, cutoff=0.6)]
+    hint = f" (did you mean '{near[0]}'?)" if near else ""
+    count = f"{len(unknown)} unknown {what}s" if len(unknown) > 1 else f"an unknown {what}"
+    raise BreakfastError(f"{source}: {count}{hint}; it may hold only {', '.join(known)}")

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from breakfast_cli.base.errors import BreakfastError, closest, twice
 from breakfast_cli.base.limits import MAX_OBJECTS
-from breakfast_cli.base.yamlio import CATALOG_LIMITS, check_schema, read_yaml
+from breakfast_cli.base.yamlio import CATALOG_LIMITS, check_keys, check_schema, read_yaml
 
 KINDS = ("food", "utensil")
 SHAPES = ("box", "cylinder", "sphere", "capsule", "hollow_cylinder")
@@ -130,11 +130,9 @@ def _parse_object(raw, where: str) -> CatalogObject:
     if not isinstance(raw, dict):
         raise BreakfastError(f"{where}: each object must be a mapping")
     missing = _FIELDS - raw.keys()
-    extra = raw.keys() - _FIELDS - _OPTIONAL
     if missing:
         raise BreakfastError(f"{where}: missing field(s) {', '.join(sorted(missing))}")
-    if extra:
-        raise BreakfastError(f"{where}: unknown field(s) {', '.join(sorted(map(str, extra)))}")
+    check_keys(raw, where, sorted(_FIELDS) + sorted(_OPTIONAL), "field")
     name = raw["name"]
     if not isinstance(name, str) or not _NAME.match(name):
         raise BreakfastError(f"{where}: name {name!r} must be lower-case letters, digits and _")
@@ -169,10 +167,7 @@ def parse_label(raw, shape: str, where: str) -> Label:
     """A validated `label:` mapping (shared by catalog objects and scene distractors)."""
     if not isinstance(raw, dict):
         raise BreakfastError(f"{where}: label must be a mapping with at least a colour")
-    extra = raw.keys() - _LABEL_FIELDS
-    if extra:
-        raise BreakfastError(f"{where}: unknown label field(s) {', '.join(sorted(map(str, extra)))} "
-                             f"(known: {', '.join(sorted(_LABEL_FIELDS))})")
+    check_keys(raw, where, sorted(_LABEL_FIELDS), "label field")
     if shape not in LABEL_SHAPES:
         raise BreakfastError(f"{where}: a label can be printed on shape {' or '.join(LABEL_SHAPES)}, not {shape}")
     if "colour" not in raw:
@@ -197,9 +192,7 @@ def load_catalog(path: Path | str | None = None) -> Catalog:
 
     path = Path(path) if path else DEFAULT_CATALOG
     doc = check_schema(read_yaml(path, CATALOG_LIMITS), str(path), "objects")
-    extra = doc.keys() - {"schema_version", "objects"}
-    if extra:
-        raise BreakfastError(f"{path}: unknown top-level key(s) {', '.join(sorted(map(str, extra)))}")
+    check_keys(doc, str(path), ("schema_version", "objects"))
     raw_objects = doc.get("objects")
     if not isinstance(raw_objects, list) or not raw_objects:
         raise BreakfastError(f"{path}: 'objects' must be a non-empty list")

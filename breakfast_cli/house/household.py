@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from breakfast_cli.base.errors import BreakfastError, closest
-from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema, read_bytes
+from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_keys, check_schema, read_bytes
 from breakfast_cli.house.catalog import load_catalog
 from breakfast_cli.house.resources import DATA_DIR, DEFAULT_CATALOG, DEFAULT_SCENE, HOUSEHOLDS, SCENES_DIR, is_file
 from breakfast_cli.house.scene import load_scene
@@ -81,6 +81,7 @@ def read_record(store) -> dict | None:
         return None
     source = str(store.path(FILE))
     check_schema(doc, source, "catalog and scene")
+    check_keys(doc, source, ("schema_version", "catalog", "scene"))
     for key in ("catalog", "scene"):
         entry = doc.get(key)
         if entry is None:

@@ -136,10 +136,9 @@ def _yaw(raw, where) -> float:
 
 
 def _unknown(raw, known, where) -> None:
-    extra = raw.keys() - known
-    if extra:
-        raise BreakfastError(f"{where}: unknown field(s) {', '.join(sorted(map(str, extra)))} "
-                             f"(known: {', '.join(sorted(known))})")
+    from breakfast_cli.base.yamlio import check_keys  # never prints a foreign file's keys
+
+    check_keys(raw, where, sorted(known), "field")
 
 
 def _on_table(at, tables, raw, where, roles=("kitchen",)) -> Table:
@@ -216,9 +215,7 @@ def _parse_table(raw, where) -> Table:
         raise BreakfastError(f"{where}: each table needs a name")
     where = f"{where} ({raw['name']})"
     known = {"name", "role", "center", "size", "yaw", "approach", "slots"}
-    extra = raw.keys() - known
-    if extra:
-        raise BreakfastError(f"{where}: unknown field(s) {', '.join(sorted(map(str, extra)))}")
+    _unknown(raw, known, where)
     if raw.get("role") not in ROLES:
         raise BreakfastError(f"{where}: role must be one of {', '.join(ROLES)}")
     size = _nums(raw.get("size"), 3, "size", where)

@@ -32,7 +32,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
+from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_keys, check_schema, dump_yaml, parse_yaml
 
 FILE = "calibration.yaml"
 MAX_TRANSLATION_M = 0.1  # a head camera off its mount by more than this is not a calibration
@@ -53,6 +53,8 @@ def _numbers(value, n: int) -> list[float] | None:
 def parse_calibration(text: str, source: str) -> dict:
     """The file's document, checked: robot_seed and a usable camera_correction."""
     doc = check_schema(parse_yaml(text, source), source, "a camera calibration")
+    check_keys(doc, source, ("schema_version", "robot_seed", "calibrated_at", "camera_correction", "procedure",
+                             "residuals"))
     seed = doc.get("robot_seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 32:
         raise BreakfastError(f"{source}: robot_seed must be an integer from 0 to {2 ** 32 - 1}; {_redo('N')}")

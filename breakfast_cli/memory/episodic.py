@@ -17,7 +17,9 @@ from datetime import datetime, timezone
 
 from breakfast_cli.base.errors import BreakfastError, closest, twice
 from breakfast_cli.base.limits import MAX_BREAKFASTS
-from breakfast_cli.base.yamlio import BREAKFASTS_LIMITS, SCHEMA_VERSION, check_schema, dump_yaml, parse_yaml
+from breakfast_cli.base.yamlio import (
+    BREAKFASTS_LIMITS, SCHEMA_VERSION, check_keys, check_schema, dump_yaml, parse_yaml,
+)
 from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.memory.store import Store
 
@@ -84,6 +86,7 @@ def parse_memory(text: str | None, source: str, catalog: Catalog) -> list[Breakf
     if text is None:
         return []
     doc = check_schema(parse_yaml(text, source, BREAKFASTS_LIMITS), source, "breakfasts")
+    check_keys(doc, source, ("schema_version", "breakfasts"))  # `breakfast:` must not read as an empty memory
     raw = doc.get("breakfasts", [])
     if not isinstance(raw, list):
         raise BreakfastError(f"{source}: 'breakfasts' must be a list")

@@ -15,7 +15,7 @@ from datetime import datetime, timezone
 
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.limits import MAX_DAYS
-from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema
+from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_keys, check_schema
 from breakfast_cli.memory.store import Store
 
 FILE = "stm.json"
@@ -83,9 +83,10 @@ def parse_stm(doc, source: str) -> ShortTermMemory:
     if doc is None:
         return ShortTermMemory(DEFAULT_K, [])
     check_schema(doc, source, "k and days")
+    check_keys(doc, source, ("schema_version", "k", "days"))
     k = doc.get("k", DEFAULT_K)
-    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-        raise BreakfastError(f"{source}: k must be a positive integer")
+    if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= MAX_DAYS:
+        raise BreakfastError(f"{source}: k must be a whole number of days from 1 to {MAX_DAYS}")
     raw = doc.get("days", [])
     if not isinstance(raw, list):
         raise BreakfastError(f"{source}: 'days' must be a list")

@@ -9,9 +9,13 @@ lose an update and a killed writer leaves the previous file intact.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
+import re
+import socket
 import tempfile
+import time
 from pathlib import Path
 
 from breakfast_cli.base.errors import BreakfastError
@@ -19,6 +23,26 @@ from breakfast_cli.base.outputs import _fsync_dir, _mode_for, check_path_names
 
 ENV_HOME = "BREAKFAST_HOME"
 LOCK_TIMEOUT_S = 60
+STALE_S = 600  # a store write's temporary file older than this belongs to a dead writer
+_HOST = hashlib.sha1(socket.gethostname().encode("utf-8", "replace")).hexdigest()[:8]
+# .memory.yaml.w-<host>-<pid>-<random>.tmp: what write_text makes; its writer's host and PID
+_OWNED = re.compile(r"\..+\.w-(?P<host>[0-9a-f]{8})-(?P<pid>[0-9]{1,10})-[a-z0-9_]+\.tmp")
+_LEGACY = re.compile(r"\.[^.].*\.[a-z0-9_]{8}\.tmp")  # mkstemp's name before the writer was named
+
+
+def temp_prefix(name: str) -> str:
+    """The name a store write's temporary file starts with: the file, this host, this process."""
+    return f".{name}.w-{_HOST}-{os.getpid()}-"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, ValueError):
+        return True  # another user's process (or no such number): not ours to judge dead
+    return True
 
 
 _COMMITS = [0]  # store files replaced by this process (the CLI says so when stdout fails afterwards)
@@ -108,12 +132,26 @@ class Store:
             lock.release()
 
     def _sweep_dead_temps(self) -> None:
-        """Remove temporary files of writers that were killed: only the lock holder writes one, so
-        any found by a new lock holder belongs to a dead process (they are never read either way)."""
+        """Remove the temporary files of writers that died (killed mid-write), and only those: a
+        temporary file is named by its writer (:func:`temp_prefix`: this host and its PID), so one
+        is stale when that process is gone, or when it is older than STALE_S (a store write takes
+        milliseconds; a PID reused or a home shared across hosts is covered by age).  The study
+        log writes through this store under its own lock, not this one: its live temporary file
+        must survive a lock holder's sweep (issue 35: it was deleted, and its write failed)."""
+        now = time.time()
         with contextlib.suppress(OSError):
             for p in self.home.glob(".*.tmp"):
-                with contextlib.suppress(OSError):
-                    p.unlink()
+                owned, legacy = _OWNED.fullmatch(p.name), _LEGACY.fullmatch(p.name)
+                if owned is None and legacy is None:
+                    continue  # not a store writer's: never ours to remove
+                try:
+                    age = now - p.lstat().st_mtime
+                except OSError:
+                    continue
+                dead = owned is not None and owned["host"] == _HOST and not _alive(int(owned["pid"]))
+                if dead or age > STALE_S:
+                    with contextlib.suppress(OSError):
+                        p.unlink()
 
     def check_home(self) -> None:
         """A home that exists is a directory: a regular file, a FIFO or /dev/null named as the home
@@ -143,7 +181,7 @@ class Store:
             hook(self)
         target = self.path(name)
         try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.home)
+            fd, tmp = tempfile.mkstemp(prefix=temp_prefix(name), suffix=".tmp", dir=self.home)
         except OSError as exc:
             raise BreakfastError(f"cannot write in {self.home}: {exc.strerror or exc}") from None
         try:

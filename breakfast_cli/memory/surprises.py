@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_schema
+from breakfast_cli.base.yamlio import SCHEMA_VERSION, check_keys, check_schema
 from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.memory import episodic, stm
 from breakfast_cli.memory.store import Store
@@ -66,6 +66,7 @@ def parse_log(doc, source: str) -> SurpriseLog:
     if doc is None:
         return SurpriseLog()
     check_schema(doc, source, "pending and rejected surprises")
+    check_keys(doc, source, ("schema_version", "pending", "rejected", "last"))
     pending, rejected = doc.get("pending", []), doc.get("rejected", [])
     if not isinstance(pending, list) or not isinstance(rejected, list):
         raise BreakfastError(f"{source}: 'pending' and 'rejected' must be lists")
