@@ -10,7 +10,9 @@ the shard and the field: ``SHARD: results["setup/0/1"].outcome.sim_seconds: must
 
 Unknown keys are refused in the configuration (it is re-planned from) and in a task's result
 kind; an outcome's, an object's and the robot's extra keys are kept (a newer robot may report
-more), but only as small plain data (finite numbers, short text, at most 3 levels).
+more), but only as small plain data (finite numbers, short text, at most 3 levels).  Every key
+a setup writes today has its range (views, grasp, mistaken_for, timing, contacts, ...); the
+ideal robot's robot_seed is null.
 """
 
 from __future__ import annotations
@@ -35,6 +37,10 @@ MAX_METRES = 1e3
 PICTURE_NAME = re.compile(r"[^./\\\x00-\x1f\x7f][^/\\\x00-\x1f\x7f]*\.png")
 PATH_LIKE = re.compile(r"[\ud800-\udfff]|\.\.")  # undecodable bytes (surrogates) or '..' anywhere
 KEY = re.compile(r"(setup|teach|surprise)/(0|[1-9][0-9]{0,9})/(0|[1-9][0-9]{0,9})")
+OBJECT_NAME = re.compile(r"[a-z][a-z0-9_]{0,199}")  # a catalog object's name (house/catalog.py), nothing path-like
+WORD = re.compile(r"[a-z][a-z0-9_-]{0,39}")  # a grasp's axis or approach: a word the planner chose
+MAX_VIEWS = 10_000  # looks at one object in one setup (a setup makes a few; a retry a few more)
+MAX_CONTACTS = 10**6  # objects touched, knocked over or moved in one setup
 
 
 class Fault(Exception):
@@ -193,12 +199,21 @@ def check_config(c, where="config") -> None:
 # -- tasks and results --------------------------------------------------------------------------
 
 OBJECT_KEYS = {"item": None, "delivered": None, "pe": None, "me": None, "ge": None, "user_fetch": None,
-               "pose_error_m": None, "attempts": None, "perceived_error_m": None, "recoveries": None, "note": None}
+               "pose_error_m": None, "attempts": None, "perceived_error_m": None, "recoveries": None, "note": None,
+               "views": None, "mistaken_for": None, "grasp": None}
+
+
+def _word(v, where, pattern, null=True):
+    if v is None and null:
+        return v
+    if not isinstance(v, str) or not pattern.fullmatch(v):
+        raise Fault(where, f"must be {'null or ' if null else ''}a plain name (got {_show(v)})")
+    return v
 
 
 def _object(o, where) -> None:
     _dict(o, where, required=("item", "delivered", "pe", "me", "ge", "user_fetch"), extra=True)
-    _str(o["item"], f"{where}.item", 200)
+    _word(o["item"], f"{where}.item", OBJECT_NAME, null=False)
     for flag in ("delivered", "pe", "me", "ge", "user_fetch"):
         _bool(o[flag], f"{where}.{flag}")
     for key in ("pose_error_m", "perceived_error_m"):
@@ -211,10 +226,21 @@ def _object(o, where) -> None:
             _str(r, f"{where}.recoveries[{j}]", 200)
     if "note" in o:
         _str(o["note"], f"{where}.note")
+    if "views" in o:
+        _int(o["views"], f"{where}.views", 0, MAX_VIEWS)
+    if "mistaken_for" in o:
+        _word(o["mistaken_for"], f"{where}.mistaken_for", OBJECT_NAME)
+    if o.get("grasp") is not None:
+        g = _dict(o["grasp"], f"{where}.grasp", extra=True)
+        for k in ("axis", "approach"):
+            if k in g:
+                _word(g[k], f"{where}.grasp.{k}", WORD)
+        _scalar_extras(g, {"axis", "approach"}, f"{where}.grasp")
     _scalar_extras(o, OBJECT_KEYS, where)
 
 
 ROBOT_NUMBERS = ("camera_error_m", "camera_mount_error_m")
+CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved")  # world/contacts.py
 
 
 def _robot(r, where) -> None:
@@ -223,8 +249,9 @@ def _robot(r, where) -> None:
         raise Fault(f"{where}.kind", f"must be realistic or ideal (got {_show(r['kind'])})")
     if "household" in r:
         _str(r["household"], f"{where}.household", 200)
-    if "robot_seed" in r:
-        _int(r["robot_seed"], f"{where}.robot_seed", 0, MAX_SEED)
+    if r.get("robot_seed") is not None or r.get("kind") != "ideal":  # the ideal robot has no seed: null
+        if "robot_seed" in r:
+            _int(r["robot_seed"], f"{where}.robot_seed", 0, MAX_SEED)
     for flag in ("recovery", "calibrated"):
         if flag in r:
             _bool(r[flag], f"{where}.{flag}")
@@ -254,7 +281,29 @@ def _outcome(o, where) -> None:
         _str(v["format"], f"{where}.video.format", 8)
         _int(v["frames"], f"{where}.video.frames", 0, 10**7)
         _int(v["bytes"], f"{where}.video.bytes", 0, 2**40)
-    _scalar_extras(o, {"correct", "objects", "sim_seconds", "wall_seconds", "robot", "video"}, where)
+    if "timing" in o:
+        t = _dict(o["timing"], f"{where}.timing", extra=True)
+        for k in ("wall_seconds", "cpu_seconds"):
+            if k in t:
+                _num(t[k], f"{where}.timing.{k}")
+        _scalar_extras(t, {"wall_seconds", "cpu_seconds"}, f"{where}.timing")
+    if "contacts" in o:
+        c = _dict(o["contacts"], f"{where}.contacts", extra=True)
+        for k in CONTACT_KEYS:
+            if k in c:
+                _int(c[k], f"{where}.contacts.{k}", 0, MAX_CONTACTS)
+        _scalar_extras(c, CONTACT_KEYS, f"{where}.contacts")
+    if o.get("record") is not None:
+        rec = _dict(o["record"], f"{where}.record", extra=True)
+        for k in ("bytes", "messages", "topics"):
+            if k in rec:
+                _int(rec[k], f"{where}.record.{k}", 0, 2**40)
+        for k in ("path", "format"):
+            if k in rec:
+                _str(rec[k], f"{where}.record.{k}")
+        _scalar_extras(rec, {"path", "format", "bytes", "messages", "topics"}, f"{where}.record")
+    _scalar_extras(o, {"correct", "objects", "sim_seconds", "wall_seconds", "robot", "video", "timing", "contacts",
+                       "record"}, where)
 
 
 def check_picture_name(name, where) -> str:
