@@ -64,9 +64,12 @@ def command(app: typer.Typer, name: str | None = None, outputs: dict[str, str] |
     and exit 2."""
 
     def decorate(fn):
+        arguments = _keep_empty_paths(fn)
+
         @functools.wraps(fn)
         def wrapper(*args, **kw):
             try:
+                check_empty_paths(kw, arguments)
                 check_options(kw, outputs or {})
                 return fn(*args, **kw)
             except BreakfastError as exc:
@@ -87,6 +90,52 @@ def command(app: typer.Typer, name: str | None = None, outputs: dict[str, str] |
         return app.command(name, **kwargs)(wrapper)
 
     return decorate
+
+
+class EmptyPath(type(Path())):
+    """What an empty path argument becomes: Path("") is ".", so `--out ''` meant the current
+    directory (`reproduce merge --out ''` wrote ./results.json); kept apart to be refused by name."""
+
+
+def _non_empty_path_type(info):
+    from typer.models import TyperPath
+
+    class NonEmptyPath(TyperPath):
+        def convert(self, value, param, ctx):
+            if isinstance(value, str) and value == "":
+                return EmptyPath(".")
+            return super().convert(value, param, ctx)
+
+    return NonEmptyPath(exists=info.exists, file_okay=info.file_okay, dir_okay=info.dir_okay, writable=info.writable,
+                        readable=info.readable, resolve_path=info.resolve_path, allow_dash=info.allow_dash,
+                        path_type=info.path_type)
+
+
+def _keep_empty_paths(fn) -> set[str]:
+    """Give every Path option and argument of ``fn`` a type that keeps '' apart; the names of the
+    positional arguments among them (their message names no flag)."""
+    import inspect
+
+    from typer.models import ArgumentInfo, OptionInfo
+
+    arguments = set()
+    for name, param in inspect.signature(fn).parameters.items():
+        info = param.default
+        if not isinstance(info, (OptionInfo, ArgumentInfo)) or "Path" not in str(param.annotation):
+            continue
+        if info.click_type is None and info.parser is None:
+            info.click_type = _non_empty_path_type(info)
+        if isinstance(info, ArgumentInfo):
+            arguments.add(name)
+    return arguments
+
+
+def check_empty_paths(values: dict, arguments: set[str]) -> None:
+    for param, value in values.items():
+        if isinstance(value, EmptyPath) or (isinstance(value, (list, tuple)) and any(isinstance(v, EmptyPath)
+                                                                                    for v in value)):
+            what = param.upper() if param in arguments else _flag(param)
+            raise BreakfastError(f"{what} must not be empty (give a path; '.' for the current directory)")
 
 
 def emit_json(obj) -> None:

@@ -38,9 +38,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         if scene is not None and household is not None:
             raise BreakfastError("--scene and --household exclude each other")
         if scene is not None:
-            if not scene.is_file():
-                raise BreakfastError(f"--scene {scene}: no such file")
-            state.scene_path = scene
+            state.scene_path = scene  # read and checked below, before any ROS
             state._cache.pop("scene", None)
         if household is not None:
             from breakfast_cli.house.household import resolve_scene_path
@@ -48,13 +46,15 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             resolve_scene_path(None, None, None, household)
             state.household_option = household
             state._cache.pop("scene", None)
+        # every argument, the scene file's contents included (empty, not YAML, an alias bomb, 5,000
+        # tables, NaN; a directory or a FIFO), checked before the ROS master is reached for
+        scene_obj, catalog = state.scene, state.catalog
         require_ros()
         from breakfast_cli.sessions.ros_mind import check_master
 
         check_master()
         from breakfast_cli.ros_driver.node import run_driver
 
-        scene_obj, catalog = state.scene, state.catalog
         outcome = run_driver(scene_obj, catalog, seed=seed, robot_seed=robot_seed, rate=rate,
                              ready=lambda: typer.echo("ros-driver: the simulated Fetch is up", err=True))
         if json_out:
