@@ -1,7 +1,8 @@
 """Fuzz the CLI at scale: hostile command lines over every command and option, corrupted files
-of every kind the tool reads, and the second campaign's families (tests/fuzz_hardening.py:
+of every kind the tool reads, the second campaign's families (tests/fuzz_hardening.py:
 tampered shards, special-file outputs, scheduler peers, large inputs, a full disk, stdout
-faults, odd Unicode).  Prints "N tried, M failed" per class, and what failed: tracebacks, exit
+faults, odd Unicode) and the third's (tests/fuzz_trust.py: the GUI over HTTP, recording paths,
+shard values, store keys, argument files of every command).  Prints "N tried, M failed" per class, and what failed: tracebacks, exit
 codes other than 0 and 2, signals, hangs over 20 s, multi-line errors, stores changed by a
 rejected command, files written outside --out, special files replaced, bad names accepted.
 
@@ -135,8 +136,9 @@ def main() -> None:
     ap.add_argument("--subprocess-share", type=float, default=0.03, help="share of cases run as real processes")
     ap.add_argument("--kinds", default=None, help="comma-separated file kinds (default: all)")
     ap.add_argument("--family-cases", type=int, default=100,
-                    help="cases per family of the second campaign (merge tampering, special-file outputs, scheduler "
-                         "peers, large inputs, disk full, stdout faults, odd unicode)")
+                    help="cases per family of the second and third campaigns (merge tampering, special-file outputs, "
+                         "scheduler peers, large inputs, disk full, stdout faults, odd unicode; gui http, recording "
+                         "paths, shard values, store keys, argument files)")
     ap.add_argument("--families", default=None, help="comma-separated families (default: all)")
     args = ap.parse_args()
 

@@ -26,8 +26,10 @@ from pathlib import Path
 
 import fuzz_cases as fc
 
+import fuzz_trust as ft
+
 FAMILIES = ("merge tampering", "special-file outputs", "scheduler peers", "large inputs", "disk full",
-            "stdout faults", "odd unicode")
+            "stdout faults", "odd unicode", *ft.FAMILIES)  # the third campaign's (issue 35): tests/fuzz_trust.py
 FETCH_ONLY = """schema_version: 1
 breakfasts:
   - {name: banana, items: [banana]}
@@ -49,7 +51,7 @@ def build_extras(root: Path, files: dict) -> dict:
                                    str(files["fetch_preset"]), "--shard", "1/1", "--out", str(files["shard"])],
                              env={"BREAKFAST_HOME": str(root / "shard-home")})
     assert res.exit_code == 0, res.stderr
-    return files
+    return ft.build_extras(root, files)
 
 
 WALL_S = 60.0  # a case blocked this long is a hang, however loaded the machine
@@ -479,7 +481,7 @@ def run_unicode_case(rng, files, work) -> fc.Outcome:
 
 RUNNERS = {"merge tampering": run_merge_case, "special-file outputs": run_special_case,
            "scheduler peers": run_scheduler_case, "large inputs": run_large_case, "disk full": run_disk_case,
-           "stdout faults": run_stdout_case, "odd unicode": run_unicode_case}
+           "stdout faults": run_stdout_case, "odd unicode": run_unicode_case, **ft.RUNNERS}
 
 
 def can_mount() -> bool:
