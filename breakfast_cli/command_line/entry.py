@@ -124,6 +124,9 @@ def _streams() -> None:
 def main() -> None:
     code: int | str | None = 0
     try:
+        from breakfast_cli.base.numerics import reexec_pinned
+
+        reexec_pinned()  # libm's code is chosen when a process starts: start again with it pinned (base/numerics)
         global _MAIN_PID
         _MAIN_PID = os.getpid()
         signal.signal(signal.SIGTERM, _terminate)
