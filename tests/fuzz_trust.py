@@ -59,7 +59,12 @@ def _server(files: dict, work: Path, with_token: bool) -> dict:
     cmd += ["--token", TOKEN] if with_token else []
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()
-    doc = json.loads(line)
+    try:
+        doc = json.loads(line)
+    except ValueError:
+        proc.kill()
+        proc.wait()
+        raise RuntimeError(f"breakfast gui did not start: {line[:200]!r} {proc.stderr.read()[-300:]!r}") from None
     err: list[str] = []
     threading.Thread(target=lambda: err.extend(proc.stderr), daemon=True).start()
     got = {"proc": proc, "port": doc["port"], "err": err, "home": home}
@@ -99,7 +104,10 @@ PATHS = ["/api/memory", "/api/status", "/api/stm", "/api/teach", "/api/bring", "
 
 def run_gui_case(rng: random.Random, files: dict, work: Path) -> fc.Outcome:
     with_token = rng.random() < 0.5
-    srv = _server(files, work, with_token)
+    try:
+        srv = _server(files, work, with_token)
+    except RuntimeError as exc:
+        return fc.Outcome(["<gui start>"], None, 0.0, str(exc), ["server did not start"])
     port = srv["port"]
     own = f"127.0.0.1:{port}"
     host = rng.choice([own, own, f"localhost:{port}", f"evil.example:{port}", "evil.example", f"127.0.0.2:{port}",

@@ -63,6 +63,7 @@ HOSTILE = [
     ("object", "views", -3), ("object", "views", 99_999_999), ("object", "views", 1.5), ("object", "views", "3"),
     ("object", "mistaken_for", "../../etc/passwd"), ("object", "mistaken_for", "Milk"), ("object", "mistaken_for", 5),
     ("object", "item", "../x"), ("grasp", "axis", "../x"), ("grasp", "approach", "/tmp/y"), ("grasp", "axis", 7),
+    ("grasp", "approach", None),
     ("contacts", "moved", -5), ("contacts", "knocked_over", 10**12), ("contacts", "distractors", None),
     ("timing", "cpu_seconds", -1), ("timing", "wall_seconds", 1e300), ("timing", "cpu_seconds", "fast"),
     ("robot", "robot_seed", -1), ("robot", "robot_seed", "0"),

@@ -234,7 +234,7 @@ def _object(o, where) -> None:
         g = _dict(o["grasp"], f"{where}.grasp", extra=True)
         for k in ("axis", "approach"):
             if k in g:
-                _word(g[k], f"{where}.grasp.{k}", WORD)
+                _word(g[k], f"{where}.grasp.{k}", WORD, null=False)  # a grasp has both (world/scoring.py)
         _scalar_extras(g, {"axis", "approach"}, f"{where}.grasp")
     _scalar_extras(o, OBJECT_KEYS, where)
 
