@@ -179,10 +179,7 @@ def write_file(path, data, name: str = "--out", durable: bool = True) -> Path:
     tmp = staging_path(path)
     try:
         with open(tmp, "wb") as fh:
-            fh.write(blob)
-            fh.flush()
-            if durable:
-                os.fsync(fh.fileno())
+            fh.write(blob)  # publish() fsyncs it before the rename
     except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
