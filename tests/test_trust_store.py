@@ -141,9 +141,10 @@ def test_concurrent_log_lines_survive_store_writers(tmp_path):
                 s.write_text("stm.json", '{"schema_version": 1, "k": 5, "days": []}\n')
 
     def append(i):
+        own = StudyLog(home)  # a log writer each, as separate server processes would be
         try:
             for j in range(15):
-                log.append("bring", {"name": f"b{i}-{j}"}, {"ok": True, "status": 200})
+                own.event("bring", {"name": f"b{i}-{j}"})
         except Exception as exc:  # noqa: BLE001 - collected for the assertion
             errors.append(exc)
 
