@@ -43,6 +43,8 @@ COMMANDS = {
     "household update": (["household", "update"], ["--catalog", "{tmp}/missing.yaml", "household", "update"], None),
     "ros-driver": (None, ["ros-driver", "--household", "nope"], None),
     "record info": (None, ["record", "info", "{tmp}/missing.mcap"], None),
+    "record export": (None, ["record", "export", "{tmp}/nope.mcap", "--lerobot", "{tmp}/dataset"], None),
+    "study report": (None, ["study", "report", "{tmp}/nope.jsonl", "--out", "{tmp}/report"], None),
     "record layout": (["record", "layout", "--out", "{tmp}/layout.json"], ["record", "layout", "--out", "{tmp}"], None),
     "reproduce creativity": (["reproduce", "creativity", "--preset", "paper-7", "--samples", "20", "--seeds", "0..1"],
                              ["reproduce", "creativity", "--samples", "0"], None),

@@ -46,17 +46,18 @@ def test_a_fifo_with_a_reader_is_written_through(run, tmp_path):
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
     got = {}
+    # the reading end is open before the command runs (no race with a thread still on its way to
+    # open() on a loaded machine), so the writer's non-blocking open succeeds
+    rfd = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    os.set_blocking(rfd, True)
 
     def read():
-        with open(fifo, "rb") as fh:
+        with os.fdopen(rfd, "rb") as fh:
             got["data"] = fh.read()
 
     reader = threading.Thread(target=read)
-    reader.start()
-    import time
-
-    time.sleep(0.3)  # the reader is blocked in open(): the writer's non-blocking open then succeeds
     run("record", "layout", "--out", fifo)
+    reader.start()
     reader.join(10)
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and json.loads(got["data"])["content"]
 
