@@ -1,0 +1,262 @@
+"""The executor's looking: scan a table with the head, look again from other base poses
+(next-best views, robot/views.py), fuse what every view detected, and take the close look
+before a grasp.
+
+A mixin of robot.executor.Executor (its state: robot, localiser, detect, catalog, omap, ps,
+costs, last_view, captures).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+
+import numpy as np
+
+from breakfast_cli.planning.planner import Step
+from breakfast_cli.robot.attempt import LookView, ObjectReport, bound_radius
+
+MAX_LOOKS = 6
+MAX_BASE_VIEWS = 2  # other base poses along the table a look may drive to (next-best views)
+BASE_VIEW_PANS = (0.0, -0.3, 0.3)  # head poses at each of them
+REFINE_RADIUS = 0.10  # a second, closer look's detection is the same object within this
+CLOSE_MARGIN = 0.0  # a look-alike beats the wanted label at the close look when it scores this much higher
+LOOK_PANS = (0.0, -0.38, 0.38)  # head pan about the table centre first ...
+LOOK_TILTS = (0.2, -0.2)  # ... then up and down (the paper's robot nodded until it saw it)
+# The views that scan a table for the object are taken in the camera's 320x240 mode (a
+# quarter of the pixels to render and read: enough to find it and to dock in front of it);
+# the close look before a grasp and the check of a set-down are taken at 640x480.
+SCAN_MODE = "qvga"
+
+
+class Looking:
+    def look(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+        """Look for a.item on st.table (at the dining table: docked at its slot, to check it)."""
+        if st.table == self.scene.dining.name and self._stage is None and a.slot is not None:
+            ok, why = self._dock_at(self.scene.dining, self.scene.dining.to_world(self.scene.dining.slots[a.slot]))
+            if not ok:
+                return False, why
+        return self._look(st, a)
+
+    # -- look ------------------------------------------------------------------------------
+    def _frame(self, mode: str = "vga"):
+        self.localiser.correct_now(self.robot.hw)
+        return self.robot.frame(mode)
+
+    def _detect(self, frame) -> list:
+        dets = self.detect(frame.rgb, frame.depth, frame.intrinsics, frame.pose)
+        self.hw.publish("detections", {"frame": frame.index, "detections": [  # one way, plain copies
+            {"label": d.label, "score": float(d.score), "box": [int(v) for v in d.box],
+             "position": None if d.position is None else [float(v) for v in d.position]} for d in dets]})
+        return dets
+
+    def _seen(self, frame, dets, a: ObjectReport, exclude_self=True) -> None:
+        """Everything seen on this table becomes a collision proxy for arm planning."""
+        for d in dets:
+            if d.position is not None and d.label in self.catalog and (d.label != a.item or not exclude_self):
+                self.ps.add(d.label, self.catalog.get(d.label), d.position)
+
+    def use_detection(self, a: ObjectReport, frame, d, table_z: float) -> None:
+        a.perceived = tuple(float(v) for v in d.position)
+        a.perceived_yaw = self._estimate_yaw(frame, d, table_z, a.item)
+        a.frame = frame.index
+        self.hw.publish("object_estimate", {"item": a.item, "position": a.perceived, "yaw": a.perceived_yaw,
+                                            "frame": frame.index})
+        self._belief_check(f"frame:{frame.index}", "look", frame.pose.t)
+
+    def _map_frame(self, frame, dets, a: ObjectReport) -> None:
+        """Everything the frame's depth saw on the tables into the obstacle map, except the
+        object being fetched (the one its fingers must reach)."""
+        t0 = time.thread_time()
+        obj = self.catalog.get(a.item)
+        r = bound_radius(obj)
+        explained = [(d.position, r, obj.size[2]) for d in dets if d.label == a.item and d.position is not None]
+        self.omap.integrate(frame, explained)
+        self.costs["map_cpu_s"] += time.thread_time() - t0
+        # one way, a plain copy: a recording's /obstacle_map (what the arm plans around)
+        self.hw.publish("obstacle_map", {"points": self.omap.occupied_points().astype(np.float32)})
+
+    def _take_view(self, st: Step, a: ObjectReport, k: int, mode: str = SCAN_MODE):
+        """One frame and its detections: seen objects become proxies, the depth goes into the map."""
+        frame = self._frame(mode)
+        dets = self._detect(frame)
+        a.views += 1
+        self.last_view = LookView(st.table, frame, list(dets))
+        self._lookviews[k] = self.last_view
+        if self.captures:
+            self._capture_look(frame, dets, a.item, k)
+        self._seen(frame, dets, a)
+        self._map_frame(frame, dets, a)
+        return frame, dets
+
+    def _look(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
+        """Scan the table with the head; when the object is not found, or a look-alike competes
+        with it at the same place, look again from other base poses (next-best views), fusing
+        what every view detected.  Bounded: MAX_LOOKS head poses here, MAX_BASE_VIEWS places
+        of BASE_VIEW_PANS head poses each, and the object's time budget."""
+        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, lookalikes
+
+        table = self.scene.tables[st.table]
+        top = table.size[2]
+        centre = (table.center[0], table.center[1], top)
+        if st.table == self.scene.dining.name and a.slot is not None:
+            centre = (*table.to_world(table.slots[a.slot]), top)
+        pan0, tilt0 = self.robot.head_angles_for(centre)
+        views = [(pan0 + dp, tilt0) for dp in LOOK_PANS] + [(pan0, tilt0 + dt) for dt in LOOK_TILTS]
+        views += [(pan0 + dp, tilt0 + dt) for dt in LOOK_TILTS for dp in LOOK_PANS[1:]]
+        fused = FusedDetections()
+        frames = {}
+        self._lookviews = {}
+        rivals = lookalikes(self.catalog, a.item)
+        rejected = getattr(a, "_rejected", [])
+        n = 0
+
+        def decided():
+            track, margin = fused.decide(a.item, rivals, exclude=rejected)
+            return track, margin, track is not None and (not rivals or margin >= DECIDE_MARGIN)
+
+        for pan, tilt in views[:MAX_LOOKS]:
+            self._check_budget(a)
+            self.robot.point_head(pan, tilt)
+            frame, dets = self._take_view(st, a, n)
+            frames[n] = frame
+            fused.add(dets, n)
+            n += 1
+            if decided()[2]:
+                return self._chose(st, a, fused, frames, top, n, rivals)
+            self._say(f"look: no {a.item} in view {n} (head {pan:+.2f}, {tilt:+.2f})"
+                      if not fused.candidates(a.item) else
+                      f"look: the {a.item} and a look-alike compete (view {n})")
+        places = 1
+        if self._stage is None and table.role == "kitchen":
+            places += self._look_from_elsewhere(st, a, table, fused, frames, decided, n)
+            n = len(frames)
+            if decided()[2]:
+                return self._chose(st, a, fused, frames, top, n, rivals)
+        track, margin, _ = decided()
+        if track is not None and margin > 0:
+            self._say(f"look: the {a.item} is the likelier of its look-alikes (margin {margin:.2f}); taking it")
+            return self._chose(st, a, fused, frames, top, n, rivals)
+        if track is not None:
+            return False, (f"the {a.item} could not be told from its look-alike in {n} views from {places} "
+                           f"place{'s' if places > 1 else ''}")
+        return False, f"the {a.item} was not detected in {n} views" + (f" from {places} places" if places > 1 else "")
+
+    def _look_from_elsewhere(self, st, a, table, fused, frames, decided, n) -> int:
+        """Drive to the next-best base poses along the table and look from each; returns how
+        many places it looked from."""
+        from breakfast_cli.robot.views import base_view_candidates, next_best_view
+
+        visited = [self.robot.base_pose()]
+        cands = base_view_candidates(table, self.nav)
+        places = 0
+        top = table.size[2]
+        for _ in range(MAX_BASE_VIEWS):
+            self._check_budget(a)
+            pose = next_best_view(self.omap, table, cands, visited)
+            if pose is None:
+                break
+            visited.append(pose)
+            s0 = self.robot.sim_time
+            res = self.nav.go_to(self.robot, pose)
+            self.costs["base_views"] += 1
+            if not res.ok:
+                self._say(f"look: could not drive to another view of {st.table}: {res.reason}")
+                continue
+            places += 1
+            ahead = (pose[0] + math.cos(pose[2]) * 0.95, pose[1] + math.sin(pose[2]) * 0.95, top)
+            pan0, tilt0 = self.robot.head_angles_for(ahead)
+            self._say(f"look: from elsewhere along {st.table} ({pose[0]:.2f}, {pose[1]:.2f})")
+            for dp in BASE_VIEW_PANS:
+                self._check_budget(a)
+                self.robot.point_head(pan0 + dp, tilt0)
+                frame, dets = self._take_view(st, a, len(frames))
+                frames[len(frames)] = frame
+                fused.add(dets, len(frames) - 1)
+                if decided()[2]:
+                    break
+            self.costs["base_view_sim_s"] += self.robot.sim_time - s0
+            if decided()[2]:
+                break
+        return places
+
+    def _chose(self, st, a, fused, frames, top, n, rivals) -> tuple[bool, str]:
+        track, margin = fused.decide(a.item, rivals, exclude=getattr(a, "_rejected", []))
+        view, seen = track.last_by_label[a.item]
+        d = copy.copy(seen)
+        d.position = tuple(float(v) for v in track.position)  # the fused position
+        # the view it came from is the look's last view, with the fused detection in it (an
+        # agent driving breakfast_cli.env picks from there)
+        lv = self._lookviews.get(view, self.last_view)
+        lv.detections = [d if x is seen else x for x in lv.detections]
+        lv.chosen = d
+        self.last_view = lv
+        self.use_detection(a, frames[view], d, top)
+        self._say(f"look: {a.item} seen at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, "
+                  f"{a.perceived[2]:.3f}) in view {n}" + (f" (margin {margin:.2f} over its look-alike)"
+                                                          if rivals and len(track.votes) > 1 else ""))
+        return True, ""
+
+    def _estimate_yaw(self, frame, det, table_z: float, item: str):
+        """Yaw of a box's long axis (a square box's faces, modulo 90 degrees) from the depth
+        pixels inside its detection box."""
+        from breakfast_cli.robot.grasping import estimate_square_yaw, estimate_yaw
+
+        obj = self.catalog.get(item)
+        if obj.shape != "box":
+            return None
+        square = abs(obj.size[0] - obj.size[1]) <= 0.01
+        x, y, w, h = det.box
+        ys, xs = np.mgrid[y:y + h, x:x + w]
+        ys, xs = ys.ravel(), xs.ravel()
+        z = frame.depth[ys, xs]
+        ok = z > 0
+        ys, xs, z = ys[ok], xs[ok], z[ok].astype(np.float64)
+        intr = frame.intrinsics
+        pc = np.stack([(xs - intr.cx) / intr.fx * z, (ys - intr.cy) / intr.fy * z, z], axis=1)
+        pts = frame.pose.to_world(pc)
+        near = np.hypot(pts[:, 0] - det.position[0], pts[:, 1] - det.position[1]) < max(obj.size[:2]) * 0.75
+        pts = pts[near & (pts[:, 2] > table_z + 0.01)]
+        return estimate_square_yaw(pts) if square else estimate_yaw(pts)  # faces mod 90 deg / long axis
+
+
+    def _look_closer(self, a: ObjectReport, table) -> bool:
+        """Docked, look again at the object from close by at 640x480; keep the nearer view's
+        estimate.  False when the close look sees one of its look-alikes where the object was
+        thought to be and not the object itself (that place is then passed over)."""
+        from breakfast_cli.robot.views import FUSE_RADIUS, lookalikes
+
+        self.robot.look_at(a.perceived)
+        st = Step("look", object=a.item, table=table.name)
+        frame, dets = self._take_view(st, a, 99, mode="vga")
+        near = [d for d in dets if d.position is not None and math.dist(d.position[:2], a.perceived[:2]) < REFINE_RADIUS]
+        mine = [d for d in near if d.label == a.item]
+        rivals = set(lookalikes(self.catalog, a.item))
+        # a look-alike at the very place it was seen (not its neighbour a hand's width away)
+        other = [d for d in near if d.label in rivals and math.dist(d.position[:2], a.perceived[:2]) < FUSE_RADIUS]
+        same = [d for d in mine if math.dist(d.position[:2], a.perceived[:2]) < FUSE_RADIUS]
+        if other and (not same or max(d.score for d in other) - max(d.score for d in same) > CLOSE_MARGIN):
+            o = max(other, key=lambda d: d.score)
+            self._say(f"look closer: that is the {o.label}, not the {a.item} (score {o.score:.2f}); looking again")
+            a._rejected = getattr(a, "_rejected", []) + [a.perceived]
+            self.lookalike_catches += 1
+            return False
+        self._seen_close = bool(mine)
+        if not mine:
+            self._say(f"look closer: {a.item} not seen again; keeping the first estimate")
+            return True
+        d = min(mine, key=lambda d: math.dist(d.position[:2], a.perceived[:2]))
+        self.use_detection(a, frame, d, table.size[2])
+        self._say(f"look closer: {a.item} at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, {a.perceived[2]:.3f})")
+        return True
+
+
+    # -- pictures ----------------------------------------------------------------------------
+    def _capture_look(self, frame, dets, item, k) -> None:
+        import cv2
+
+        from breakfast_cli.perception.observe import annotate
+
+        self.captures.mkdir(parents=True, exist_ok=True)
+        cv2.imwrite(str(self.captures / f"look-{len(self.log):03d}-{item}-{k + 1}.png"), annotate(frame.rgb, dets))
