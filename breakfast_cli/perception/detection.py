@@ -15,6 +15,9 @@ import numpy as np
 from breakfast_cli.base.errors import BreakfastError
 
 NMS_RADIUS = 0.06  # m: two detections of one label closer than this are one object
+# The label of a detection that is "none of mine": something standing on the table that the
+# detector takes for no catalog object (it is reported only by a detector asked to, below).
+UNKNOWN = "unknown"
 
 
 @dataclass
@@ -30,6 +33,17 @@ class Detection:
         d["box"] = [int(v) for v in self.box]
         d["position"] = None if self.position is None else [round(float(v), 4) for v in self.position]
         return d
+
+
+def enable_open_set(detect) -> bool:
+    """Ask the detector behind `detect` (a detector or its bound `detect`) to report what it
+    takes for none of its objects as UNKNOWN detections, so that a robot can weigh a catalog
+    label against them.  False when it cannot (a YOLO knows only its classes)."""
+    owner = getattr(detect, "__self__", detect)
+    if not hasattr(owner, "report_unknown"):
+        return False
+    owner.report_unknown = True
+    return True
 
 
 def nms(dets: list[Detection]) -> list[Detection]:

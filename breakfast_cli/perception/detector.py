@@ -25,7 +25,7 @@ import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.house.resources import DATA_DIR, is_file
-from breakfast_cli.perception.detection import NMS_RADIUS, Detection, check_image, nms
+from breakfast_cli.perception.detection import NMS_RADIUS, UNKNOWN, Detection, check_image, nms
 
 MODEL_DIR = DATA_DIR / "perception"
 META_FILE = "model.json"
@@ -38,6 +38,11 @@ RETRAIN = "retrain with `breakfast perception train`"
 # a 12 cm white canister is no 20 cm milk carton whatever its colours.  The tolerance is far
 # above the depth noise at the working range (sigma ~4 mm at 1.5 m, camera.py).
 HEIGHT_TOL_M, HEIGHT_TOL_FRAC = 0.025, 0.2
+# ... and only if its top surface is no wider than that object's footprint (its diagonal, a
+# box at any yaw) plus this: a wide tin is no jar of the same height and print.  Only the
+# upper bound: a part hidden behind a neighbour makes a segment narrower, never wider.
+WIDTH_TOL_M = 0.025
+UNKNOWN_MIN_HEIGHT = 0.03  # m: a segment this tall (not a crumb or a shadow) can be an unknown object
 
 
 def _view_frame(cam_t, pos):
@@ -93,6 +98,9 @@ class BuiltinDetector:
         self.keep_truncated = False
         self.sizes: dict[str, float] = {}  # longest footprint side per class (from the catalog)
         self.extents: dict[str, tuple[float, float, float]] = {}  # catalog extents per class
+        # open set (perception.detection.enable_open_set): segments it takes for none of its
+        # objects, or whose size rules out the class it voted for, are reported as UNKNOWN
+        self.report_unknown = False
 
     def set_catalog(self, catalog) -> None:
         """What the robot knows of its objects' sizes (for merging split segments and the height check)."""
@@ -102,6 +110,23 @@ class BuiltinDetector:
     def height_fits(self, label: str, top: float) -> bool:
         dims = self.extents.get(label)
         return dims is None or any(abs(top - d) <= max(HEIGHT_TOL_M, HEIGHT_TOL_FRAC * d) for d in dims)
+
+    def width_fits(self, label: str, seg) -> bool:
+        """The segment's top surface is no wider than the catalog footprint allows (WIDTH_TOL_M)."""
+        dims = self.extents.get(label)
+        if dims is None or len(seg.pts) < 5:
+            return True
+        top = float(np.percentile(seg.heights, 97))
+        xy = seg.pts[seg.heights > top - max(0.01, 0.1 * top), :2]
+        if len(xy) < 5:
+            return True
+        c = xy - xy.mean(axis=0)
+        # the spread along its principal axes, robust to a stray pixel (2nd to 98th percentile)
+        _, _, vt = np.linalg.svd(c, full_matrices=False)
+        proj = c @ vt.T
+        spread = np.percentile(proj, 98, axis=0) - np.percentile(proj, 2, axis=0)
+        limit = (math.hypot(dims[0], dims[1]) if dims[0] != dims[1] else dims[0] * 1.05) + WIDTH_TOL_M
+        return float(spread.max()) <= limit
 
     def classify(self, feats: np.ndarray):
         """(class index, score) per row: the forest's majority vote and its share of the trees."""
@@ -151,15 +176,20 @@ class BuiltinDetector:
         t0 = time.perf_counter()
         cut, feats, lifted = segment_features(rgb, depth, intr, pose)
         idx, score = self.classify(feats)
+        dets = []
         groups: dict[str, list] = {}
         for seg, k, s, pos, f in zip(cut.segments, idx, score, lifted, feats):
             label = self.classes[k]
-            if label == BACKGROUND or (seg.truncated and not self.keep_truncated):
+            if seg.truncated and not self.keep_truncated:
                 continue
-            if not self.height_fits(label, float(f[0])):  # f[0]: the segment's top height
+            fits = label != BACKGROUND and self.height_fits(label, float(f[0])) and self.width_fits(label, seg)
+            if not fits:  # f[0]: the segment's top height
+                if self.report_unknown and float(f[0]) >= UNKNOWN_MIN_HEIGHT:
+                    # none of mine: as sure as the forest's background vote, or (a size that
+                    # rules its class out) as sure as its vote for that class
+                    dets.append(Detection(UNKNOWN, float(s), seg.box, tuple(float(v) for v in pos)))
                 continue
             groups.setdefault(label, []).append([seg, float(s), pos])
-        dets = []
         for label, parts in groups.items():
             for seg, s, pos in self._merge_parts(label, parts, cut):
                 if label in self.offsets:

@@ -150,6 +150,18 @@ def _truth_of(frame, world, name, body, scored=True) -> Truth:
     return Truth(name, world.object_pose(name)[0], int(len(xs)), body, cut, scored, min_px)
 
 
+def _body_truth(frame, world, name, body) -> Truth:
+    """Truth of a body that is no world object (a look-alike made for one capture)."""
+    import pybullet as p
+
+    pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=world.client)
+    ys, xs = np.nonzero(frame.label_mask == body)
+    h, w = frame.label_mask.shape
+    cut = bool(len(xs)) and (xs.min() <= 0 or ys.min() <= 0 or xs.max() >= w - 1 or ys.max() >= h - 1)
+    min_px = int(round(MIN_VISIBLE_PX * w * h / (FETCH_HEAD.width * FETCH_HEAD.height)))
+    return Truth(name, tuple(pos), int(len(xs)), body, cut, True, min_px)
+
+
 def _render(world, rng, t, intrinsics: Intrinsics = FETCH_HEAD):
     base, pan, tilt, torso = random_view(rng, t)
     pose = head_camera_pose(base, pan, tilt, torso)
@@ -172,10 +184,13 @@ def _place_decoy(world, pool, k, rng, t, placed, gap, edge) -> int | None:
 
 
 def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = True, crowded: bool = False,
-                 pool=None, intrinsics: Intrinsics = FETCH_HEAD) -> Capture:
+                 pool=None, intrinsics: Intrinsics = FETCH_HEAD, lookalikes=None) -> Capture:
     """Set up and render one arrangement on `world` (objects are moved; call again to reuse).
 
-    crowded needs a DecoyPool (`pool`) for its decoys."""
+    crowded needs a DecoyPool (`pool`) for its decoys.  `lookalikes` (a DecoyPool of
+    look-alike designs, synthetic/decoys.lookalike_pool): 1-3 of them stand among the
+    objects, each with the catalog object it resembles beside it; they are the capture's
+    `distractors` (truth for scoring, never a training label)."""
     import pybullet as p
 
     rng = np.random.default_rng(seed)
@@ -198,7 +213,15 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
         n = int(rng.integers(3, 9))
         gap, edge = GAP, EDGE
     chosen = [names[i] for i in rng.choice(len(names), size=min(n, len(names)), replace=False)]
+    alike = []
+    if lookalikes is not None:
+        alike = [int(k) for k in rng.choice(len(lookalikes), size=int(rng.integers(1, 4)), replace=False)]
+        for k in alike:  # the object it resembles stands in the same arrangement
+            source = lookalikes.designs[k].name.removeprefix("like_").rsplit("_", 1)[0]
+            if source in names and source not in chosen:
+                chosen[int(rng.integers(len(chosen)))] = source
     placed_rects, on, extra = [], [], []
+    alike_bodies = []
     decoys = [int(k) for k in rng.choice(len(pool), size=int(rng.integers(2, 7)), replace=False)] if crowded else []
     # crowded: decoys and objects in a random order, so either may end up in front
     order = [("object", c) for c in chosen] + [("decoy", k) for k in decoys]
@@ -224,6 +247,11 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
                 world.set_object_pose(name, pos, wyaw)
                 on.append(name)
                 break
+    for k in alike:
+        b = _place_decoy(world, lookalikes, k, rng, t, placed_rects, gap, edge)
+        if b is not None:
+            extra.append(b)
+            alike_bodies.append((lookalikes.designs[k].name, b))
     if clutter:
         for _ in range(int(rng.integers(0, 3))):
             b = _clutter_body(world, rng, t, placed_rects)
@@ -231,7 +259,8 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
                 extra.append(b)
     frame = _render(world, rng, t, intrinsics)
     truth = [_truth_of(frame, world, name, world.bodies[name]) for name in on]
-    cap = Capture(seed, t.name, frame, truth, extra)
+    others = [_body_truth(frame, world, name, b) for name, b in alike_bodies]
+    cap = Capture(seed, t.name, frame, truth, extra, [o for o in others if o.visible_px > 0])
     for b in extra:
         p.removeBody(b, physicsClientId=world.client)
     if not labels:

@@ -1,6 +1,9 @@
 """Decoys: random things that are no catalog object, to teach the detector what to reject.
 
     pool = DecoyPool(world.client, seed=0)      # POOL_SIZE random designs, some printed
+    pool = DecoyPool(client, 0, catalog=cat)    # ... and LOOKALIKES_PER_OBJECT look-alikes of each
+                                                # catalog object (house/lookalikes.py, training half)
+    pool = lookalike_pool(client, cat, seed, held_out=True)   # only look-alikes, the held-out half
     body = pool.body(k, position, world_yaw)    # a static, render-only body of design k
 
 Each design has a random shape (box, cylinder, sphere, open container), size, colour and,
@@ -20,6 +23,7 @@ import numpy as np
 from breakfast_cli.house.catalog import LABEL_STYLES, PATTERNS, CatalogObject, Label
 
 POOL_SIZE = 96
+LOOKALIKES_PER_OBJECT = 3  # non-catalog look-alikes of each labelled or hollow catalog object
 WORDS = ("rice", "flour", "pasta", "oats", "cocoa", "spice", "beans", "soup", "nuts", "soap", "crackers",
          "biscuits", "mustard", "vinegar", "syrup", "lentils", "candles", "batteries", "seeds", "chili")
 
@@ -56,11 +60,30 @@ def random_design(rng, k: int) -> CatalogObject:
     return CatalogObject(name, "utensil", False, str(shape), size, _colour(rng), 0.1, label)
 
 
+def lookalike_designs(catalog, seed: int, held_out: bool, per_object: int = LOOKALIKES_PER_OBJECT) -> list:
+    """Look-alikes of every catalog object a print or an open top makes recognisable (the
+    others, plain balls and flat cutlery, have nothing to copy), from their own RNG: the
+    training half for training, the held-out half for evaluation (house/lookalikes.py)."""
+    from breakfast_cli.house.lookalikes import lookalike_design
+
+    rng = np.random.default_rng((seed, 0x100C, int(held_out)))
+    out = []
+    for obj in catalog.objects:
+        if obj.label is None and obj.shape != "hollow_cylinder":
+            continue
+        for k in range(per_object):
+            out.append(lookalike_design(rng, obj, f"like_{obj.name}_{k}", held_out))
+    return out
+
+
 class DecoyPool:
-    def __init__(self, client: int, seed: int = 0, size: int = POOL_SIZE):
+    def __init__(self, client: int, seed: int = 0, size: int = POOL_SIZE, catalog=None, extra=()):
         rng = np.random.default_rng((seed, 0xDEC0))
         self.client = client
         self.designs = [random_design(rng, k) for k in range(size)]
+        if catalog is not None:
+            self.designs += lookalike_designs(catalog, seed, held_out=False)
+        self.designs += list(extra)
         self._visuals: dict[int, tuple[int, int]] = {}
 
     def __len__(self) -> int:
@@ -81,3 +104,8 @@ class DecoyPool:
         if tex is not None:
             p.changeVisualShape(body, -1, textureUniqueId=tex, physicsClientId=self.client)
         return body
+
+
+def lookalike_pool(client: int, catalog, seed: int, held_out: bool) -> DecoyPool:
+    """A pool of look-alikes only (for evaluation): the held-out or the training half."""
+    return DecoyPool(client, seed, size=0, extra=lookalike_designs(catalog, seed, held_out))

@@ -3,6 +3,8 @@
     summary = train(world, images=400, seed=0, progress=cb)      # saves to data/perception/
     report = evaluate(world, detector, images=200, seed=0)        # the `perception eval` figures
     report = evaluate(world, detector, 200, 0, protocol="household")   # the household as it stands
+    report = evaluate(world, detector, 200, 0, lookalikes="held_out")  # arrangements among look-alikes
+                                                                      # of appearances never trained on
 
 Training alternates arrangements (3-8 objects apart, 0-2 clutter primitives) with crowded
 ones (6-12 objects millimetres apart, up to the edge, among random decoys that the
@@ -14,6 +16,11 @@ MIN_VISIBLE_PX pixels (hidden behind others or out of view) or cut by the image 
 (which the detector declines to report) are not expected; a detection on one of those
 counts neither way.  Their number is reported ("not_scored").  Position error: 3D distance from a true positive's
 position to the object's true bounding-box centre.
+
+The confusion matrix ("confusion") is taken with the detector's open set on
+(perception.detection.enable_open_set): for every expected thing in view, a catalog object
+or (row "unknown") a distractor or look-alike, the label of the best-scoring detection at its
+place: a catalog name, "unknown" (none of mine), or "missed".
 """
 
 from __future__ import annotations
@@ -102,7 +109,7 @@ def train(world, images: int, seed: int = 0, progress=None, model_dir=MODEL_DIR,
     from breakfast_cli.synthetic.decoys import DecoyPool
 
     seeds = [train_seed(seed, i) for i in range(images)]
-    pool = DecoyPool(world.client, seed)
+    pool = DecoyPool(world.client, seed, catalog=world.catalog)  # random decoys and look-alikes (training half)
     X, y, lifted, truth, cams = collect(world, seeds, clutter=True, progress=progress, crowded_every=2, pool=pool)
     classes = list(world.catalog.names) + [BACKGROUND]
     present = sorted(set(y), key=classes.index)
@@ -123,7 +130,8 @@ def train(world, images: int, seed: int = 0, progress=None, model_dir=MODEL_DIR,
     tally = Counter(y)
     counts = {c: tally[c] for c in classes if tally[c]}
     meta = {"trained_on": {"images": images, "seed": seed, "seeds": "even", "crowded": "every 2nd",
-                           "decoy_designs": len(pool), "segments": len(y), "per_class": counts}}
+                           "decoy_designs": len(pool),
+                           "lookalike_designs": "training half (house/lookalikes.py)", "segments": len(y), "per_class": counts}}
     if save:
         save_model(forest, classes, offsets, meta, model_dir)
     det = BuiltinDetector(forest, classes, offsets, meta)
@@ -161,14 +169,25 @@ def match(dets, truth):
 
 
 def evaluate(world, detector, images: int, seed: int = 0, progress=None, protocol: str = "arrangements",
-             intrinsics=None) -> dict:
+             intrinsics=None, lookalikes: str | None = None) -> dict:
     """Per-class precision/recall and 3D error over held-out captures: random arrangements
     on the household's tables, or (protocol "household") the household as it stands; at
     `intrinsics` (default the 640x480 head camera)."""
     from breakfast_cli.body.camera import FETCH_HEAD
 
+    from breakfast_cli.perception.detection import UNKNOWN, enable_open_set
+    from breakfast_cli.synthetic.decoys import lookalike_pool
+
     if protocol not in PROTOCOLS:
         raise ValueError(f"unknown evaluation protocol {protocol!r}")
+    if lookalikes not in (None, "held_out", "training"):
+        raise ValueError(f"unknown look-alike half {lookalikes!r}")
+    # the evaluation's look-alikes come from a seed of their own (odd: never a training pool's)
+    alike = None if lookalikes is None else lookalike_pool(world.client, world.catalog, 2 * seed + 1,
+                                                            held_out=lookalikes == "held_out")
+    was_open = getattr(detector, "report_unknown", None)
+    enable_open_set(detector)
+    matrix: dict[str, dict[str, int]] = {}
     intrinsics = intrinsics or FETCH_HEAD
     names = world.catalog.names
     tp = {n: 0 for n in names}
@@ -182,13 +201,16 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
         if protocol == "household":
             cap = household_capture(world, eval_seed(seed, i), labels=False, intrinsics=intrinsics)
         else:
-            cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False, intrinsics=intrinsics)
+            cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False, intrinsics=intrinsics,
+                               lookalikes=alike)
         truncated += sum(1 for t in cap.truth if t.truncated and t.visible_px > 0)
         f = cap.frame
         t0 = time.perf_counter()
         dets = detector.detect(f.rgb, f.depth, f.intrinsics, f.pose)
         det_ms.append((time.perf_counter() - t0) * 1000.0)
         render_ms.append(f.render_ms)
+        _confusion(matrix, dets, cap, UNKNOWN)
+        dets = [d for d in dets if d.label != UNKNOWN]  # P/R: the catalog labels
         tps, fps, fns, h = match(dets, cap.truth)
         hidden += h
         for lab, err in tps:
@@ -210,6 +232,8 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
             fn[lab] += 1
         if progress:
             progress()
+    if was_open is not None:
+        detector.report_unknown = was_open
     classes = {}
     for n in names:
         support = tp[n] + fn[n]
@@ -235,4 +259,19 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
                                 for a in names for b in sorted(pairs[a])},
         "distractors": {"seen": distractors_seen, "taken_for_objects": sum(taken_for.values()),
                         "as": dict(sorted(taken_for.items()))},
+        # true thing (a catalog name, or "unknown": a distractor or look-alike) -> what was detected there
+        "confusion": {k: dict(sorted(v.items())) for k, v in sorted(matrix.items())},
+        "lookalikes": lookalikes,
     }
+
+
+def _confusion(matrix: dict, dets, cap, unknown: str) -> None:
+    """Add one capture's expected things to the confusion matrix: the best-scoring detection
+    (any label) within MATCH_RADIUS of each, or "missed"."""
+    for t, row in [(t, t.name) for t in cap.truth] + [(t, unknown) for t in cap.distractors]:
+        if not t.expected:
+            continue
+        near = [d for d in dets if d.position is not None and math.dist(d.position[:2], t.position[:2]) < MATCH_RADIUS]
+        got = max(near, key=lambda d: d.score).label if near else "missed"
+        matrix.setdefault(row, {})
+        matrix[row][got] = matrix[row].get(got, 0) + 1

@@ -53,6 +53,21 @@ def eval_table(report: dict):
     return t
 
 
+def confusion_table(report: dict):
+    """Rows: what stood there (a catalog object, or unknown: no catalog object); beside it what
+    the detector said at its place, most often first."""
+    from rich.table import Table
+
+    t = Table(title="confusion: what stood there, and what was detected at its place")
+    t.add_column("true", style="bold")
+    t.add_column("detected as")
+    for name, row in report["confusion"].items():
+        said = sorted(row.items(), key=lambda kv: (-kv[1], kv[0]))
+        t.add_row(name, ", ".join(f"{k} {v}" for k, v in said),
+                  style="" if said and said[0][0] == name else "red")
+    return t
+
+
 def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
     @command(perception_app, "train", outputs={"model_dir": "dir"})
     def train_cmd(
@@ -98,20 +113,30 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         household: Optional[str] = typer.Option(
             None, "--household", help="tidy (default; random arrangements on its tables) or cluttered (as it stands).",
             autocompletion=households),
+        lookalikes: Optional[str] = typer.Option(
+            None, "--lookalikes", help="With the tidy household's arrangements: 1-3 generated non-catalog look-alikes "
+                                       "among the objects, of appearances held out from training (held-out) or of "
+                                       "the training half (training)."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
-        """Per-class precision/recall and 3D position error on held-out synthetic captures."""
+        """Per-class precision/recall, the confusion matrix (with unknown) and 3D position error on
+        held-out synthetic captures."""
         from breakfast_cli.perception.detector import load_builtin
         from breakfast_cli.synthetic.train import evaluate
         from breakfast_cli.world.world import open_world
 
         state = get_state(ctx)
+        if lookalikes not in (None, "held-out", "training"):
+            raise BreakfastError(f"unknown --lookalikes '{lookalikes}': use held-out or training")
         name, scene, protocol = eval_household(state, household)
+        if lookalikes is not None and protocol != "arrangements":
+            raise BreakfastError("--lookalikes goes with the tidy household's random arrangements, not --household cluttered")
         hint = f"train one with `breakfast perception train --model-dir {model_dir}`" if model_dir else state.train_hint()
         detector = load_builtin(model_dir or state.model_dir, state.catalog, hint)
         with open_world(scene, state.catalog, seed=seed, settle=0) as world, \
                 progress_bar(images, "evaluating", json_out) as tick:
-            report = evaluate(world, detector, images, seed, progress=tick, protocol=protocol)
+            report = evaluate(world, detector, images, seed, progress=tick, protocol=protocol,
+                              lookalikes=None if lookalikes is None else lookalikes.replace("-", "_"))
         report["household"] = name
         if json_out:
             emit_json(report)
@@ -123,6 +148,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                   f"detection+lifting {report['ms_per_frame']:.1f} ms/frame "
                   f"(render {report['render_ms_per_frame']:.1f} ms); "
                   f"{report['not_scored']['hidden_or_truncated']} objects hidden or cut by the frame not scored")
+        con.print(confusion_table(report))
         dis = report["distractors"]
         if dis["seen"]:
             taken = ", ".join(f"{k} {v}" for k, v in dis["as"].items()) or "none"
