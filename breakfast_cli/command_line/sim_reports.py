@@ -43,11 +43,13 @@ def sim_protocol_doc(plan, results, state) -> dict:
     names = [b["name"] for b in plan.config.breakfasts]
     doc = {
         "runs": [{"seed": s, "days": run, "summary": summary(run, names),
-                  "contacts": sum_contacts(d.get("contacts") for d in run)} for s, run in zip(seeds, runs)],
+                  "contacts": sum_contacts(d.get("contacts") for d in run),
+                  "silent_failures": silent_failures([run])} for s, run in zip(seeds, runs)],
         "accuracy": pt.setup_accuracy(runs),
         "contacts": sum_contacts(d.get("contacts") for run in runs for d in run),
         "objects": pt.table2(runs, state.catalog),
         "timing": pt.timing(runs),
+        "silent_failures": silent_failures(runs),
         # every seed runs in a temporary store of its own: --home ($BREAKFAST_HOME) is read, never written
         "store": {"mode": "copy" if state.home_given else "temporary",
                   "home": str(state.home) if state.home_given else None},
@@ -56,6 +58,16 @@ def sim_protocol_doc(plan, results, state) -> dict:
     if len(seeds) == 1:
         doc["days"], doc["summary"] = runs[0], doc["runs"][0]["summary"]
     return doc
+
+
+def silent_failures(runs) -> dict:
+    """Objects the robot failed to deliver and believed delivered (`silent`), beside all the
+    objects it failed to deliver (the user's fetches are never failures of the robot's)."""
+    objs = [o for run in runs for d in run for o in d["objects"] if not o.get("user_fetch")]
+    failed = [o for o in objs if not o["delivered"]]
+    silent = sum(1 for o in failed if o.get("silent"))
+    return {"silent": silent, "failed_objects": len(failed),
+            "share": round(silent / len(failed), 4) if failed else 0.0}
 
 
 def print_shard_written(summary: dict, json_out: bool) -> None:
@@ -90,5 +102,9 @@ def print_sim_protocol(doc, days, stm_every, k) -> None:
     out.print(objects)
     out.print(f"correct setups per seed: {', '.join(acc['per_seed'])} (mean {acc['mean_correct']:.1f}/{acc['days']}; "
               f"paper {acc['paper']})")
+    sf = doc.get("silent_failures")
+    if sf is not None:
+        out.print(f"silent failures (not delivered, yet believed delivered): {sf['silent']} of "
+                  f"{sf['failed_objects']} failed objects")
     for line in timing_lines(doc["timing"]):
         out.print(line)

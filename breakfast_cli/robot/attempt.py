@@ -13,6 +13,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+UNKNOWN_LOOKALIKE = "unknown look-alike"  # what it holds (or saw) is none of its catalog's objects
 OBJECT_SIM_BUDGET = 150.0  # simulated seconds per object attempt
 OBJECT_CPU_BUDGET = 60.0  # CPU seconds (mind and hardware) per object attempt (a guard against a hang)
 
@@ -25,6 +26,7 @@ def budget_clock(port) -> float:
     return time.thread_time() + port.compute_seconds()
 
 
+@dataclass
 class PickTry:
     """One grasp attempt as the robot saw it: which frame's detection it used, what it stamped."""
 
@@ -49,6 +51,12 @@ class ObjectReport:
     views: int = 0  # camera looks it took for this object (scans, close looks, checks)
     grasp_axis: str | None = None  # the grasp it closed: "lateral" | "forward" | "diagonal"
     grasp_approach: str | None = None  # how the hand came in ("top": straight down)
+    # the robot's own account: whether it believes the object stands at its slot (its own
+    # camera's check of the set-down, or the user asked to bring it), and what it believes it
+    # took instead (a catalog name, UNKNOWN_LOOKALIKE, or None)
+    believed_delivered: bool = False
+    believed_mistaken_for: str | None = None
+    noticed: list[str] = field(default_factory=list)  # what it saw along the way (a neighbour moved)
 
     # working beliefs (not reported)
     perceived: tuple | None = None

@@ -7,7 +7,10 @@ voxel grown by the map's clearance (breakfast_cli.robot.occupancy.INFLATE).  A h
 volume hangs from the TCP the same way.
 
 Grasp candidates for a top-down grasp: each pair of a box's faces the open hand spans, a
-round object's closing directions every 30 degrees; each is scored by the obstacle voxels
+round object's closing directions every 30 degrees, each with its pre-grasp opening sized to
+the object (pregrasp_opening: its width across the fingers plus OPENING_MARGIN a side, within
+the gripper's stroke), and, where that opening is less than the full stroke, the same grasp
+fully open after it; each is scored by the obstacle voxels
 inside the volumes its fingers and palm sweep from the pre-grasp down to the grasp.  The
 robot takes the first free one in order of preference (least wrist twist first) and says so
 when none is free.
@@ -22,6 +25,7 @@ when none is free.
 
 from __future__ import annotations
 
+import copy
 import math
 import xml.etree.ElementTree as ET
 
@@ -39,6 +43,21 @@ PALM_HALF = (0.075, 0.025, 0.025)  # gripper_link: half along the closing axis, 
 PAD_ABOVE_TCP = 0.035
 PAD_BELOW_TCP = 0.025
 PALM_ABOVE_TCP = 0.035  # the palm's lower face is this far above the TCP
+# m a side between the object and each open finger at the pre-grasp: the close look's position
+# error (about 1 cm in the tidy household's runs, `perceived_error_m`) plus half a centimetre
+# for a box's estimated yaw.  A finger that still meets the object on the way down stops the
+# descent (robot.pushed_open_fingers), as with a full opening.
+OPENING_MARGIN = 0.015
+
+
+def pregrasp_opening(obj, g) -> float:
+    """The gap to open the fingers to before grasp `g` comes down: the object's width across
+    the fingers plus OPENING_MARGIN a side, at most the stroke; fully open for a box whose yaw
+    it does not know (its width across the fingers is then anything up to its diagonal)."""
+    stroke = 2 * GRIPPER_MAX
+    if obj.shape == "box" and getattr(g, "yaw_known", True) is False:
+        return stroke
+    return min(stroke, g.width + 2 * OPENING_MARGIN)
 
 
 def _rpy_matrix(r, p_, y):
@@ -189,7 +208,19 @@ def grasp_candidates(obj, xyz, yaw, table_z: float, base_yaw: float) -> list:
             phi = g.psi + math.pi / 2  # the closing direction
             g.width = _box_width(obj, yaw, phi, base_yaw)
         out.append(g)
-    return out
+    sized = []
+    for g in out:
+        g.yaw_known = yaw is not None or obj.shape != "box"
+        g.opening = pregrasp_opening(obj, g)
+        sized.append(g)
+    # the same grasps fully open after the sized ones (when the fingers have room for that)
+    wide = []
+    for g in sized:
+        if g.opening < 2 * GRIPPER_MAX - 1e-6:
+            w = copy.copy(g)
+            w.opening = 2 * GRIPPER_MAX
+            wide.append(w)
+    return sized + wide
 
 
 def _keep_untwisted(psi: float, base_yaw: float) -> float:
@@ -217,8 +248,9 @@ def grasp_obstruction(omap, g, pad: float | None = None) -> int:
     n = 0
     # each finger: from its tip at the grasp to its top at the pre-grasp
     lo, hi = z - PAD_BELOW_TCP, top + PAD_ABOVE_TCP
+    half_open = (g.opening if getattr(g, "opening", None) is not None else 2 * GRIPPER_MAX) / 2
     for side in (1, -1):
-        off = GRIPPER_MAX + FINGER_HALF[0]
+        off = half_open + FINGER_HALF[0]
         centre = (x + side * off * cx, y + side * off * cy, (lo + hi) / 2)
         n += omap.count_in_box(centre, (FINGER_HALF[0] + pad, FINGER_HALF[1] + pad, (hi - lo) / 2), phi,
                                inflated=False)

@@ -98,6 +98,10 @@ class Executor(Looking, Picking, Placing, Recovery):
         self.captures = captures
         self.rng = np.random.default_rng(seed)
         self.robot = Robot(hardware, scene, localiser, camera_correction)
+        # a detector that can answer "none of mine" does so: identity is weighed against it
+        from breakfast_cli.perception.detection import enable_open_set
+
+        self.open_set = enable_open_set(detect)
         self.localiser = localiser
         self.nav = Navigator(scene)
         self.ps = PlanningScene(self.robot.client, self.robot.model.static)
@@ -241,6 +245,7 @@ class Executor(Looking, Picking, Placing, Recovery):
     def ask_user(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
         """The user carries a non-graspable object to its slot (their hands, not the robot's)."""
         a.user_fetch = True
+        a.believed_delivered = True  # the user's hands, not its own: it trusts them
         self.hw.ask_user(a.item, st.slot)
         self._say(f"asked the user to bring the {a.item}")
         return True, ""

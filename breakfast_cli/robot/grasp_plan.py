@@ -36,6 +36,7 @@ class GraspPlan:
     tcp_to_center: float  # perceived object centre z minus TCP z at the grasp (negative)
     width: float  # object's extent across the fingers (as believed)
     base_yaw: float = 0.0  # base heading when the grasp was planned
+    opening: float | None = None  # m between the fingers at the pre-grasp (None: fully open)
 
 
 def closing_width(obj: CatalogObject, phi_rel: float) -> float:

@@ -375,7 +375,7 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     path = plan_arm(robot, q_pre, free, rng)
     if path is None:
         return PickResult(False, "no arm path to the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
-    robot.open_gripper()
+    robot.open_gripper(width=g.opening)  # sized to the object (clearance.pregrasp_opening)
     if not robot.move_arm(path):
         return PickResult(False, "arm did not reach the pre-grasp pose", g, sim_seconds=robot.sim_time - t0)
     # the gripper's feedback on the way down: an open finger pushed off its opening (by a
@@ -393,7 +393,13 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
             up = cartesian_path(robot, robot.tcp_pose()[0], g.lift, quat, rng=rng)
     if up is None:
         up = [q_pre]
-    robot.move_arm(up, speed=0.3)
+    # the first centimetres straight and slow: a neighbour the object rubs against, or that
+    # leans on it, is let go of rather than yanked along (and the gripper's feedback has
+    # time to tell a slipping grasp); then up at the usual pace
+    first = max(1, int(math.ceil(FIRST_LIFT_M / CARTESIAN_STEP)))
+    robot.move_arm(up[:first], speed=FIRST_LIFT_SPEED)
+    if up[first:]:
+        robot.move_arm(up[first:], speed=0.3)
     robot.step(0.2)
     width = robot.gripper_width()
     if not robot.holding() or width < MIN_HELD_WIDTH:
@@ -415,6 +421,9 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     return PickResult(True, "", g, robot.gripper_width(), sim_seconds=robot.sim_time - t0)
 
 
+FIRST_LIFT_M = 0.025  # m of the lift taken slowly (one Cartesian step)
+FIRST_LIFT_SPEED = 0.1  # of the joints' velocity limits (the rest of the lift: 0.3)
+CARTESIAN_STEP = 0.025  # cartesian_path's step
 SWEEP_TOLERANCE = 2  # obstacle voxels a grasp's finger and palm sweep may graze (the map's resolution)
 MAP_HELD_MARGIN = 0.01  # a held object keeps this much farther from the obstacle map's voxels
 

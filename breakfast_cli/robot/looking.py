@@ -15,7 +15,8 @@ import time
 import numpy as np
 
 from breakfast_cli.planning.planner import Step
-from breakfast_cli.robot.attempt import LookView, ObjectReport, bound_radius
+from breakfast_cli.perception.detection import UNKNOWN
+from breakfast_cli.robot.attempt import UNKNOWN_LOOKALIKE, LookView, ObjectReport, bound_radius
 
 MAX_LOOKS = 6
 MAX_BASE_VIEWS = 2  # other base poses along the table a look may drive to (next-best views)
@@ -95,7 +96,7 @@ class Looking:
         with it at the same place, look again from other base poses (next-best views), fusing
         what every view detected.  Bounded: MAX_LOOKS head poses here, MAX_BASE_VIEWS places
         of BASE_VIEW_PANS head poses each, and the object's time budget."""
-        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, lookalikes
+        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, lookalikes  # noqa: F401
 
         table = self.scene.tables[st.table]
         top = table.size[2]
@@ -105,6 +106,12 @@ class Looking:
         pan0, tilt0 = self.robot.head_angles_for(centre)
         views = [(pan0 + dp, tilt0) for dp in LOOK_PANS] + [(pan0, tilt0 + dt) for dt in LOOK_TILTS]
         views += [(pan0 + dp, tilt0 + dt) for dt in LOOK_TILTS for dp in LOOK_PANS[1:]]
+        if table.role == "kitchen":
+            # the back row, over what stands in front of it: the head tilted less, at the far
+            # quarter of the table (in place of the plain nod up, within the same budget)
+            back = self._back_row_point(table)
+            if back is not None:
+                views[4] = self.robot.head_angles_for(back)
         fused = FusedDetections()
         frames = {}
         self._lookviews = {}
@@ -113,8 +120,9 @@ class Looking:
         n = 0
 
         def decided():
+            # identity with a margin over every competing label at its place, catalog or not
             track, margin = fused.decide(a.item, rivals, exclude=rejected)
-            return track, margin, track is not None and (not rivals or margin >= DECIDE_MARGIN)
+            return track, margin, track is not None and margin >= DECIDE_MARGIN
 
         for pan, tilt in views[:MAX_LOOKS]:
             self._check_budget(a)
@@ -127,7 +135,7 @@ class Looking:
                 return self._chose(st, a, fused, frames, top, n, rivals)
             self._say(f"look: no {a.item} in view {n} (head {pan:+.2f}, {tilt:+.2f})"
                       if not fused.candidates(a.item) else
-                      f"look: the {a.item} and a look-alike compete (view {n})")
+                      f"look: the {a.item} and {self._rival_words(fused, a.item, rivals, rejected)} compete (view {n})")
         places = 1
         if self._stage is None and table.role == "kitchen":
             places += self._look_from_elsewhere(st, a, table, fused, frames, decided, n)
@@ -136,12 +144,32 @@ class Looking:
                 return self._chose(st, a, fused, frames, top, n, rivals)
         track, margin, _ = decided()
         if track is not None and margin > 0:
-            self._say(f"look: the {a.item} is the likelier of its look-alikes (margin {margin:.2f}); taking it")
+            self._say(f"look: the {a.item} is likelier than {self._rival_words(fused, a.item, rivals, rejected)} "
+                      f"(margin {margin:.2f}); taking it to a closer look")
             return self._chose(st, a, fused, frames, top, n, rivals)
         if track is not None:
-            return False, (f"the {a.item} could not be told from its look-alike in {n} views from {places} "
+            rival = self._rival_words(fused, a.item, rivals, rejected)
+            a.believed_mistaken_for = UNKNOWN_LOOKALIKE if rival.startswith("an unknown") else \
+                FusedDetections.competitor(track, a.item)
+            return False, (f"the {a.item} could not be told from {rival} in {n} views from {places} "
                            f"place{'s' if places > 1 else ''}")
         return False, f"the {a.item} was not detected in {n} views" + (f" from {places} places" if places > 1 else "")
+
+    def _rival_words(self, fused, item: str, rivals, rejected) -> str:
+        """What competes with the object at its likeliest place, in words."""
+        from breakfast_cli.robot.views import FusedDetections
+
+        track, _ = fused.decide(item, rivals, exclude=rejected)
+        other = FusedDetections.competitor(track, item) if track is not None else None
+        if other is None:
+            return "its look-alike"
+        return "an unknown look-alike" if other == UNKNOWN else f"the {other}"
+
+    def _back_row_point(self, table):
+        """The middle of the table's far quarter as seen from the approach side (in the map)."""
+        ax, ay, yaw = table.approach
+        far = 0.25 * (table.size[0] if abs(math.cos(yaw - table.yaw)) > 0.7 else table.size[1])
+        return (table.center[0] + math.cos(yaw) * far, table.center[1] + math.sin(yaw) * far, table.size[2])
 
     def _look_from_elsewhere(self, st, a, table, fused, frames, decided, n) -> int:
         """Drive to the next-best base poses along the table and look from each; returns how
@@ -221,38 +249,60 @@ class Looking:
         return estimate_square_yaw(pts) if square else estimate_yaw(pts)  # faces mod 90 deg / long axis
 
 
-    def _look_closer(self, a: ObjectReport, table) -> bool:
-        """Docked, look again at the object from close by at 640x480; keep the nearer view's
-        estimate.  False when the close look sees one of its look-alikes where the object was
-        thought to be and not the object itself (that place is then passed over)."""
-        from breakfast_cli.robot.views import FUSE_RADIUS, lookalikes
+    def _look_closer(self, a: ObjectReport, table) -> str:
+        """Docked, look again at the object from close by at 640x480 and keep the best-scoring
+        detection of it in the frame (not the nearest to the first estimate).  Returns "ok";
+        "moved" when that detection stands elsewhere than the arm was docked for (dock again);
+        or "rejected" when something else (a look-alike, catalog or not: "unknown") outscores
+        it at the place it was thought to be, and it is seen nowhere else (that place is then
+        passed over, and it looks again)."""
+        from breakfast_cli.robot.views import FUSE_RADIUS
 
         self.robot.look_at(a.perceived)
         st = Step("look", object=a.item, table=table.name)
         frame, dets = self._take_view(st, a, 99, mode="vga")
-        near = [d for d in dets if d.position is not None and math.dist(d.position[:2], a.perceived[:2]) < REFINE_RADIUS]
-        mine = [d for d in near if d.label == a.item]
-        rivals = set(lookalikes(self.catalog, a.item))
-        # a look-alike at the very place it was seen (not its neighbour a hand's width away)
-        other = [d for d in near if d.label in rivals and math.dist(d.position[:2], a.perceived[:2]) < FUSE_RADIUS]
-        same = [d for d in mine if math.dist(d.position[:2], a.perceived[:2]) < FUSE_RADIUS]
-        if other and (not same or max(d.score for d in other) - max(d.score for d in same) > CLOSE_MARGIN):
-            o = max(other, key=lambda d: d.score)
-            self._say(f"look closer: that is the {o.label}, not the {a.item} (score {o.score:.2f}); looking again")
-            a._rejected = getattr(a, "_rejected", []) + [a.perceived]
-            self.lookalike_catches += 1
-            return False
-        self._seen_close = bool(mine)
-        if not mine:
+        rejected = getattr(a, "_rejected", [])
+        placed = [d for d in dets if d.position is not None]
+
+        def contest(at):
+            """(best detection of the object, best competitor) within FUSE_RADIUS of `at`."""
+            here = [d for d in placed if math.dist(d.position[:2], at[:2]) < FUSE_RADIUS]
+            mine = [d for d in here if d.label == a.item]
+            other = [d for d in here if d.label != a.item]
+            return (max(mine, key=lambda d: d.score) if mine else None,
+                    max(other, key=lambda d: d.score) if other else None)
+
+        def holds(at) -> bool:
+            me, other = contest(at)
+            return me is not None and (other is None or other.score - me.score <= CLOSE_MARGIN)
+
+        mine = sorted((d for d in placed if d.label == a.item
+                       and not any(math.dist(d.position[:2], x[:2]) < FUSE_RADIUS for x in rejected)),
+                      key=lambda d: -d.score)
+        best = next((d for d in mine if holds(d.position)), None)
+        if best is None:
+            me, other = contest(a.perceived)
+            if other is not None:
+                what = "an unknown look-alike" if other.label == UNKNOWN else f"the {other.label}"
+                self._say(f"look closer: that is {what}, not the {a.item} (score {other.score:.2f}); looking again")
+                a._rejected = rejected + [a.perceived]
+                a.believed_mistaken_for = UNKNOWN_LOOKALIKE if other.label == UNKNOWN else other.label
+                self.lookalike_catches += 1
+                return "rejected"
+            self._seen_close = False
             self._say(f"look closer: {a.item} not seen again; keeping the first estimate")
-            return True
-        d = min(mine, key=lambda d: math.dist(d.position[:2], a.perceived[:2]))
-        self.use_detection(a, frame, d, table.size[2])
+            return "ok"
+        self._seen_close = True
+        a.believed_mistaken_for = None  # the object itself, seen: no longer a mistake it fears
+        moved = math.dist(best.position[:2], a.perceived[:2]) > REFINE_RADIUS
+        self.use_detection(a, frame, best, table.size[2])
+        if moved:
+            self._say(f"look closer: the {a.item} is at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}) "
+                      f"(score {best.score:.2f}), not where it was thought; docking there")
+            return "moved"
         self._say(f"look closer: {a.item} at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, {a.perceived[2]:.3f})")
-        return True
+        return "ok"
 
-
-    # -- pictures ----------------------------------------------------------------------------
     def _capture_look(self, frame, dets, item, k) -> None:
         import cv2
 

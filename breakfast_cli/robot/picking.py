@@ -9,8 +9,11 @@ from __future__ import annotations
 import math
 
 from breakfast_cli.planning.planner import Step
-from breakfast_cli.robot.attempt import ObjectReport, PickTry, Retry, bound_radius
+from breakfast_cli.robot.attempt import UNKNOWN_LOOKALIKE, ObjectReport, PickTry, Retry, bound_radius
 
+NEIGHBOUR_RADIUS = 0.2  # m: seen objects this near the picked one are looked at again after the lift
+NEIGHBOUR_MOVED = 0.03  # m a neighbour's detection may differ from before (about 2 sigma of a far look)
+NEIGHBOUR_FELL = 0.03  # m its centre may have sunk: more is a box fallen on its side
 PICK_SHIFT = 0.22  # m along the table edge the base docks beside the object when it is hidden or the way in blocked
 
 
@@ -36,6 +39,7 @@ class Picking:
         tried = []
         res = None
         shifts = self._pick_shifts(a, table, obj)
+        near = lambda xyz: math.dist(xyz[:2], a.perceived[:2]) < NEIGHBOUR_RADIUS  # noqa: E731
         for k, shift in enumerate(shifts):
             if res is not None and not _map_blocked(res.reason):
                 break
@@ -52,6 +56,7 @@ class Picking:
             a.tries.append(attempt)
             # its own voxels must not block its fingers (what stands beside it stays in the map)
             self.omap.clear_object(a.perceived, bound_radius(obj), obj.size[2])
+            before = {lab: p.pos for lab, p in self.ps.proxies.items() if lab != a.item and near(p.pos)}
             res = pick(self.robot, self.ps, obj, a.perceived, a.perceived_yaw, table.size[2], self.rng, label=a.item,
                        on_closed=lambda: self._stamp_closed(a, attempt), omap=self.omap, arm=self.arm)
             if res.grasp is not None:
@@ -71,8 +76,29 @@ class Picking:
                                + (f" (last: {last})" if last else ""))
             return False, res.reason
         a.grasp = res.grasp
+        self._check_neighbours(a, table, before)
         self._undock()
         return True, ""
+
+    def _check_neighbours(self, a: ObjectReport, table, before: dict) -> None:
+        """After the lift, one look at the neighbours the robot had seen beside the object
+        (its collision proxies within NEIGHBOUR_RADIUS): a note when one moved or fell."""
+        if not before:
+            return
+        self.robot.look_at(a.tries[-1].perceived if a.tries else a.perceived)
+        frame, dets = self._take_view(Step("look", object=a.item, table=table.name), a, 97, mode="vga")
+        for label, xyz in sorted(before.items()):
+            seen = [d for d in dets if d.label == label and d.position is not None]
+            if not seen:
+                continue  # hidden by the arm or out of view: no news either way
+            d = min(seen, key=lambda d: math.dist(d.position[:2], xyz[:2]))
+            moved = math.dist(d.position[:2], xyz[:2])
+            fell = xyz[2] - d.position[2] > NEIGHBOUR_FELL
+            if moved > NEIGHBOUR_MOVED or fell:
+                note = (f"lifting the {a.item} {'knocked over' if fell else 'moved'} the {label} "
+                        f"({moved * 100:.1f} cm)")
+                a.noticed.append(note)
+                self._say(f"check: {note}")
 
     def _pick_shifts(self, a: ObjectReport, table, obj) -> list[float]:
         """Where to dock for the pick: straight in front of the object first, then beside it
@@ -99,22 +125,26 @@ class Picking:
     def _dock_and_look(self, st: Step, a: ObjectReport, table, shift: float) -> tuple[bool, str]:
         """Dock in front of the perceived object (`shift` metres to one side of it along the
         table edge, so the arm reaches round what stands in front of it) and take the close
-        look; a look-alike caught there sends it back to look again (once)."""
-        for _ in range(2):
+        look; something else caught there sends it back to look again, the object seen
+        better elsewhere in the frame docks it there (three docks at most)."""
+        for _ in range(3):
             if self._stage is None:
                 ax, ay, yaw = table.approach
                 target = (a.perceived[0] - math.sin(yaw) * shift, a.perceived[1] + math.cos(yaw) * shift)
                 ok, why = self._dock_at(table, target)
                 if not ok:
                     return False, why
-            if self._look_closer(a, table):
+            seen = self._look_closer(a, table)
+            if seen == "ok":
                 return True, ""
             self._undock()
+            if seen == "moved":
+                continue
             ok, why = self._look(Step("look", object=a.item, table=st.table), a)
             if not ok:
                 return False, why
-        return False, f"the {a.item} could not be told from its look-alike before the grasp"
-
+        what = "an unknown look-alike" if a.believed_mistaken_for == UNKNOWN_LOOKALIKE else "its look-alike"
+        return False, f"the {a.item} could not be told from {what} before the grasp"
 
     def _stamp_closed(self, a: ObjectReport, attempt: PickTry) -> None:
         attempt.closed_tag = f"closed:{a.item}:{len(a.tries)}"

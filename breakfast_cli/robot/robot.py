@@ -228,14 +228,18 @@ class Robot:
     def gripper_width(self) -> float:
         return self.hw.gripper_width()
 
-    def open_gripper(self, timeout: float = 1.0) -> float:
-        """Relax the squeeze for a moment (the pads' stuck contacts let go), then open."""
-        if self.gripper_width() < 2 * GRIPPER_MAX - 0.01:
+    def open_gripper(self, timeout: float = 1.0, width: float | None = None) -> float:
+        """Relax the squeeze for a moment (the pads' stuck contacts let go), then open: fully,
+        or to `width` (m between the fingers, within the stroke; a pre-grasp sized to the
+        object)."""
+        width = 2 * GRIPPER_MAX if width is None else min(2 * GRIPPER_MAX, max(0.01, float(width)))
+        if self.gripper_width() < width - 0.01:
             self.hw.gripper_relax()
             self.step(steps=max(1, int(round(0.1 / self.dt))))
-        self.hw.gripper_command(GRIPPER_MAX, GRIP_FORCE)
+        self.opening = width
+        self.hw.gripper_command(width / 2, GRIP_FORCE)
         t = 0.0
-        while t < timeout and self.gripper_width() < 2 * GRIPPER_MAX - 0.002:
+        while t < timeout and abs(self.gripper_width() - width) > 0.002:
             self.step(steps=4)
             t += 4 * self.dt
         return self.gripper_width()
@@ -271,4 +275,4 @@ class Robot:
     def pushed_open_fingers(self) -> bool:
         """The open fingers are pushed off their opening (a finger met something)."""
         g = self.hw.gripper_state()
-        return g["effort"] >= PUSHED_EFFORT or g["position"] < 2 * GRIPPER_MAX - 0.004
+        return g["effort"] >= PUSHED_EFFORT or g["position"] < getattr(self, "opening", 2 * GRIPPER_MAX) - 0.004

@@ -139,18 +139,27 @@ class FusedDetections:
         return [t for t in self.tracks if label in t.votes]
 
     def decide(self, label: str, rivals=(), exclude=()) -> tuple[Track | None, float]:
-        """The track most likely to be `label` and its margin over the strongest rival label
-        (a look-alike) seen at the same place: share(label) - share(rival).  Places in
-        `exclude` (where a closer look saw a look-alike instead) are passed over."""
+        """The track most likely to be `label` and its margin over the strongest competing
+        label seen at the same place, catalog or not (a look-alike, another object, or
+        "unknown": none of the detector's objects): share(label) - share(competitor).
+        `rivals` (catalog look-alikes) are competitors like any other label; they are named for
+        the callers that know them.  Places in `exclude` (where a closer look saw something
+        else) are passed over."""
         best, best_key = None, None
         for t in self.candidates(label):
             if any(math.dist(t.position[:2], x[:2]) < FUSE_RADIUS for x in exclude):
                 continue
-            margin = t.share(label) - max([t.share(r) for r in rivals] + [0.0])
+            margin = t.share(label) - max([t.share(r) for r in set(t.votes) | set(rivals) if r != label] + [0.0])
             key = (margin, t.votes[label])
             if best_key is None or key > best_key:
                 best, best_key = t, key
         return best, (best_key[0] if best_key else 0.0)
+
+    @staticmethod
+    def competitor(track: Track, label: str) -> str | None:
+        """The strongest other label voted for at a track, or None."""
+        others = {k: v for k, v in track.votes.items() if k != label}
+        return max(sorted(others), key=others.get) if others else None
 
 
 def sight_blocked(omap, eye, target, stop_short: float = 0.05, step: float = 0.005) -> int:

@@ -16,7 +16,11 @@ Per graspable object:
       its slot on the dining table, for any reason.
 Also per object: `mistaken_for`, a look-alike (breakfast_cli.house.catalog.Catalog.lookalikes)
 whose true place a pick's perceived position was nearer than the object's own, within
-MISTAKE_RADIUS; and per setup `contacts` (breakfast_cli.world.contacts): what the robot's
+MISTAKE_RADIUS, or "unknown look-alike" when that was a distractor (no catalog object);
+beside it the robot's own account: `believed_delivered` (its camera's check of the set-down
+passed, or it asked the user), `believed_mistaken_for` (what it believes it took instead) and
+`noticed` (what it saw along the way); `silent` marks an object not delivered that the robot
+believes delivered (the worst failure for a study: nothing in its report says so); and per setup `contacts` (breakfast_cli.world.contacts): what the robot's
 links touched that they must not, and what was knocked over or moved.
 An object the robot cannot grasp is delivered when the user was asked to bring it (the
 executor always asks; an agent driving breakfast_cli.env may not, and then it is an ME).
@@ -41,6 +45,7 @@ PE_TOL_XY = 0.02
 PE_TOL_Z = 0.02
 SLOT_TOL = 0.05
 UPRIGHT_TOL = math.radians(15)
+UNKNOWN_LOOKALIKE = "unknown look-alike"  # mistaken_for when what it took was no catalog object
 MISTAKE_RADIUS = 0.04  # m: a pick's perceived position this near a look-alike (and nearer it) took one for the other
 
 
@@ -60,6 +65,10 @@ class ObjectOutcome:
     views: int = 0  # camera looks the robot took for it
     grasp: dict | None = None  # {"axis", "approach"} of the last grasp it closed, or None
     mistaken_for: str | None = None  # a look-alike whose place a pick used instead of its own
+    believed_delivered: bool = False  # the robot's own belief (its set-down check, or the user asked)
+    believed_mistaken_for: str | None = None  # what the robot believes it took instead, or None
+    noticed: list[str] = field(default_factory=list)  # what the robot saw along the way
+    silent: bool = False  # not delivered, yet believed delivered
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -123,7 +132,7 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
     import pybullet as p
 
     if a.user_fetch:
-        return ObjectOutcome(a.item, True, user_fetch=True, reason=a.failed)
+        return ObjectOutcome(a.item, True, user_fetch=True, reason=a.failed, believed_delivered=True)
     if not a.graspable:  # the user was never asked to bring it (an agent's choice: breakfast_cli.env)
         return ObjectOutcome(a.item, False, me=True, reason=a.failed or "the user was not asked to bring it")
     frames = [t.frame for t in a.tries if t.frame is not None] or ([a.frame] if a.frame is not None else [])
@@ -145,6 +154,9 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
             if name in log[tag]["objects"]:
                 t = _in_base_frame(log[tag]["objects"][name][0], log[tag]["base"])
                 near[name] = math.hypot(q[0] - t[0], q[1] - t[1])
+        for name, xyz in log[tag].get("distractors", {}).items():
+            t = _in_base_frame(xyz, log[tag]["base"])
+            near[UNKNOWN_LOOKALIKE] = min(near.get(UNKNOWN_LOOKALIKE, math.inf), math.hypot(q[0] - t[0], q[1] - t[1]))
         best = min(near, key=near.get) if near else a.item
         if best != a.item and near[best] < MISTAKE_RADIUS:
             mistaken = best
@@ -163,7 +175,11 @@ def score_object(a, log, world, believed: dict) -> ObjectOutcome:
     delivered = at_slot and upright
     return ObjectOutcome(a.item, delivered, pe=pe, me=not delivered, ge=ge, pose_error_m=err, reason=a.failed,
                          attempts=a.attempts, perceived_error_m=first_err, recoveries=list(a.recoveries),
-                         views=int(getattr(a, "views", 0)), grasp=_grasp_doc(a), mistaken_for=mistaken)
+                         views=int(getattr(a, "views", 0)), grasp=_grasp_doc(a), mistaken_for=mistaken,
+                         believed_delivered=bool(getattr(a, "believed_delivered", False)),
+                         believed_mistaken_for=getattr(a, "believed_mistaken_for", None),
+                         noticed=list(getattr(a, "noticed", [])),
+                         silent=not delivered and bool(getattr(a, "believed_delivered", False)))
 
 
 def _grasp_doc(a) -> dict | None:

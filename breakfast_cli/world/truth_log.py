@@ -9,7 +9,8 @@ place).  Nothing flows back: the robot gets no return value and never sees this 
     log.after_step()       # each hardware step: which bodies the robot's links touch (contacts.py)
     log.contacts.summary(items) -> {"distractors", "other_objects", "knocked_over", "moved"}
     log["frame:3"] -> {"objects": {name: ((x, y, z), quat)}, "base": (x, y, yaw),
-                       "camera_eye": (x, y, z), "pads": {name: (left touches, right touches)}}
+                       "camera_eye": (x, y, z), "pads": {name: (left touches, right touches)},
+                       "distractors": {name: (x, y, z)}}   # what is no catalog object
 """
 
 from __future__ import annotations
@@ -40,8 +41,10 @@ class TruthLog:
                 if name is not None and cp[9] > 0.0:
                     pads.setdefault(name, [False, False])[side] = True
         eye, _, _ = self.body.true_camera_pose()
+        distractors = {name: tuple(p.getBasePositionAndOrientation(b, physicsClientId=c)[0])
+                       for name, b in getattr(self.world, "distractors", {}).items()}
         self.entries[tag] = {"objects": objects, "base": self.body.true_base_pose(), "camera_eye": tuple(eye),
-                             "pads": {n: tuple(v) for n, v in pads.items()}}
+                             "pads": {n: tuple(v) for n, v in pads.items()}, "distractors": distractors}
 
     def __getitem__(self, tag: str) -> dict:
         return self.entries[tag]
