@@ -115,6 +115,7 @@ class Looking:
         fused = FusedDetections()
         frames = {}
         self._lookviews = {}
+        self._side_views = {}  # view number -> the base pose on another side of the table it was taken from
         rivals = lookalikes(self.catalog, a.item)
         rejected = getattr(a, "_rejected", [])
         n = 0
@@ -193,14 +194,18 @@ class Looking:
                 self._say(f"look: could not drive to another view of {st.table}: {res.reason}")
                 continue
             places += 1
+            other_side = abs(math.remainder(pose[2] - table.approach[2], 2 * math.pi)) > 0.5
             ahead = (pose[0] + math.cos(pose[2]) * 0.95, pose[1] + math.sin(pose[2]) * 0.95, top)
             pan0, tilt0 = self.robot.head_angles_for(ahead)
-            self._say(f"look: from elsewhere along {st.table} ({pose[0]:.2f}, {pose[1]:.2f})")
+            self._say(f"look: from {'another side of' if other_side else 'elsewhere along'} {st.table} "
+                      f"({pose[0]:.2f}, {pose[1]:.2f})")
             for dp in BASE_VIEW_PANS:
                 self._check_budget(a)
                 self.robot.point_head(pan0 + dp, tilt0)
                 frame, dets = self._take_view(st, a, len(frames))
                 frames[len(frames)] = frame
+                if other_side:
+                    self._side_views[len(frames) - 1] = pose
                 fused.add(dets, len(frames) - 1)
                 if decided()[2]:
                     break
@@ -212,6 +217,8 @@ class Looking:
     def _chose(self, st, a, fused, frames, top, n, rivals) -> tuple[bool, str]:
         track, margin = fused.decide(a.item, rivals, exclude=getattr(a, "_rejected", []))
         view, seen = track.last_by_label[a.item]
+        # seen from another side of the table only: the pick docks on that side first
+        a._side = self._side_views.get(view) if all(v in self._side_views for v in track.views) else None
         d = copy.copy(seen)
         d.position = tuple(float(v) for v in track.position)  # the fused position
         # the view it came from is the look's last view, with the fused detection in it (an

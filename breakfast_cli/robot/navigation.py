@@ -196,14 +196,16 @@ class Navigator:
         self.grid = OccupancyGrid.from_scene(scene, resolution)
 
     # -- poses ------------------------------------------------------------------------
-    def work_pose(self, table: Table, target_xy, reach: float = 0.62):
-        """Base pose facing `table` (its approach yaw) with target_xy `reach` ahead, or nearer
-        the table when the edge stops the base first."""
-        yaw = table.approach[2]
+    def work_pose(self, table: Table, target_xy, reach: float = 0.62, approach=None):
+        """Base pose facing `table` (its approach yaw, or that of `approach`: a stage pose on
+        another of its sides, robot/views.side_approaches) with target_xy `reach` ahead, or
+        nearer the table when the edge stops the base first."""
+        approach = table.approach if approach is None else approach
+        yaw = approach[2]
         fx, fy = math.cos(yaw), math.sin(yaw)
         tx, ty = target_xy
         # slide along the approach line sideways to face the target, then forward
-        ax, ay = table.approach[0], table.approach[1]
+        ax, ay = approach[0], approach[1]
         lat = (tx - ax) * -fy + (ty - ay) * fx
         along = (tx - ax) * fx + (ty - ay) * fy
         # how far forward the base may go: until its edge is DOCK_CLEARANCE from the table

@@ -19,8 +19,8 @@ PICK_SHIFT = 0.22  # m along the table edge the base docks beside the object whe
 
 class Picking:
     # -- pick ------------------------------------------------------------------------------
-    def _dock_at(self, table, target_xy) -> tuple[bool, str]:
-        work, stage = self.nav.work_pose(table, target_xy)
+    def _dock_at(self, table, target_xy, approach=None) -> tuple[bool, str]:
+        work, stage = self.nav.work_pose(table, target_xy, approach=approach)
         res = self.nav.go_to(self.robot, stage)
         if not res.ok:
             return False, res.reason
@@ -38,14 +38,17 @@ class Picking:
         obj = self.catalog.get(a.item)
         tried = []
         res = None
-        shifts = self._pick_shifts(a, table, obj)
+        shifts = [(sh, None) for sh in self._pick_shifts(a, table, obj)]
+        side = getattr(a, "_side", None)
+        if side is not None:  # seen from another side of the table: dock there first
+            shifts = [(0.0, side)] + shifts[:2]
         near = lambda xyz: math.dist(xyz[:2], a.perceived[:2]) < NEIGHBOUR_RADIUS  # noqa: E731
-        for k, shift in enumerate(shifts):
+        for k, (shift, approach) in enumerate(shifts):
             if res is not None and not _map_blocked(res.reason):
                 break
             if k:
                 self._undock()
-            ok, why = self._dock_and_look(st, a, table, shift)
+            ok, why = self._dock_and_look(st, a, table, shift, approach)
             if not ok:
                 return False, why
             tried.append(shift)
@@ -62,7 +65,10 @@ class Picking:
             if res.grasp is not None:
                 a.grasp_axis, a.grasp_approach = grasp_axis(res.grasp), "top"
             self._say(f"pick {a.item}: {'ok' if res.ok else res.reason}"
-                      + (f" (fingers {res.width * 100:.1f} cm apart, {a.grasp_axis} grasp)" if res.ok else ""))
+                      + (f" (opened {res.grasp.opening * 100:.1f} cm, fingers {res.width * 100:.1f} cm apart, "
+                         f"{a.grasp_axis} grasp)" if res.ok and res.grasp.opening is not None else "")
+                      + (f" (fingers {res.width * 100:.1f} cm apart, {a.grasp_axis} grasp)"
+                         if res.ok and res.grasp.opening is None else ""))
             if res.ok or not _map_blocked(res.reason):
                 break
         if res is None:
@@ -122,16 +128,16 @@ class Picking:
             scored.append((sight_blocked(self.omap, e, target), shift))
         return [0.0] + [sh for _, sh in sorted(scored)]
 
-    def _dock_and_look(self, st: Step, a: ObjectReport, table, shift: float) -> tuple[bool, str]:
+    def _dock_and_look(self, st: Step, a: ObjectReport, table, shift: float, approach=None) -> tuple[bool, str]:
         """Dock in front of the perceived object (`shift` metres to one side of it along the
         table edge, so the arm reaches round what stands in front of it) and take the close
         look; something else caught there sends it back to look again, the object seen
         better elsewhere in the frame docks it there (three docks at most)."""
         for _ in range(3):
             if self._stage is None:
-                ax, ay, yaw = table.approach
+                ax, ay, yaw = table.approach if approach is None else approach
                 target = (a.perceived[0] - math.sin(yaw) * shift, a.perceived[1] + math.cos(yaw) * shift)
-                ok, why = self._dock_at(table, target)
+                ok, why = self._dock_at(table, target, approach)
                 if not ok:
                     return False, why
             seen = self._look_closer(a, table)

@@ -40,9 +40,34 @@ def lookalikes(catalog, item: str) -> list[str]:
     return catalog.lookalikes(item, LOOKALIKE_SIZE_TOL, LOOKALIKE_COLOUR_TOL)
 
 
+def side_approaches(table, nav) -> list[tuple[float, float, float]]:
+    """Stage poses facing the middle of each side of the table other than its approach side
+    (its back, its ends), at the approach pose's distance from that edge, kept only where the
+    base fits on the floor map: the sides a robot can look from (a side against a wall or
+    another table has none)."""
+    from breakfast_cli.robot.navigation import OccupancyGrid
+
+    ax, ay, yaw = table.approach
+    fx, fy = math.cos(yaw), math.sin(yaw)
+    # the table's half extents along the approach heading and across it
+    c, s_ = math.cos(yaw - table.yaw), math.sin(yaw - table.yaw)
+    half_along = abs(c) * table.size[0] / 2 + abs(s_) * table.size[1] / 2
+    half_across = abs(s_) * table.size[0] / 2 + abs(c) * table.size[1] / 2
+    gap = (table.center[0] - ax) * fx + (table.center[1] - ay) * fy - half_along  # approach pose to its edge
+    out = []
+    # back: beyond the far edge, facing back toward the approach side; ends: beyond either end
+    for ux, uy, half in ((fx, fy, half_along), (-fy, fx, half_across), (fy, -fx, half_across)):
+        d = half + gap
+        x, y = table.center[0] + ux * d, table.center[1] + uy * d
+        if OccupancyGrid.clearance_at(nav.scene, x, y) > nav.grid.inflate:
+            out.append((x, y, math.atan2(-uy, -ux)))
+    return out
+
+
 def base_view_candidates(table, nav) -> list[tuple[float, float, float]]:
-    """Stage poses (the table's approach distance and heading) slid along its edge, kept only
-    where the base fits on the floor map."""
+    """Stage poses (the table's approach distance and heading) slid along its edge, then the
+    middle of every other side it can reach (side_approaches), kept only where the base fits
+    on the floor map."""
     from breakfast_cli.robot.navigation import OccupancyGrid
 
     ax, ay, yaw = table.approach
@@ -52,7 +77,7 @@ def base_view_candidates(table, nav) -> list[tuple[float, float, float]]:
         x, y = ax - fy * d, ay + fx * d
         if OccupancyGrid.clearance_at(nav.scene, x, y) > nav.grid.inflate:
             out.append((x, y, yaw))
-    return out
+    return out + side_approaches(table, nav)
 
 
 def view_gain(omap, table, pose) -> float:

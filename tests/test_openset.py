@@ -1,0 +1,271 @@
+"""A robot that knows what it does not know (issue 32): open-set perception, identity by
+evidence, views from another side, openings sized to the object, and an honest self-report.
+
+Scenes are small and built for the test (breakfast_cli.world.layouts); detectors that hide or
+relabel what the real one sees stand in for what a camera can miss, so that each case is the
+one named, whatever the seed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from breakfast_cli.house.catalog import load_catalog
+from breakfast_cli.house.scene import load_scene
+from breakfast_cli.world.layouts import TABLES, fixed_layout, lookalike_layout, write_layout
+
+CATALOG = load_catalog()
+
+
+def _run(tmp_path, objects, distractors, items, seed=0, detect=None, tables=None):
+    from breakfast_cli.sessions.episode import run_setup
+
+    path = write_layout(fixed_layout(objects, distractors, tables), tmp_path / f"scene-{seed}.yaml")
+    scene = load_scene(path, CATALOG)
+    return run_setup(items, seed=seed, catalog=CATALOG, scene=scene, detect=detect)
+
+
+def _open_detector():
+    """The shipped detector with its open set on (it reports 'unknown')."""
+    from breakfast_cli.perception.detection import enable_open_set
+    from breakfast_cli.perception.detector import load_detector
+
+    det = load_detector(None, CATALOG)
+    assert enable_open_set(det.detect)
+    return det.detect
+
+
+def _at_dining(pose) -> bool:
+    return pose.t[0] < 0.0  # the dining table is at x = -2.5, the kitchen tables at x = 3
+
+
+# -- fast: the pieces ---------------------------------------------------------------------------
+def test_lookalike_appearances_of_training_and_test_share_no_hue_band_or_pattern():
+    import colorsys
+
+    from breakfast_cli.house.lookalikes import HELD_OUT_PATTERNS, HUE_BANDS, TRAIN_PATTERNS, lookalike_design
+
+    assert not set(TRAIN_PATTERNS) & set(HELD_OUT_PATTERNS)
+    rng = np.random.default_rng(0)
+    for held_out in (False, True):
+        for k in range(40):
+            d = lookalike_design(rng, CATALOG.get("milk"), f"oat_{k}", held_out)
+            assert d.name not in CATALOG and d.shape == "box"
+            assert all(abs(a - b) <= 0.1 * b + 1e-9 for a, b in zip(d.size, CATALOG.get("milk").size))
+            assert d.label.pattern in (HELD_OUT_PATTERNS if held_out else TRAIN_PATTERNS)
+            for rgb in (d.colour, d.label.colour, d.label.ink):
+                h, s, v = colorsys.rgb_to_hsv(*rgb)
+                if s > 0.2:  # a coloured (not neutral) print: its hue band tells the halves apart
+                    assert int(h * HUE_BANDS) % 2 == (1 if held_out else 0)
+
+
+def test_the_lookalike_layout_puts_lookalikes_beside_their_objects_and_some_at_the_back(tmp_path):
+    items = ("milk", "cup", "cereal", "honey", "apple")
+    backs = 0
+    for seed in range(4):
+        doc = lookalike_layout(seed, CATALOG, items)
+        assert doc == lookalike_layout(seed, CATALOG, items)
+        scene = load_scene(write_layout(doc, tmp_path / f"l{seed}.yaml"), CATALOG)  # loads: nothing overlaps
+        kinds = {d.name.rsplit("_", 1)[0]: d for d in scene.distractors.values()}
+        assert {"oat_drink", "mug", "muesli", "spread_jar"} <= set(kinds)
+        milk, oat = scene.objects["milk"], kinds["oat_drink"]
+        assert oat.table == milk.table and math.dist(oat.at, milk.at) < 0.16
+        assert oat.shape == "box" and abs(oat.size[2] - 0.2) <= 0.021
+        sx = TABLES[0]["size"][0] / 2
+        backs += sum(1 for p in scene.objects.values() if p.at[0] > sx / 3)
+    assert backs > 0
+
+
+def test_identity_needs_a_margin_over_any_competing_label_unknown_included():
+    from types import SimpleNamespace
+
+    from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections
+
+    det = lambda label, score, x: SimpleNamespace(label=label, score=score, box=(0, 0, 1, 1), position=(x, 0.0, 0.85))  # noqa: E731
+    fused = FusedDetections()
+    fused.add([det("milk", 0.56, 2.80)], 0)
+    fused.add([det("unknown", 0.6, 2.80)], 1)
+    track, margin = fused.decide("milk")
+    assert margin < DECIDE_MARGIN and FusedDetections.competitor(track, "milk") == "unknown"
+    fused.add([det("milk", 0.9, 2.95)], 2)  # the real milk, elsewhere, uncontested
+    track, margin = fused.decide("milk")
+    assert abs(track.position[0] - 2.95) < 1e-6 and margin == 1.0
+
+
+def test_the_detector_answers_unknown_only_when_asked_and_checks_width():
+    from breakfast_cli.perception.detection import UNKNOWN, enable_open_set
+    from breakfast_cli.perception.detector import load_detector
+
+    det = load_detector(None, CATALOG)
+    assert det.report_unknown is False and enable_open_set(det.detect) and det.report_unknown
+    assert not enable_open_set(lambda *a: [])  # a plain callable cannot
+    assert UNKNOWN not in CATALOG
+
+    class Seg:  # a 7 cm square top, and a 20 cm wide one
+        def __init__(self, w):
+            g = np.linspace(-w / 2, w / 2, 12)
+            xx, yy = np.meshgrid(g, g)
+            self.pts = np.stack([xx.ravel(), yy.ravel(), np.full(xx.size, 0.95)], 1)
+            self.heights = np.full(xx.size, 0.2)
+
+    assert det.width_fits("milk", Seg(0.07)) and not det.width_fits("milk", Seg(0.20))
+
+
+def test_pregrasp_opening_is_sized_to_the_object_within_the_stroke_and_the_sweep_uses_it():
+    from breakfast_cli.body.spec import GRIPPER_MAX
+    from breakfast_cli.robot.clearance import OPENING_MARGIN, grasp_candidates, grasp_obstruction
+    from breakfast_cli.robot.occupancy import ObstacleMap
+
+    honey = CATALOG.get("honey")
+    cands = grasp_candidates(honey, (3.0, -1.8, 0.81), None, 0.75, 0.0)
+    sized = [c for c in cands if c.opening < 2 * GRIPPER_MAX]
+    assert sized and all(abs(c.opening - (0.06 + 2 * OPENING_MARGIN)) < 1e-9 for c in sized)
+    assert all(c.opening <= 2 * GRIPPER_MAX for c in cands)
+    assert cands[0].opening < 2 * GRIPPER_MAX  # the sized opening is preferred
+    # a box of unknown yaw: its width across the fingers is unknown, fully open
+    assert all(c.opening == 2 * GRIPPER_MAX for c in grasp_candidates(CATALOG.get("milk"), (3.0, -1.8, 0.85),
+                                                                       None, 0.75, 0.0))
+    # obstacles where fully open fingers come down, clear of the sized ones
+    scene = load_scene(None, CATALOG)
+    omap = ObstacleMap(scene)
+    g = cands[0]
+    phi = g.psi + math.pi / 2
+    grid = omap.grids["kitchen-1"]
+    for side in (1, -1):
+        r = GRIPPER_MAX + 0.006  # where a fully open finger's centre comes down
+        x, y = g.grasp[0] + side * r * math.cos(phi), g.grasp[1] + side * r * math.sin(phi)
+        i = int((x - grid.origin[0]) / 0.01)
+        j = int((y - grid.origin[1]) / 0.01)
+        grid.logodds[i, j, :10] = 5.0  # a bottle's lower 10 cm: below the palm, where the fingers go
+        grid.seen[i, j] = True
+    wide = [c for c in cands if c.opening == 2 * GRIPPER_MAX and abs(c.psi - g.psi) < 1e-9][0]
+    assert grasp_obstruction(omap, wide) > 0 and grasp_obstruction(omap, g) == 0
+
+
+def test_silent_failures_count_what_it_believed_and_was_not():
+    from breakfast_cli.command_line.sim_reports import silent_failures
+
+    o = lambda delivered, silent, user=False: {"delivered": delivered, "silent": silent, "user_fetch": user}  # noqa: E731
+    runs = [[{"objects": [o(True, False), o(False, True), o(False, False), o(True, False, True)]}],
+            [{"objects": [o(False, True)]}]]
+    assert silent_failures(runs) == {"silent": 2, "failed_objects": 3, "share": round(2 / 3, 4)}
+    assert silent_failures([[{"objects": [o(True, False)]}]]) == {"silent": 0, "failed_objects": 0, "share": 0.0}
+
+
+# -- whole setups ----------------------------------------------------------------------------
+@pytest.mark.slow
+def test_an_unknown_lookalike_beside_the_object_is_not_fetched(tmp_path):
+    """An oat-drink carton of the milk's size beside the milk.  From afar (the scan's 320x240
+    frames) the detector takes it for the milk, and surer than the milk itself; the close look
+    at 640x480 sees a thing none of its objects: the robot passes it over, finds the milk and
+    never closes its fingers on the carton."""
+    pytest.importorskip("pybullet")
+    from breakfast_cli.perception.detection import UNKNOWN
+
+    base = _open_detector()
+    oat_at = (3.0 - 0.2, -1.8 + 0.12)
+
+    def far_sighted(rgb, depth, intr, pose):
+        dets = base(rgb, depth, intr, pose)
+        if rgb.shape[1] <= 320:
+            for d in dets:
+                if d.position is not None and math.dist(d.position[:2], oat_at) < 0.05:
+                    d.label, d.score = "milk", 0.99
+        else:
+            for d in dets:  # the close look: what stands at the carton's place is no catalog object
+                if d.position is not None and math.dist(d.position[:2], oat_at) < 0.05:
+                    d.label = UNKNOWN
+        return dets
+
+    oat = {"name": "oat_drink", "table": "kitchen-1", "at": [-0.2, 0.12], "shape": "box",
+           "size": [0.07, 0.07, 0.2], "colour": [0.93, 0.92, 0.88], "mass": 0.5,
+           "label": {"colour": [0.55, 0.75, 0.25], "pattern": "stripes", "ink": [0.2, 0.3, 0.1],
+                     "lid": [0.8, 0.8, 0.8]}}
+    r = _run(tmp_path, {"milk": ("kitchen-1", (-0.2, -0.1), 0.0)}, [oat], ["milk"], detect=far_sighted)
+    log = "\n".join(r.log)
+    milk = r.to_json()["objects"][0]
+    assert "that is an unknown look-alike, not the milk" in log, log
+    assert milk["delivered"] and milk["believed_delivered"] and milk["mistaken_for"] is None, log
+    assert r.to_json()["contacts"]["distractors"] == 0, log
+
+
+@pytest.mark.slow
+def test_a_hidden_object_is_found_from_another_side(tmp_path):
+    """A kitchen table in the open, the honey behind a long, tall box as seen from its approach
+    side and from along that side: the robot drives round to the table's back, sees it there,
+    and fetches it."""
+    pytest.importorskip("pybullet")
+    tables = [{"name": "kitchen-1", "role": "kitchen", "center": [2.0, -1.2], "size": [0.6, 1.2, 0.75], "yaw": 0.0,
+               "approach": [1.05, -1.2, 0.0]}, dict(TABLES[-1])]
+    wall = {"name": "long_box", "table": "kitchen-1", "at": [-0.02, 0.0], "shape": "box", "size": [0.12, 1.0, 0.32],
+            "colour": [0.5, 0.3, 0.2], "mass": 2.0}
+    r = _run(tmp_path, {"honey": ("kitchen-1", (0.2, -0.1), 0.0)}, [wall], ["honey"], tables=tables)
+    log = "\n".join(r.log)
+    o = r.to_json()["objects"][0]
+    assert "look: no honey in view 1" in log and "from another side of kitchen-1" in log, log
+    assert o["perceived_error_m"] is not None and not o["pe"], log
+
+
+@pytest.mark.slow
+def test_a_set_down_out_of_view_is_looked_for_and_reported_lost(tmp_path):
+    """After the set-down the camera never sees the milk on the dining table (a detector blind
+    to it there): the robot looks again from another head pose, searches the table, and
+    reports it lost instead of believing it laid."""
+    pytest.importorskip("pybullet")
+    base = _open_detector()
+
+    def blind_at_dining(rgb, depth, intr, pose):
+        dets = base(rgb, depth, intr, pose)
+        return [d for d in dets if not (d.label == "milk" and _at_dining(pose))]
+
+    r = _run(tmp_path, {"milk": ("kitchen-1", (-0.2, 0.0), 0.0)}, [], ["milk"], detect=blind_at_dining)
+    log = "\n".join(r.log)
+    milk = r.to_json()["objects"][0]
+    assert "check: the milk is not in view at its slot (view 1); looking again" in log, log
+    assert "check: the milk is not in view on the table" in log, log
+    assert "lost after the set-down" in milk["note"], log
+    assert not milk["believed_delivered"] and not milk["silent"], log
+
+
+@pytest.mark.slow
+def test_a_swap_it_cannot_resolve_is_reported_not_believed(tmp_path):
+    """What it sets down reads, on the dining table, as none of its objects: the robot cannot
+    tell that it holds the milk; its report says so and does not count it laid."""
+    pytest.importorskip("pybullet")
+    from breakfast_cli.perception.detection import UNKNOWN
+
+    base = _open_detector()
+
+    def doubtful_at_dining(rgb, depth, intr, pose):
+        dets = base(rgb, depth, intr, pose)
+        for d in dets:
+            if d.label == "milk" and _at_dining(pose):
+                d.label = UNKNOWN
+        return dets
+
+    r = _run(tmp_path, {"milk": ("kitchen-1", (-0.2, 0.0), 0.0)}, [], ["milk"], detect=doubtful_at_dining)
+    milk = r.to_json()["objects"][0]
+    assert milk["believed_mistaken_for"] == "unknown look-alike", r.log
+    assert "looks like an unknown look-alike, not the milk" in milk["note"], r.log
+    assert not milk["believed_delivered"] and not milk["silent"], r.log
+
+
+@pytest.mark.slow
+def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path):
+    """The honey with a bottle close on either side of every closing direction a fully open
+    hand could take, but room for fingers opened to its own width plus the margin: the robot
+    grasps it, touching neither bottle."""
+    pytest.importorskip("pybullet")
+    at = (-0.15, 0.0)
+    ring = [{"name": f"b{k}", "table": "kitchen-1", "at": [at[0] + 0.088 * math.cos(a), at[1] + 0.088 * math.sin(a)],
+             "shape": "cylinder", "size": [0.05, 0.05, 0.22], "colour": [0.2, 0.35, 0.15], "mass": 0.6}
+            for k, a in enumerate(np.linspace(0, 2 * math.pi, 6, endpoint=False))]
+    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, ring, ["honey"])
+    log = "\n".join(r.log)
+    o = r.to_json()["objects"][0]
+    assert o["delivered"], log
+    assert r.to_json()["contacts"]["distractors"] == 0, log
+    assert "opened 9.0 cm" in log, log
