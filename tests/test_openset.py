@@ -124,14 +124,15 @@ def test_pregrasp_opening_is_sized_to_the_object_within_the_stroke_and_the_sweep
     sized = [c for c in cands if c.opening < 2 * GRIPPER_MAX]
     assert sized and all(abs(c.opening - (0.06 + 2 * OPENING_MARGIN)) < 1e-9 for c in sized)
     assert all(c.opening <= 2 * GRIPPER_MAX for c in cands)
-    assert cands[0].opening < 2 * GRIPPER_MAX  # the sized opening is preferred
+    assert cands[0].opening == 2 * GRIPPER_MAX  # fully open first: the most slack where there is room
+    assert len(sized) == len(cands) // 2  # every closing direction both ways
     # a box of unknown yaw: its width across the fingers is unknown, fully open
     assert all(c.opening == 2 * GRIPPER_MAX for c in grasp_candidates(CATALOG.get("milk"), (3.0, -1.8, 0.85),
                                                                        None, 0.75, 0.0))
     # obstacles where fully open fingers come down, clear of the sized ones
     scene = load_scene(None, CATALOG)
     omap = ObstacleMap(scene)
-    g = cands[0]
+    g = sized[0]
     phi = g.psi + math.pi / 2
     grid = omap.grids["kitchen-1"]
     for side in (1, -1):
@@ -173,7 +174,7 @@ def test_an_unknown_lookalike_beside_the_object_is_not_fetched(tmp_path):
         if rgb.shape[1] <= 320:
             for d in dets:
                 if d.position is not None and math.dist(d.position[:2], oat_at) < 0.05:
-                    d.label, d.score = "milk", 0.99
+                    d.label, d.score = "milk", 1.0  # surer than any real detection
         else:
             for d in dets:  # the close look: what stands at the carton's place is no catalog object
                 if d.position is not None and math.dist(d.position[:2], oat_at) < 0.05:
@@ -187,7 +188,9 @@ def test_an_unknown_lookalike_beside_the_object_is_not_fetched(tmp_path):
     r = _run(tmp_path, {"milk": ("kitchen-1", (-0.2, -0.1), 0.0)}, [oat], ["milk"], detect=far_sighted)
     log = "\n".join(r.log)
     milk = r.to_json()["objects"][0]
-    assert "that is an unknown look-alike, not the milk" in log, log
+    # it passes the carton over: told at the close look, whether it saw the milk beside it then or not
+    assert ("that is an unknown look-alike, not the milk" in log
+            or "an unknown look-alike stands where it was thought" in log), log
     assert milk["delivered"] and milk["believed_delivered"] and milk["mistaken_for"] is None, log
     assert r.to_json()["contacts"]["distractors"] == 0, log
 
@@ -253,19 +256,32 @@ def test_a_swap_it_cannot_resolve_is_reported_not_believed(tmp_path):
     assert not milk["believed_delivered"] and not milk["silent"], r.log
 
 
+def _pen(at, inner=0.06, wall=0.02, height=0.10):
+    """Four low walls round `at` (table-local), `inner` from its centre to each wall's inner
+    face: lower than the palm, so only the fingers' opening decides."""
+    c, long_, short = inner + wall / 2, 2 * (inner + wall), 2 * (inner - 0.003)
+    walls = [((0, c), (long_, wall)), ((0, -c), (long_, wall)), ((c, 0), (wall, short)), ((-c, 0), (wall, short))]
+    return [{"name": f"wall{k}", "table": "kitchen-1", "at": [at[0] + dx, at[1] + dy], "shape": "box",
+             "size": [sx, sy, height], "colour": [0.45, 0.3, 0.2], "mass": 3.0}
+            for k, ((dx, dy), (sx, sy)) in enumerate(walls)]
+
+
 @pytest.mark.slow
-def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path):
-    """The honey with a bottle close on either side of every closing direction a fully open
-    hand could take, but room for fingers opened to its own width plus the margin: the robot
-    grasps it, touching neither bottle."""
+def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path, monkeypatch):
+    """The honey in a pen of low walls: a hand opened to the honey's width plus the margin
+    comes down between them, a fully open one would not.  The robot grasps it opened to 8 cm
+    without touching a wall; the same setup with openings forced to the full stroke finds no
+    free grasp (its clearance check uses the opening it will command)."""
     pytest.importorskip("pybullet")
+    from breakfast_cli.robot import clearance
+
     at = (-0.15, 0.0)
-    ring = [{"name": f"b{k}", "table": "kitchen-1", "at": [at[0] + 0.088 * math.cos(a), at[1] + 0.088 * math.sin(a)],
-             "shape": "cylinder", "size": [0.05, 0.05, 0.22], "colour": [0.2, 0.35, 0.15], "mass": 0.6}
-            for k, a in enumerate(np.linspace(0, 2 * math.pi, 6, endpoint=False))]
-    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, ring, ["honey"])
+    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, _pen(at), ["honey"])
     log = "\n".join(r.log)
     o = r.to_json()["objects"][0]
-    assert o["delivered"], log
+    assert "opened 8.0 cm" in log and o["delivered"], log
     assert r.to_json()["contacts"]["distractors"] == 0, log
-    assert "opened 9.0 cm" in log, log
+    monkeypatch.setattr(clearance, "OPENING_MARGIN", 0.05)  # every opening the full stroke
+    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, _pen(at), ["honey"])
+    o = r.to_json()["objects"][0]
+    assert not o["delivered"] and "no collision-free grasp of the honey" in o["note"], r.log

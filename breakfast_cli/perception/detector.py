@@ -45,6 +45,35 @@ WIDTH_TOL_M = 0.025
 UNKNOWN_MIN_HEIGHT = 0.03  # m: a segment this tall (not a crumb or a shadow) can be an unknown object
 
 
+def top_width(seg, whole: bool = False) -> float | None:
+    """The widest spread of a segment's top-surface points (`whole`: all its points, what it
+    covers of the table) along their principal axes (m), robust to a stray pixel (2nd to
+    98th percentile); None with too few points."""
+    if len(seg.pts) < 5:
+        return None
+    top = float(np.percentile(seg.heights, 97))
+    xy = seg.pts[:, :2] if whole else seg.pts[seg.heights > top - max(0.01, 0.1 * top), :2]
+    if len(xy) < 5:
+        return None
+    c = xy - xy.mean(axis=0)
+    _, _, vt = np.linalg.svd(c, full_matrices=False)
+    proj = c @ vt.T
+    return float((np.percentile(proj, 98, axis=0) - np.percentile(proj, 2, axis=0)).max())
+
+
+def footprint_limit(dims) -> float:
+    """The widest a catalog object's top can look from above: a box's diagonal (any yaw), a
+    round object's diameter, plus WIDTH_TOL_M."""
+    return (math.hypot(dims[0], dims[1]) if dims[0] != dims[1] else dims[0] * 1.05) + WIDTH_TOL_M
+
+
+def size_fits(dims, top: float | None, width: float | None) -> bool:
+    """A thing of measured top height and top width could be a catalog object of extents
+    `dims` (standing or lying; None: not measured, no objection)."""
+    tall = top is None or any(abs(top - d) <= max(HEIGHT_TOL_M, HEIGHT_TOL_FRAC * d) for d in dims)
+    return tall and (width is None or width <= footprint_limit(dims))
+
+
 def _view_frame(cam_t, pos):
     r = np.array([pos[0] - cam_t[0], pos[1] - cam_t[1]])
     r = r / max(np.linalg.norm(r), 1e-9)
@@ -114,19 +143,8 @@ class BuiltinDetector:
     def width_fits(self, label: str, seg) -> bool:
         """The segment's top surface is no wider than the catalog footprint allows (WIDTH_TOL_M)."""
         dims = self.extents.get(label)
-        if dims is None or len(seg.pts) < 5:
-            return True
-        top = float(np.percentile(seg.heights, 97))
-        xy = seg.pts[seg.heights > top - max(0.01, 0.1 * top), :2]
-        if len(xy) < 5:
-            return True
-        c = xy - xy.mean(axis=0)
-        # the spread along its principal axes, robust to a stray pixel (2nd to 98th percentile)
-        _, _, vt = np.linalg.svd(c, full_matrices=False)
-        proj = c @ vt.T
-        spread = np.percentile(proj, 98, axis=0) - np.percentile(proj, 2, axis=0)
-        limit = (math.hypot(dims[0], dims[1]) if dims[0] != dims[1] else dims[0] * 1.05) + WIDTH_TOL_M
-        return float(spread.max()) <= limit
+        width = top_width(seg)
+        return dims is None or width is None or width <= footprint_limit(dims)
 
     def classify(self, feats: np.ndarray):
         """(class index, score) per row: the forest's majority vote and its share of the trees."""
@@ -186,8 +204,12 @@ class BuiltinDetector:
             if not fits:  # f[0]: the segment's top height
                 if self.report_unknown and float(f[0]) >= UNKNOWN_MIN_HEIGHT:
                     # none of mine: as sure as the forest's background vote, or (a size that
-                    # rules its class out) as sure as its vote for that class
-                    dets.append(Detection(UNKNOWN, float(s), seg.box, tuple(float(v) for v in pos)))
+                    # rules its class out) as sure as its vote for that class.  Its measured
+                    # size goes with it (plain attributes, not reported fields): a robot weighs
+                    # it only against objects of that size (two things touching read as one)
+                    d = Detection(UNKNOWN, float(s), seg.box, tuple(float(v) for v in pos))
+                    d.top_height, d.top_width = float(f[0]), top_width(seg, whole=True)
+                    dets.append(d)
                 continue
             groups.setdefault(label, []).append([seg, float(s), pos])
         for label, parts in groups.items():

@@ -7,10 +7,10 @@ voxel grown by the map's clearance (breakfast_cli.robot.occupancy.INFLATE).  A h
 volume hangs from the TCP the same way.
 
 Grasp candidates for a top-down grasp: each pair of a box's faces the open hand spans, a
-round object's closing directions every 30 degrees, each with its pre-grasp opening sized to
-the object (pregrasp_opening: its width across the fingers plus OPENING_MARGIN a side, within
-the gripper's stroke), and, where that opening is less than the full stroke, the same grasp
-fully open after it; each is scored by the obstacle voxels
+round object's closing directions every 30 degrees, each fully open, then the same grasps
+with the pre-grasp opening sized to the object (pregrasp_opening: its width across the
+fingers plus OPENING_MARGIN a side, within the gripper's stroke) where that is narrower; each
+is scored by the obstacle voxels
 inside the volumes its fingers and palm sweep from the pre-grasp down to the grasp.  The
 robot takes the first free one in order of preference (least wrist twist first) and says so
 when none is free.
@@ -43,11 +43,12 @@ PALM_HALF = (0.075, 0.025, 0.025)  # gripper_link: half along the closing axis, 
 PAD_ABOVE_TCP = 0.035
 PAD_BELOW_TCP = 0.025
 PALM_ABOVE_TCP = 0.035  # the palm's lower face is this far above the TCP
-# m a side between the object and each open finger at the pre-grasp: the close look's position
-# error (about 1 cm in the tidy household's runs, `perceived_error_m`) plus half a centimetre
-# for a box's estimated yaw.  A finger that still meets the object on the way down stops the
+# m a side between the object and each finger of a narrower pre-grasp: the close look's p95
+# position error at 640x480 (1.1 cm, docs/perception.md's `perception eval`).  A narrower
+# opening is a fallback for where a fully open hand has no room: it leaves less slack for an
+# error in the estimate, and a finger that still meets the object on the way down stops the
 # descent (robot.pushed_open_fingers), as with a full opening.
-OPENING_MARGIN = 0.015
+OPENING_MARGIN = 0.01
 
 
 def pregrasp_opening(obj, g) -> float:
@@ -208,19 +209,18 @@ def grasp_candidates(obj, xyz, yaw, table_z: float, base_yaw: float) -> list:
             phi = g.psi + math.pi / 2  # the closing direction
             g.width = _box_width(obj, yaw, phi, base_yaw)
         out.append(g)
-    sized = []
+    # fully open first (the most slack for an error in the estimate), then the same grasps
+    # with the opening sized to the object, where that is narrower than the stroke
+    narrow = []
     for g in out:
         g.yaw_known = yaw is not None or obj.shape != "box"
-        g.opening = pregrasp_opening(obj, g)
-        sized.append(g)
-    # the same grasps fully open after the sized ones (when the fingers have room for that)
-    wide = []
-    for g in sized:
-        if g.opening < 2 * GRIPPER_MAX - 1e-6:
-            w = copy.copy(g)
-            w.opening = 2 * GRIPPER_MAX
-            wide.append(w)
-    return sized + wide
+        g.opening = 2 * GRIPPER_MAX
+        w = pregrasp_opening(obj, g)
+        if w < 2 * GRIPPER_MAX - 1e-6:
+            n = copy.copy(g)
+            n.opening = w
+            narrow.append(n)
+    return out + narrow
 
 
 def _keep_untwisted(psi: float, base_yaw: float) -> float:

@@ -344,7 +344,9 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
         # on a tie); a voxel or two at the edge of a sweep is within the map's 1 cm resolution
         counts = [grasp_obstruction(omap, c) for c in cands]
         room = [grasp_obstruction(omap, c, ROOM_PAD) for c in cands]  # fewer: more room round the fingers
-        order = sorted(range(len(cands)), key=lambda i: (counts[i], room[i], i))
+        # fully open before narrower (more slack for the estimate's error), then as before
+        full = [c.opening is None or c.opening >= 2 * GRIPPER_MAX - 1e-6 for c in cands]
+        order = sorted(range(len(cands)), key=lambda i: (counts[i] > SWEEP_TOLERANCE, not full[i], counts[i], room[i], i))
         blocked = sum(1 for c in counts if c > SWEEP_TOLERANCE)
         cands = [cands[i] for i in order if counts[i] <= SWEEP_TOLERANCE] or cands[:1]
     for cand in cands:

@@ -96,7 +96,9 @@ class Looking:
         with it at the same place, look again from other base poses (next-best views), fusing
         what every view detected.  Bounded: MAX_LOOKS head poses here, MAX_BASE_VIEWS places
         of BASE_VIEW_PANS head poses each, and the object's time budget."""
-        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, lookalikes  # noqa: F401
+        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, competes, lookalikes
+
+        obj = self.catalog.get(a.item)
 
         table = self.scene.tables[st.table]
         top = table.size[2]
@@ -130,7 +132,7 @@ class Looking:
             self.robot.point_head(pan, tilt)
             frame, dets = self._take_view(st, a, n)
             frames[n] = frame
-            fused.add(dets, n)
+            fused.add([d for d in dets if competes(d, obj)], n)
             n += 1
             if decided()[2]:
                 return self._chose(st, a, fused, frames, top, n, rivals)
@@ -175,7 +177,9 @@ class Looking:
     def _look_from_elsewhere(self, st, a, table, fused, frames, decided, n) -> int:
         """Drive to the next-best base poses along the table and look from each; returns how
         many places it looked from."""
-        from breakfast_cli.robot.views import base_view_candidates, next_best_view
+        from breakfast_cli.robot.views import base_view_candidates, competes, next_best_view
+
+        obj = self.catalog.get(a.item)
 
         visited = [self.robot.base_pose()]
         cands = base_view_candidates(table, self.nav)
@@ -206,7 +210,7 @@ class Looking:
                 frames[len(frames)] = frame
                 if other_side:
                     self._side_views[len(frames) - 1] = pose
-                fused.add(dets, len(frames) - 1)
+                fused.add([d for d in dets if competes(d, obj)], len(frames) - 1)
                 if decided()[2]:
                     break
             self.costs["base_view_sim_s"] += self.robot.sim_time - s0
@@ -263,13 +267,14 @@ class Looking:
         or "rejected" when something else (a look-alike, catalog or not: "unknown") outscores
         it at the place it was thought to be, and it is seen nowhere else (that place is then
         passed over, and it looks again)."""
-        from breakfast_cli.robot.views import FUSE_RADIUS
+        from breakfast_cli.robot.views import FUSE_RADIUS, competes
 
+        obj = self.catalog.get(a.item)
         self.robot.look_at(a.perceived)
         st = Step("look", object=a.item, table=table.name)
         frame, dets = self._take_view(st, a, 99, mode="vga")
         rejected = getattr(a, "_rejected", [])
-        placed = [d for d in dets if d.position is not None]
+        placed = [d for d in dets if d.position is not None and competes(d, obj)]
 
         def contest(at):
             """(best detection of the object, best competitor) within FUSE_RADIUS of `at`."""
@@ -302,10 +307,18 @@ class Looking:
         self._seen_close = True
         a.believed_mistaken_for = None  # the object itself, seen: no longer a mistake it fears
         moved = math.dist(best.position[:2], a.perceived[:2]) > REFINE_RADIUS
+        was = a.perceived
         self.use_detection(a, frame, best, table.size[2])
         if moved:
+            me0, other0 = contest(was)
+            there = ""
+            if other0 is not None and (me0 is None or other0.score - me0.score > CLOSE_MARGIN):
+                a._rejected = rejected + [was]  # never that place again
+                self.lookalike_catches += 1
+                there = (f"; {'an unknown look-alike' if other0.label == UNKNOWN else 'the ' + other0.label} "
+                         f"stands where it was thought")
             self._say(f"look closer: the {a.item} is at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}) "
-                      f"(score {best.score:.2f}), not where it was thought; docking there")
+                      f"(score {best.score:.2f}), not where it was thought{there}; docking there")
             return "moved"
         self._say(f"look closer: {a.item} at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, {a.perceived[2]:.3f})")
         return "ok"

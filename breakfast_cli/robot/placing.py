@@ -79,7 +79,7 @@ class Placing:
         pose, then over the whole table; (False, why) when it is nowhere to be seen (lost), when
         what stands at the slot looks like something else (a swap it cannot resolve), or when
         it was seen bad and there is no recovery.  (True, "") when seen upright at its slot."""
-        from breakfast_cli.robot.views import FUSE_RADIUS
+        from breakfast_cli.robot.views import FUSE_RADIUS, competes
 
         obj = self.catalog.get(a.item)
         top = table.size[2]
@@ -91,7 +91,7 @@ class Placing:
             self.robot.point_head(pan, tilt)
             frame, dets = self._take_view(st, a, 98, mode=mode)
             n += 1
-            placed = [d for d in dets if d.position is not None]
+            placed = [d for d in dets if d.position is not None and competes(d, obj)]
             at_slot = [d for d in placed if math.dist(d.position[:2], slot_xy) < FUSE_RADIUS + SLOT_TOL]
             mine = [d for d in placed if d.label == a.item]
             rival = max((d for d in at_slot if d.label != a.item), key=lambda d: d.score, default=None)

@@ -35,6 +35,19 @@ LOOKALIKE_COLOUR_TOL = 0.2  # ... and colour (RGB distance, 0-1 units) look alik
 DECIDE_MARGIN = 0.30  # the wanted label's share of the votes must beat a look-alike's by this
 
 
+def competes(d, obj) -> bool:
+    """Whether detection `d` may stand for catalog object `obj` or compete with it: any
+    catalog label does; an "unknown" one (none of the detector's objects) only when its
+    measured size fits `obj` (a look-alike of its size and shape, not two things touching
+    that read as one wide blob)."""
+    from breakfast_cli.perception.detection import UNKNOWN
+    from breakfast_cli.perception.detector import size_fits
+
+    if d.label != UNKNOWN:
+        return True
+    return size_fits(obj.size, getattr(d, "top_height", None), getattr(d, "top_width", None))
+
+
 def lookalikes(catalog, item: str) -> list[str]:
     """Catalog objects of the same shape, size and colour as `item` (what a detector confuses with it)."""
     return catalog.lookalikes(item, LOOKALIKE_SIZE_TOL, LOOKALIKE_COLOUR_TOL)
