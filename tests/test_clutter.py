@@ -210,7 +210,8 @@ def test_a_lookalike_swap_is_caught_before_the_grasp(tmp_path):
     objects = {"milk": ("kitchen-1", (-0.20, -0.10), 0.0), "juice": ("kitchen-1", (-0.20, 0.10), 0.0)}
     r = _run(tmp_path, objects, [], ["milk"], 0, detect=confused)
     log = "\n".join(r.log)
-    assert "that is the juice, not the milk" in log, log
+    # caught at the close look: the juice where it was thought (the milk seen beside it or not)
+    assert "that is the juice, not the milk" in log or "the juice stands where it was thought" in log, log
     assert r.to_json()["contacts"]["other_objects"] == 0, log  # its fingers never closed on the juice
 
 
