@@ -56,7 +56,7 @@ def test_lookalike_appearances_of_training_and_test_share_no_hue_band_or_pattern
             assert d.name not in CATALOG and d.shape == "box"
             assert all(abs(a - b) <= 0.1 * b + 1e-9 for a, b in zip(d.size, CATALOG.get("milk").size))
             assert d.label.pattern in (HELD_OUT_PATTERNS if held_out else TRAIN_PATTERNS)
-            for rgb in (d.colour, d.label.colour, d.label.ink):
+            for rgb in (d.label.colour, d.label.ink):  # the print (a brand keeps the body's colour)
                 h, s, v = colorsys.rgb_to_hsv(*rgb)
                 if s > 0.2:  # a coloured (not neutral) print: its hue band tells the halves apart
                     assert int(h * HUE_BANDS) % 2 == (1 if held_out else 0)

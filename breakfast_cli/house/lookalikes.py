@@ -4,12 +4,14 @@ milk's carton, a mug of the cup's size, a muesli box beside the cereal, jars of 
     obj = lookalike_design(rng, catalog.get("milk"), "oat_drink_0", held_out=False)
 
 A design takes a catalog object's shape and (within SIZE_JITTER) its size, and a fresh
-appearance: body and print colours, label style, pattern, lid.  Appearances come in two
+appearance: body and print colours, label style, pattern, lid; half of them (BRAND_SHARE)
+are another brand of the same thing, keeping the object's body colour and label style.  Appearances come in two
 disjoint halves so that a detector can be trained on one and tested on the other:
 
-- colours: hues in HUE_BANDS bands round the colour wheel, the even bands for training
-  (`held_out=False`), the odd bands held out; near-neutral colours (white, grey, black: what
-  cartons, mugs and lids mostly are) in both halves, their hue does not tell them apart;
+- print colours: hues in HUE_BANDS bands round the colour wheel, the even bands for
+  training (`held_out=False`), the odd bands held out; near-neutral colours (white, grey,
+  black: what cartons, mugs and lids mostly are) in both halves, their hue does not tell them
+  apart; a brand's body colour is the object's own in both;
 - patterns: TRAIN_PATTERNS and HELD_OUT_PATTERNS share none.
 
 A design is redrawn while its print is too close to the catalog object's own (the same
@@ -31,6 +33,7 @@ HELD_OUT_PATTERNS = ("checks", "waves", "speckle")
 SIZE_JITTER = 0.10  # each extent within +-10 % of the catalog object's (inside the detector's height check)
 COPY_TOL = 0.3  # RGB distance under which a same-pattern print counts as the object's own
 NEUTRAL_SHARE = 0.4
+BRAND_SHARE = 0.5  # look-alikes that keep the object's body colour and label style (another brand)
 MAX_DRAWS = 20
 # the kinds a layout asks for by name: (what it is, the catalog object it resembles)
 KINDS = (("oat_drink", "milk"), ("mug", "cup"), ("muesli", "cereal"), ("spread_jar", "honey"),
@@ -47,6 +50,11 @@ def _colour(rng, held_out: bool) -> tuple[float, float, float]:
     return tuple(round(c, 3) for c in colorsys.hsv_to_rgb(h, s, v))
 
 
+def _near(rng, rgb, spread: float = 0.06) -> tuple[float, float, float]:
+    """A colour within `spread` of `rgb` per channel (another batch of the same carton)."""
+    return tuple(round(float(min(1.0, max(0.0, c + rng.uniform(-spread, spread)))), 3) for c in rgb)
+
+
 def _is_copy(label: Label | None, colour, of: CatalogObject) -> bool:
     if of.label is None:
         return label is None and math.dist(colour, of.colour) < COPY_TOL
@@ -60,11 +68,15 @@ def lookalike_design(rng, of: CatalogObject, name: str, held_out: bool) -> Catal
     if of.shape in ("cylinder", "hollow_cylinder", "sphere"):
         size = (size[0], size[0], size[2] if of.shape != "sphere" else size[0])
     patterns = HELD_OUT_PATTERNS if held_out else TRAIN_PATTERNS
+    # half of them are another brand of the same thing: its body colour and label style, a
+    # print of their own (an oat drink in the milk's white carton); the others anything
+    brand = rng.random() < BRAND_SHARE
     for _ in range(MAX_DRAWS):
-        colour = _colour(rng, held_out)
+        colour = _near(rng, of.colour) if brand else _colour(rng, held_out)
         label = None
         if of.shape in ("box", "cylinder"):
-            label = Label(_colour(rng, held_out), str(rng.choice(LABEL_STYLES)), _colour(rng, held_out),
+            style = of.label.style if brand and of.label is not None else str(rng.choice(LABEL_STYLES))
+            label = Label(_colour(rng, held_out), style, _colour(rng, held_out),
                           str(rng.choice(patterns)), _colour(rng, held_out) if of.label and of.label.lid else None,
                           bool(rng.random() < 0.8))
         if not _is_copy(label, colour, of):

@@ -6,8 +6,9 @@
     report = evaluate(world, detector, 200, 0, lookalikes="held_out")  # arrangements among look-alikes
                                                                       # of appearances never trained on
 
-Training alternates arrangements (3-8 objects apart, 0-2 clutter primitives) with crowded
-ones (6-12 objects millimetres apart, up to the edge, among random decoys that the
+Training alternates arrangements (3-8 objects apart, 0-2 clutter primitives; every other
+one with 1-3 generated look-alikes, house/lookalikes.py's training half, beside the objects
+they resemble) with crowded ones (6-12 objects millimetres apart, up to the edge, among random decoys that the
 "background" class learns to reject; synthetic/decoys.py).
 
 Scoring: a detection is a true positive when an unmatched ground-truth object of its label
@@ -66,14 +67,19 @@ def _label_segments(cut, cap, body_to_name):
     return labels, truth_pos
 
 
-def collect(world, seeds, clutter: bool, progress=None, crowded_every: int = 0, pool=None):
+def collect(world, seeds, clutter: bool, progress=None, crowded_every: int = 0, pool=None,
+            lookalikes_every: int = 0, lookalikes=None):
     """Features, labels, lifted and true positions, camera positions over captures
-    (every `crowded_every`-th capture a crowded one among decoys from `pool`)."""
+    (every `crowded_every`-th capture a crowded one among decoys from `pool`; of the others,
+    every `lookalikes_every`-th one with look-alikes from `lookalikes` beside the objects they
+    resemble, synthetic/decoys.lookalike_pool)."""
     body_to_name = {b: n for n, b in world.bodies.items()}
     X, y, lifted, truth, cams = [], [], [], [], []
     for i, s in enumerate(seeds):
         crowded = bool(crowded_every) and i % crowded_every == crowded_every - 1
-        cap = make_capture(world, s, clutter=clutter, crowded=crowded, pool=pool)
+        alike = (lookalikes if lookalikes is not None and not crowded and lookalikes_every
+                 and (i // max(1, crowded_every)) % lookalikes_every == 0 else None)
+        cap = make_capture(world, s, clutter=clutter, crowded=crowded, pool=pool, lookalikes=alike)
         f = cap.frame
         cut, feats, lift = segment_features(f.rgb, f.depth, f.intrinsics, f.pose)
         labels, tpos = _label_segments(cut, cap, body_to_name)
@@ -106,11 +112,14 @@ def fit_forest(X, y_idx, seed: int, trees: int = 120):
 
 def train(world, images: int, seed: int = 0, progress=None, model_dir=MODEL_DIR, save: bool = True) -> dict:
     t0 = time.perf_counter()
-    from breakfast_cli.synthetic.decoys import DecoyPool
+    from breakfast_cli.synthetic.decoys import DecoyPool, lookalike_pool
 
     seeds = [train_seed(seed, i) for i in range(images)]
     pool = DecoyPool(world.client, seed, catalog=world.catalog)  # random decoys and look-alikes (training half)
-    X, y, lifted, truth, cams = collect(world, seeds, clutter=True, progress=progress, crowded_every=2, pool=pool)
+    # every other plain arrangement has look-alikes (training half) beside what they resemble
+    alike = lookalike_pool(world.client, world.catalog, 2 * seed, held_out=False)
+    X, y, lifted, truth, cams = collect(world, seeds, clutter=True, progress=progress, crowded_every=2, pool=pool,
+                                        lookalikes_every=2, lookalikes=alike)
     classes = list(world.catalog.names) + [BACKGROUND]
     present = sorted(set(y), key=classes.index)
     if len(present) < 2:
@@ -131,7 +140,8 @@ def train(world, images: int, seed: int = 0, progress=None, model_dir=MODEL_DIR,
     counts = {c: tally[c] for c in classes if tally[c]}
     meta = {"trained_on": {"images": images, "seed": seed, "seeds": "even", "crowded": "every 2nd",
                            "decoy_designs": len(pool),
-                           "lookalike_designs": "training half (house/lookalikes.py)", "segments": len(y), "per_class": counts}}
+                           "lookalike_designs": "training half (house/lookalikes.py)",
+                           "lookalike_arrangements": "every 2nd plain one", "segments": len(y), "per_class": counts}}
     if save:
         save_model(forest, classes, offsets, meta, model_dir)
     det = BuiltinDetector(forest, classes, offsets, meta)

@@ -85,6 +85,13 @@ def print_outcome(outcome: dict) -> None:
         table.add_row(o["item"], result, mark(o["pe"]), mark(o["me"]), mark(o["ge"]), cm(o.get("pose_error_m")),
                       cm(o.get("perceived_error_m")), tries)
     out.print(table)
+    own = [o for o in outcome["objects"] if not o["user_fetch"] and "believed_delivered" in o]
+    if own and not believed:
+        thinks = [o["item"] for o in own if o["believed_delivered"]]
+        silent = [o["item"] for o in own if o.get("silent")]
+        out.print(f"its own report: it believes it laid {len(thinks)} of {len(own)}"
+                  + (f" ({', '.join(thinks)})" if thinks and len(thinks) < len(own) else "")
+                  + (f"; [red]wrongly for {', '.join(silent)}[/red]" if silent else ""))
     r = outcome.get("robot")
     if r and "localisation_error_m" in r:
         loc = r["localisation_error_m"]
