@@ -55,9 +55,7 @@ class Placing:
         retreat(self.robot, self.ps, self.rng, omap=self.omap, arm=self.arm)
         ok, why = self._verify_set_down(a, table, slot_xy)
         self._undock()
-        if not ok:
-            self.placed.pop(a.item, None)
-            self.ps.remove(a.item)
+        if not ok:  # (where it let go stays its best guess of where the object stands: an obstacle)
             return False, why
         a.believed_delivered = True
         return True, ""
