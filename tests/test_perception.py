@@ -104,6 +104,15 @@ def test_train_and_eval_json_contract(run, tmp_path):
     # the look-alikes (same shape and size in the catalog) and how often one was taken for the other
     assert {"milk->juice", "juice->milk", "honey->jam", "jam->honey"} <= set(cluttered["lookalike_confusion"])
     assert all(isinstance(v, int) and v >= 0 for v in cluttered["lookalike_confusion"].values())
+    # the confusion matrix with unknown: distractors are the "unknown" row, every cell a count
+    conf = cluttered["confusion"]
+    assert "unknown" in conf and set(conf) <= set(CATALOG.names) | {"unknown"}
+    assert all(c in CATALOG.names or c in ("unknown", "missed") for row in conf.values() for c in row)
+    assert sum(conf["unknown"].values()) == dis["seen"]
+    # generated look-alikes among the arrangements, held out of training
+    held = run.json("perception", "eval", "--images", "3", "--seed", "3", "--model-dir", model, "--lookalikes", "held-out")
+    assert held["lookalikes"] == "held_out" and sum(held["confusion"].get("unknown", {}).values()) > 0
+    assert "use held-out or training" in run("perception", "eval", "--lookalikes", "half", code=2).stderr
 
 
 def test_capture_writes_annotated_rgb_depth_and_json(run, tmp_path):
