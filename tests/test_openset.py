@@ -33,9 +33,9 @@ def _open_detector():
     from breakfast_cli.perception.detection import enable_open_set
     from breakfast_cli.perception.detector import load_detector
 
-    det = load_detector(None, CATALOG)
-    assert enable_open_set(det.detect)
-    return det.detect
+    detect, ok = enable_open_set(load_detector(None, CATALOG).detect)
+    assert ok
+    return detect
 
 
 def _at_dining(pose) -> bool:
@@ -100,9 +100,23 @@ def test_the_detector_answers_unknown_only_when_asked_and_checks_width():
     from breakfast_cli.perception.detector import load_detector
 
     det = load_detector(None, CATALOG)
-    assert det.report_unknown is False and enable_open_set(det.detect) and det.report_unknown
-    assert not enable_open_set(lambda *a: [])  # a plain callable cannot
+    detect, ok = enable_open_set(det.detect)
+    assert ok and det.report_unknown is False  # the detector itself left alone (a cache shares it)
+    plain = lambda *a: []  # noqa: E731
+    assert enable_open_set(plain) == (plain, False)  # a plain callable cannot
     assert UNKNOWN not in CATALOG
+    # a frame of the tidy household: the open-set answers are the closed ones plus unknowns
+    from breakfast_cli.world.world import open_world
+    from breakfast_cli.synthetic.dataset import household_capture
+
+    pytest.importorskip("pybullet")
+    scene = load_scene(None, CATALOG)
+    with open_world(scene, CATALOG, seed=0, settle=0) as world:
+        f = household_capture(world, 3, labels=False).frame
+    closed = det.detect(f.rgb, f.depth, f.intrinsics, f.pose)
+    opened = detect(f.rgb, f.depth, f.intrinsics, f.pose)
+    assert UNKNOWN not in {d.label for d in closed}
+    assert [d.as_dict() for d in opened if d.label != UNKNOWN] == [d.as_dict() for d in closed]
 
     class Seg:  # a 7 cm square top, and a 20 cm wide one
         def __init__(self, w):

@@ -35,15 +35,21 @@ class Detection:
         return d
 
 
-def enable_open_set(detect) -> bool:
-    """Ask the detector behind `detect` (a detector or its bound `detect`) to report what it
-    takes for none of its objects as UNKNOWN detections, so that a robot can weigh a catalog
-    label against them.  False when it cannot (a YOLO knows only its classes)."""
-    owner = getattr(detect, "__self__", detect)
-    if not hasattr(owner, "report_unknown"):
-        return False
-    owner.report_unknown = True
-    return True
+def enable_open_set(detect):
+    """(the detect callable asking for "none of mine" answers, whether it can): for a
+    detector that can answer so (its `detect` takes `open_set`), what it takes for none of
+    its objects comes back as UNKNOWN detections, so that a robot can weigh a catalog label
+    against them; anything else (a YOLO knows only its classes, a wrapper its own mind) is
+    handed back as it is.  The detector itself is left alone: a cached detector shared with
+    teaching keeps answering only with its catalog."""
+    import functools
+
+    owner = getattr(detect, "__self__", None)
+    if owner is None and hasattr(detect, "report_unknown"):
+        owner = detect
+    if owner is None or not hasattr(owner, "report_unknown"):
+        return detect, False
+    return functools.partial(owner.detect, open_set=True), True
 
 
 def nms(dets: list[Detection]) -> list[Detection]:

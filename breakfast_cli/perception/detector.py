@@ -127,8 +127,9 @@ class BuiltinDetector:
         self.keep_truncated = False
         self.sizes: dict[str, float] = {}  # longest footprint side per class (from the catalog)
         self.extents: dict[str, tuple[float, float, float]] = {}  # catalog extents per class
-        # open set (perception.detection.enable_open_set): segments it takes for none of its
-        # objects, or whose size rules out the class it voted for, are reported as UNKNOWN
+        # open set (detect(..., open_set=True), perception.detection.enable_open_set): segments
+        # it takes for none of its objects, or whose size rules out the class it voted for, are
+        # reported as UNKNOWN; off by default (teaching wants catalog names only)
         self.report_unknown = False
 
     def set_catalog(self, catalog) -> None:
@@ -187,7 +188,10 @@ class BuiltinDetector:
             merged.append((seg, max(g[1] for g in group), lift(seg, table_z, top_height(seg))))
         return merged
 
-    def detect(self, rgb, depth, intr, pose) -> list[Detection]:
+    def detect(self, rgb, depth, intr, pose, open_set: bool | None = None) -> list[Detection]:
+        """Detections of one RGB-D frame; `open_set` (default: `report_unknown`) also reports
+        what it takes for none of its objects as UNKNOWN."""
+        report_unknown = self.report_unknown if open_set is None else bool(open_set)
         check_image(rgb, depth)
         if depth is None:
             raise BreakfastError("the built-in detector needs a depth image (--depth)")
@@ -202,7 +206,7 @@ class BuiltinDetector:
                 continue
             fits = label != BACKGROUND and self.height_fits(label, float(f[0])) and self.width_fits(label, seg)
             if not fits:  # f[0]: the segment's top height
-                if self.report_unknown and float(f[0]) >= UNKNOWN_MIN_HEIGHT:
+                if report_unknown and float(f[0]) >= UNKNOWN_MIN_HEIGHT:
                     # none of mine: as sure as the forest's background vote, or (a size that
                     # rules its class out) as sure as its vote for that class.  Its measured
                     # size goes with it (plain attributes, not reported fields): a robot weighs

@@ -101,7 +101,7 @@ class Executor(Looking, Picking, Placing, Recovery):
         # a detector that can answer "none of mine" does so: identity is weighed against it
         from breakfast_cli.perception.detection import enable_open_set
 
-        self.open_set = enable_open_set(detect)
+        self.detect, self.open_set = enable_open_set(detect)
         self.localiser = localiser
         self.nav = Navigator(scene)
         self.ps = PlanningScene(self.robot.client, self.robot.model.static)

@@ -195,8 +195,7 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
     # the evaluation's look-alikes come from a seed of their own (odd: never a training pool's)
     alike = None if lookalikes is None else lookalike_pool(world.client, world.catalog, 2 * seed + 1,
                                                             held_out=lookalikes == "held_out")
-    was_open = getattr(detector, "report_unknown", None)
-    enable_open_set(detector)
+    detect, _ = enable_open_set(detector.detect)
     matrix: dict[str, dict[str, int]] = {}
     intrinsics = intrinsics or FETCH_HEAD
     names = world.catalog.names
@@ -216,7 +215,7 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
         truncated += sum(1 for t in cap.truth if t.truncated and t.visible_px > 0)
         f = cap.frame
         t0 = time.perf_counter()
-        dets = detector.detect(f.rgb, f.depth, f.intrinsics, f.pose)
+        dets = detect(f.rgb, f.depth, f.intrinsics, f.pose)
         det_ms.append((time.perf_counter() - t0) * 1000.0)
         render_ms.append(f.render_ms)
         _confusion(matrix, dets, cap, UNKNOWN)
@@ -242,8 +241,6 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
             fn[lab] += 1
         if progress:
             progress()
-    if was_open is not None:
-        detector.report_unknown = was_open
     classes = {}
     for n in names:
         support = tp[n] + fn[n]
