@@ -112,7 +112,8 @@ class Executor(Looking, Picking, Placing, Recovery):
         self.arm = ArmVolume(self.robot)
         self._seen_close = True  # whether the latest close look saw the object again
         self._lookviews: dict[int, LookView] = {}  # the current look's views by number
-        self._side_views: dict[int, tuple] = {}  # ... and those taken from another side of the table
+        self._side_views: dict[int, tuple] = {}
+        self._fused = None  # the latest look's fused detections (the close look re-fuses with them)  # ... and those taken from another side of the table
         self.lookalike_catches = 0  # close looks that saw a look-alike instead of the object
         self.costs = {"map_cpu_s": 0.0, "base_views": 0, "base_view_sim_s": 0.0}  # what the map and views cost
         self.placed: dict[str, tuple] = {}  # what the robot put on the dining table (belief)

@@ -29,6 +29,7 @@ LOOK_TILTS = (0.2, -0.2)  # ... then up and down (the paper's robot nodded until
 # quarter of the pixels to render and read: enough to find it and to dock in front of it);
 # the close look before a grasp and the check of a set-down are taken at 640x480.
 SCAN_MODE = "qvga"
+REFUSE_NOD = 0.08  # rad: the close look's second head pose when what it saw conflicts with the scan
 
 
 class Looking:
@@ -219,6 +220,7 @@ class Looking:
         return places
 
     def _chose(self, st, a, fused, frames, top, n, rivals) -> tuple[bool, str]:
+        self._fused = fused  # the close look re-fuses its own detections with these
         track, margin = fused.decide(a.item, rivals, exclude=getattr(a, "_rejected", []))
         view, seen = track.last_by_label[a.item]
         # seen from another side of the table only: the pick docks on that side first
@@ -294,7 +296,7 @@ class Looking:
         best = next((d for d in mine if holds(d.position)), None)
         if best is None:
             me, other = contest(a.perceived)
-            if other is not None:
+            if other is not None and self._refused_says_other(a, table, dets, obj):
                 what = "an unknown look-alike" if other.label == UNKNOWN else f"the {other.label}"
                 self._say(f"look closer: that is {what}, not the {a.item} (score {other.score:.2f}); looking again")
                 a._rejected = rejected + [a.perceived]
@@ -322,6 +324,38 @@ class Looking:
             return "moved"
         self._say(f"look closer: {a.item} at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, {a.perceived[2]:.3f})")
         return "ok"
+
+    def _refused_says_other(self, a: ObjectReport, table, dets, obj) -> bool:
+        """The close look saw something else where the object was thought to be: re-fuse its
+        detections with what the look's views saw at that place, and believe the something
+        else only when it wins there by the decision margin.  A conflict takes one more view
+        (the head nodded a little); still without a margin either way, the object's own
+        estimate is kept and the grasp goes ahead: the check of the set-down looks again at
+        what it laid, and does not believe it laid what it cannot tell."""
+        from breakfast_cli.robot.views import DECIDE_MARGIN, FUSE_RADIUS, competes
+
+        fused = getattr(self, "_fused", None)
+        if fused is None:
+            return True  # nothing seen before to weigh it against (a look of an agent's own)
+
+        def margin():
+            near = [t for t in fused.tracks if math.dist(t.position[:2], a.perceived[:2]) < FUSE_RADIUS]
+            if not near:
+                return -1.0
+            t = min(near, key=lambda t: math.dist(t.position[:2], a.perceived[:2]))
+            return t.share(a.item) - max([t.share(k) for k in t.votes if k != a.item] + [0.0])
+
+        fused.add([d for d in dets if competes(d, obj)], 99)
+        m = margin()
+        if abs(m) < DECIDE_MARGIN:
+            pan, tilt = self.robot.head_angles_for(a.perceived)
+            self.robot.point_head(pan, tilt + REFUSE_NOD)
+            _, more = self._take_view(Step("look", object=a.item, table=table.name), a, 99, mode="vga")
+            fused.add([d for d in more if competes(d, obj)], 100)
+            m = margin()
+            self._say(f"look closer: the {a.item} and something else compete at its place; "
+                      f"one more view (margin {m:+.2f})")
+        return m <= -DECIDE_MARGIN
 
     def _capture_look(self, frame, dets, item, k) -> None:
         import cv2
