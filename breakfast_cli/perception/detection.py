@@ -15,6 +15,9 @@ import numpy as np
 from breakfast_cli.base.errors import BreakfastError
 
 NMS_RADIUS = 0.06  # m: two detections of one label closer than this are one object
+# The label of a detection that is "none of mine": something standing on the table that the
+# detector takes for no catalog object (it is reported only by a detector asked to, below).
+UNKNOWN = "unknown"
 
 
 @dataclass
@@ -30,6 +33,23 @@ class Detection:
         d["box"] = [int(v) for v in self.box]
         d["position"] = None if self.position is None else [round(float(v), 4) for v in self.position]
         return d
+
+
+def enable_open_set(detect):
+    """(the detect callable asking for "none of mine" answers, whether it can): for a
+    detector that can answer so (its `detect` takes `open_set`), what it takes for none of
+    its objects comes back as UNKNOWN detections, so that a robot can weigh a catalog label
+    against them; anything else (a YOLO knows only its classes, a wrapper its own mind) is
+    handed back as it is.  The detector itself is left alone: a cached detector shared with
+    teaching keeps answering only with its catalog."""
+    import functools
+
+    owner = getattr(detect, "__self__", None)
+    if owner is None and hasattr(detect, "report_unknown"):
+        owner = detect
+    if owner is None or not hasattr(owner, "report_unknown"):
+        return detect, False
+    return functools.partial(owner.detect, open_set=True), True
 
 
 def nms(dets: list[Detection]) -> list[Detection]:

@@ -35,14 +35,52 @@ LOOKALIKE_COLOUR_TOL = 0.2  # ... and colour (RGB distance, 0-1 units) look alik
 DECIDE_MARGIN = 0.30  # the wanted label's share of the votes must beat a look-alike's by this
 
 
+def competes(d, obj) -> bool:
+    """Whether detection `d` may stand for catalog object `obj` or compete with it: any
+    catalog label does; an "unknown" one (none of the detector's objects) only when its
+    measured size fits `obj` (a look-alike of its size and shape, not two things touching
+    that read as one wide blob)."""
+    from breakfast_cli.perception.detection import UNKNOWN
+    from breakfast_cli.perception.detector import size_fits
+
+    if d.label != UNKNOWN:
+        return True
+    return size_fits(obj.size, getattr(d, "top_height", None), getattr(d, "top_width", None))
+
+
 def lookalikes(catalog, item: str) -> list[str]:
     """Catalog objects of the same shape, size and colour as `item` (what a detector confuses with it)."""
     return catalog.lookalikes(item, LOOKALIKE_SIZE_TOL, LOOKALIKE_COLOUR_TOL)
 
 
+def side_approaches(table, nav) -> list[tuple[float, float, float]]:
+    """Stage poses facing the middle of each side of the table other than its approach side
+    (its back, its ends), at the approach pose's distance from that edge, kept only where the
+    base fits on the floor map: the sides a robot can look from (a side against a wall or
+    another table has none)."""
+    from breakfast_cli.robot.navigation import OccupancyGrid
+
+    ax, ay, yaw = table.approach
+    fx, fy = math.cos(yaw), math.sin(yaw)
+    # the table's half extents along the approach heading and across it
+    c, s_ = math.cos(yaw - table.yaw), math.sin(yaw - table.yaw)
+    half_along = abs(c) * table.size[0] / 2 + abs(s_) * table.size[1] / 2
+    half_across = abs(s_) * table.size[0] / 2 + abs(c) * table.size[1] / 2
+    gap = (table.center[0] - ax) * fx + (table.center[1] - ay) * fy - half_along  # approach pose to its edge
+    out = []
+    # back: beyond the far edge, facing back toward the approach side; ends: beyond either end
+    for ux, uy, half in ((fx, fy, half_along), (-fy, fx, half_across), (fy, -fx, half_across)):
+        d = half + gap
+        x, y = table.center[0] + ux * d, table.center[1] + uy * d
+        if OccupancyGrid.clearance_at(nav.scene, x, y) > nav.grid.inflate:
+            out.append((x, y, math.atan2(-uy, -ux)))
+    return out
+
+
 def base_view_candidates(table, nav) -> list[tuple[float, float, float]]:
-    """Stage poses (the table's approach distance and heading) slid along its edge, kept only
-    where the base fits on the floor map."""
+    """Stage poses (the table's approach distance and heading) slid along its edge, then the
+    middle of every other side it can reach (side_approaches), kept only where the base fits
+    on the floor map."""
     from breakfast_cli.robot.navigation import OccupancyGrid
 
     ax, ay, yaw = table.approach
@@ -52,7 +90,7 @@ def base_view_candidates(table, nav) -> list[tuple[float, float, float]]:
         x, y = ax - fy * d, ay + fx * d
         if OccupancyGrid.clearance_at(nav.scene, x, y) > nav.grid.inflate:
             out.append((x, y, yaw))
-    return out
+    return out + side_approaches(table, nav)
 
 
 def view_gain(omap, table, pose) -> float:
@@ -139,18 +177,27 @@ class FusedDetections:
         return [t for t in self.tracks if label in t.votes]
 
     def decide(self, label: str, rivals=(), exclude=()) -> tuple[Track | None, float]:
-        """The track most likely to be `label` and its margin over the strongest rival label
-        (a look-alike) seen at the same place: share(label) - share(rival).  Places in
-        `exclude` (where a closer look saw a look-alike instead) are passed over."""
+        """The track most likely to be `label` and its margin over the strongest competing
+        label seen at the same place, catalog or not (a look-alike, another object, or
+        "unknown": none of the detector's objects): share(label) - share(competitor).
+        `rivals` (catalog look-alikes) are competitors like any other label; they are named for
+        the callers that know them.  Places in `exclude` (where a closer look saw something
+        else) are passed over."""
         best, best_key = None, None
         for t in self.candidates(label):
             if any(math.dist(t.position[:2], x[:2]) < FUSE_RADIUS for x in exclude):
                 continue
-            margin = t.share(label) - max([t.share(r) for r in rivals] + [0.0])
+            margin = t.share(label) - max([t.share(r) for r in set(t.votes) | set(rivals) if r != label] + [0.0])
             key = (margin, t.votes[label])
             if best_key is None or key > best_key:
                 best, best_key = t, key
         return best, (best_key[0] if best_key else 0.0)
+
+    @staticmethod
+    def competitor(track: Track, label: str) -> str | None:
+        """The strongest other label voted for at a track, or None."""
+        others = {k: v for k, v in track.votes.items() if k != label}
+        return max(sorted(others), key=others.get) if others else None
 
 
 def sight_blocked(omap, eye, target, stop_short: float = 0.05, step: float = 0.005) -> int:
