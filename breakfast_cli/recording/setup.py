@@ -3,27 +3,37 @@
     doc = setup_outcome(lambda observers: run_setup(items, ..., observers=observers),
                         record=Path("run.mcap") | None, labels={"items": "milk,cup", "seed": 0})
 
-Without ``record`` it is ``run(...).to_json()``.  With it, a McapRecorder watches the run; the
-scored outcome goes into the file's metadata, the file is renamed into place, and the outcome
-gets a "record" key ({path, format, bytes, messages, topics}); nothing else in it changes.
-A run that fails or is interrupted leaves no file under the final name.
+Without ``record`` it is ``run(...).to_json()``.  With it, the run is handed a RecordRequest:
+whoever holds the world (the world's driver process, breakfast_cli.world.process, or
+sessions/episode.py's in-process path) makes a McapRecorder beside it, the scored outcome goes
+into the file's metadata, the file is renamed into place, and the outcome gets a "record" key
+({path, format, bytes, messages, topics}); nothing else in it changes.  A run that fails or is
+interrupted leaves no file under the final name.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+
+
+@dataclass(frozen=True)
+class RecordRequest:
+    """Record this run into ``path`` (an observer made on the world's side, where the truth is)."""
+
+    path: Path
+    labels: dict | None = None
+
+    def __post_init__(self):
+        from breakfast_cli.recording.files import require_record
+
+        require_record()  # the extra's absence is one line here, before any world is built
 
 
 def setup_outcome(run, record: Path | None = None, labels: dict | None = None) -> dict:
     if record is None:
         return run([]).to_json()
-    from breakfast_cli.recording.recorder import McapRecorder
-
-    rec = McapRecorder(Path(record), labels)
-    try:
-        doc = run([rec]).to_json()
-        doc["record"] = rec.close(doc)
-    except BaseException:
-        rec.discard()
-        raise
+    doc = run([RecordRequest(Path(record), labels)]).to_json()
+    if "record" not in doc:
+        raise RuntimeError("the run was handed a RecordRequest and returned no recording")
     return doc

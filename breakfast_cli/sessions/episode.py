@@ -70,41 +70,18 @@ def check_robot(kind: str) -> str:
 
 
 def build_hardware(world, robot: str, seed: int, robot_seed: int, observers=(), start=None):
-    """The robot's body in the world, and the Hardware its driver serves to the mind
-    (``observers``: a video, a GUI, a recording, handed what the robot senses and says)."""
-    import numpy as np
+    """The robot's body and Hardware in a built world (breakfast_cli.world.rig), for the callers
+    that hold both sides in one process."""
+    from breakfast_cli.world.rig import build_hardware as build
 
-    from breakfast_cli.world.body import RobotBody
-    from breakfast_cli.world.flaws import RobotFlaws
-    from breakfast_cli.world.hardware import Hardware
-    from breakfast_cli.world.truth_log import TruthLog
-    from breakfast_cli.world.user import User
-
-    realistic = robot == "realistic"
-    flaws = RobotFlaws.from_seed(robot_seed) if realistic else RobotFlaws.none()
-    body = RobotBody(world.client, start=world.scene.robot_start if start is None else start, flaws=flaws)
-    body.sleeper = world.sleep_far_from(body.body)
-    log = TruthLog(world, body)
-    laser = odometry = None
-    if realistic:
-        from breakfast_cli.world.laser import FETCH_LASER
-        from breakfast_cli.world.odometry import FETCH_SLIP, WheelOdometry
-
-        laser = (FETCH_LASER, np.random.default_rng([seed, 0x1A5E]))
-        # the wheels' systematic errors belong to the robot (its seed); the slip to this run
-        odometry = WheelOdometry(body.true_base_pose(), FETCH_SLIP, np.random.default_rng([robot_seed, 0x0D0]),
-                                 slip_rng=np.random.default_rng([seed, 0x0D0]))
-    hw = Hardware(body, world.scene, seed=seed, laser=laser, odometry=odometry, mocap=not realistic, truth_log=log,
-                  observers=observers, user=User(world))
-    return body, hw, log, flaws
+    return build(world, robot, seed, robot_seed, observers=observers, start=start)
 
 
 def told_start(start, robot: str, seed: int):
-    """The start pose the robot is told: the ideal robot exactly; the realistic robot as a
-    person gives it by hand (breakfast_cli.world.user.pose_by_hand)."""
-    from breakfast_cli.world.user import pose_by_hand
+    """The start pose the robot is told (breakfast_cli.world.rig.told_start)."""
+    from breakfast_cli.world.rig import told_start as told
 
-    return tuple(start) if robot == "ideal" else pose_by_hand(start, seed)
+    return told(start, robot, seed)
 
 
 def mind_localiser(world, robot: str, seed: int, start=None):
@@ -221,14 +198,33 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
     return result
 
 
+def _split_observers(observers):
+    """(mind-side watchers, world-side requests, in-process observers).  A watcher that only
+    takes what the mind publishes (a terminal's step line) stays with the mind; a RecordRequest
+    is made on the world's side; anything else wants the world itself (a GUI's live view with
+    its room camera) and keeps the run in one process."""
+    from breakfast_cli.recording.setup import RecordRequest
+
+    mind, requests, world = [], [], []
+    for obs in observers:
+        if isinstance(obs, RecordRequest):
+            requests.append(obs)
+        elif any(hasattr(obs, m) for m in ("attach", "on_frame", "on_sensor")):
+            world.append(obs)
+        else:
+            mind.append(obs)
+    return mind, requests, world
+
+
 def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene | None = None, detect=None,
               captures: Path | None = None, robot: str = "realistic", recovery: bool = True,
               robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None,
               observers=()):
-    """Plan, build the household (seeded), run the robot, score.  One DIRECT client per call."""
+    """Plan, build the household (seeded), run the robot, score.  The world runs in a driver
+    process of its own (breakfast_cli.sessions.world_process) and this process is the mind's;
+    an observer that needs the world itself (a GUI's live view) keeps both in this process."""
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
-    from breakfast_cli.world.world import open_world
 
     check_robot(robot)
     w0, cpu0 = time.monotonic(), time.thread_time()
@@ -237,12 +233,90 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     items = list(catalog.canonical(items))
     steps = plan(items, catalog, scene)
     detect = detect or default_detector(catalog)
-    with open_world(scene, catalog, seed=seed) as world:
-        result = execute_in(world, steps, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
-                            captures=captures, camera_correction=camera_correction, video=video,
-                            observers=observers)
+    mind_watchers, requests, in_process = _split_observers(observers)
+    if in_process:
+        result = _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed,
+                                 camera_correction, video, observers, requests)
+        result.wall_seconds = time.monotonic() - w0
+        # this thread (world building, the mind) and the hardware's server thread: the setup's
+        # compute however many other threads its process runs (a Dask worker's, a pool's)
+        result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
+        return result
+    result = _run_apart(steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction,
+                        video, mind_watchers, requests[0] if requests else None)
     result.wall_seconds = time.monotonic() - w0
-    # this thread (world building, the mind) and the hardware's server thread: the setup's
-    # compute however many other threads its process runs (a Dask worker's, a pool's)
-    result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
+    result.mind_cpu_seconds = time.thread_time() - cpu0
+    result.hardware_cpu_seconds = result.world_cpu_seconds
+    result.cpu_seconds = result.mind_cpu_seconds + result.world_cpu_seconds
+    return result
+
+
+def robot_info(scene: Scene, robot: str, robot_seed: int, recovery: bool, calibrated: bool) -> dict:
+    """The run's facts in the outcome's "robot" block (the scorer adds its belief errors)."""
+    from breakfast_cli.house.resources import household_label
+
+    return {"kind": robot, "household": household_label(scene.source),
+            "robot_seed": robot_seed if robot == "realistic" else None, "recovery": recovery,
+            "calibrated": calibrated}
+
+
+def _run_apart(steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction, video,
+               watchers, record):
+    """The mind here, the world in its driver process; the scored outcome comes back as data."""
+    from breakfast_cli.robot.estimator import make_localiser
+    from breakfast_cli.robot.executor import Executor
+    from breakfast_cli.sessions.world_process import WorldProcess
+
+    correction = camera_correction if robot == "realistic" else None
+    info = robot_info(scene, robot, robot_seed, recovery, correction is not None)
+    with WorldProcess() as wp:
+        told = wp.setup(scene=scene, catalog=catalog, seed=seed, robot=robot, robot_seed=robot_seed, start=None,
+                        captures=str(captures) if captures else None, video=str(video) if video else None,
+                        record=record, info=info, watchers=watchers)
+        port = wp.port
+        try:
+            ex = Executor(port, scene, catalog, detect, make_localiser(robot, scene, told, seed), seed=seed,
+                          recovery=recovery, captures=Path(captures) if captures else None,
+                          camera_correction=correction)
+        except BaseException:
+            port.close()
+            raise
+        try:
+            report = ex.execute(steps)
+        finally:
+            close_executor(ex)
+        for obs in watchers:
+            if hasattr(obs, "finish"):
+                obs.finish()
+        result = wp.score(report)
+        result.round_trips = wp.round_trips
+        result.port_cpu_seconds = (result.port_cpu_seconds or 0.0) + wp.port_cpu_seconds
+    return result
+
+
+def _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed,
+                    camera_correction, video, observers, requests):
+    """Both sides in this process, for an observer that needs the world's objects (a GUI's
+    live view); a RecordRequest becomes a McapRecorder beside them, as the driver makes it."""
+    from breakfast_cli.recording.setup import RecordRequest
+    from breakfast_cli.world.world import open_world
+
+    observers = [o for o in observers if not isinstance(o, RecordRequest)]
+    rec = None
+    if requests:
+        from breakfast_cli.recording.recorder import McapRecorder
+
+        rec = McapRecorder(Path(requests[0].path), requests[0].labels)
+        observers.append(rec)
+    try:
+        with open_world(scene, catalog, seed=seed) as world:
+            result = execute_in(world, steps, detect, seed=seed, robot=robot, recovery=recovery,
+                                robot_seed=robot_seed, captures=captures, camera_correction=camera_correction,
+                                video=video, observers=observers)
+        if rec is not None:
+            result.record = rec.close(result.to_json())
+    except BaseException:
+        if rec is not None:
+            rec.discard()
+        raise
     return result

@@ -33,69 +33,15 @@ in the true base, the mount's error alone, which a calibration removes).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
-
 import numpy as np
+
+from breakfast_cli.port.outcome import ObjectOutcome, SetupResult  # noqa: F401 - the scorer's result types
 
 PE_TOL_XY = 0.02
 PE_TOL_Z = 0.02
 SLOT_TOL = 0.05
 UPRIGHT_TOL = math.radians(15)
 MISTAKE_RADIUS = 0.04  # m: a pick's perceived position this near a look-alike (and nearer it) took one for the other
-
-
-@dataclass
-class ObjectOutcome:
-    item: str
-    delivered: bool
-    pe: bool = False
-    me: bool = False
-    ge: bool = False
-    user_fetch: bool = False
-    pose_error_m: float | None = None
-    reason: str = ""  # what the robot itself noticed (empty when all went well)
-    attempts: int = 0
-    perceived_error_m: float | None = None
-    recoveries: list[str] = field(default_factory=list)
-    views: int = 0  # camera looks the robot took for it
-    grasp: dict | None = None  # {"axis", "approach"} of the last grasp it closed, or None
-    mistaken_for: str | None = None  # a look-alike whose place a pick used instead of its own
-
-    def to_json(self) -> dict:
-        d = asdict(self)
-        d["note"] = d.pop("reason")  # the robot's own account of a failure: users want the why
-        for k in ("pose_error_m", "perceived_error_m"):
-            if d[k] is not None:
-                d[k] = round(float(d[k]), 4)
-        return d
-
-
-@dataclass
-class SetupResult:
-    correct: bool
-    objects: list[ObjectOutcome]
-    sim_seconds: float
-    wall_seconds: float
-    log: list[str] = field(default_factory=list)
-    robot: dict = field(default_factory=dict)
-    video: dict | None = None  # {path, format, frames, bytes} when the run was filmed (world/recorder.py)
-    contacts: dict | None = None  # what it touched that it must not (world/contacts.py)
-    # CPU seconds the setup took: its own thread (world building, the mind) and the hardware
-    # server thread (physics, rendering, laser), not the process's other threads (a worker's)
-    cpu_seconds: float | None = None
-    hardware_cpu_seconds: float = 0.0  # the server thread's part of it
-
-    def to_json(self) -> dict:
-        doc = {"correct": self.correct, "objects": [o.to_json() for o in self.objects],
-               "sim_seconds": round(self.sim_seconds, 2), "wall_seconds": round(self.wall_seconds, 2),
-               "robot": self.robot,
-               "timing": {"wall_seconds": round(self.wall_seconds, 2),
-                          "cpu_seconds": None if self.cpu_seconds is None else round(self.cpu_seconds, 2)}}
-        if self.contacts is not None:
-            doc["contacts"] = dict(self.contacts)
-        if self.video is not None:
-            doc["video"] = dict(self.video)
-        return doc
 
 
 def _in_base_frame(pt, base):
