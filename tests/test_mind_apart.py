@@ -1,0 +1,148 @@
+"""The world runs in a driver process of its own; the mind's process holds nothing of it.
+
+After a real setup through run_setup (the Python entry) and through `serve --sim` (the
+command), the calling process, which is the mind's, has never imported breakfast_cli.world:
+the household, the Hardware, the truth log, the scorer and the room camera were all in the
+driver.  The same seed gives the same outcome as with both sides in one process, and the
+driver goes away with the mind's socket, whatever the mind did.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+pytest.importorskip("pybullet")
+
+WORLD_MODULES = "[m for m in sys.modules if m == 'breakfast_cli.world' or m.startswith('breakfast_cli.world.')]"
+
+
+def _python(code: str, tmp_path, timeout: float = 600):
+    env = {**os.environ, "BREAKFAST_HOME": str(tmp_path / "home")}
+    out = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, env=env,
+                         timeout=timeout, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+def test_run_setup_leaves_the_mind_without_the_world(tmp_path):
+    doc = _python(f"""
+        import json, sys
+        from breakfast_cli.sessions.episode import run_setup
+        r = run_setup(["milk", "cup"], seed=3)
+        print(json.dumps({{"world": {WORLD_MODULES}, "outcome": r.to_json()}}))
+    """, tmp_path)
+    assert doc["world"] == []
+    out = doc["outcome"]
+    assert [o["item"] for o in out["objects"]] == ["milk", "cup"]
+    # scored world-side, and the two processes' CPU seconds both counted
+    timing = out["timing"]
+    assert timing["world_cpu_seconds"] > 0 and timing["mind_cpu_seconds"] > 0
+    assert timing["cpu_seconds"] == pytest.approx(timing["world_cpu_seconds"] + timing["mind_cpu_seconds"], abs=0.02)
+    assert timing["round_trips"] > 100
+    assert "localisation_error_m" in out["robot"]
+
+
+@pytest.mark.slow
+def test_serve_sim_command_never_imports_the_world(tmp_path):
+    env = {**os.environ, "BREAKFAST_HOME": str(tmp_path / "home")}
+    subprocess.run([sys.executable, "-m", "breakfast_cli", "teach", "quick", "--items", "milk"], check=True, env=env,
+                   capture_output=True)
+    doc = _python(f"""
+        import json, sys, io, contextlib
+        from breakfast_cli.command_line.entry import main
+        sys.argv = ["breakfast", "serve", "quick", "--sim", "--json", "--seed", "1"]
+        buf = io.StringIO()
+        try:
+            with contextlib.redirect_stdout(buf):
+                main()
+        except SystemExit as e:
+            code = e.code
+        print(json.dumps({{"world": {WORLD_MODULES}, "code": code, "out": json.loads(buf.getvalue())}}))
+    """, tmp_path)
+    assert doc["code"] in (0, None)
+    assert doc["world"] == []
+    assert doc["out"]["objects"][0]["item"] == "milk" and "world_cpu_seconds" in doc["out"]["timing"]
+
+
+class _InProcess:
+    """An observer that wants the world's objects: run_setup keeps both sides in one process."""
+
+    def attach(self, world, body):
+        pass
+
+
+def _without_timings(doc: dict) -> dict:
+    doc = json.loads(json.dumps(doc))
+    doc.pop("timing"), doc.pop("wall_seconds")
+    return doc
+
+
+@pytest.mark.slow
+def test_apart_and_in_one_process_agree():
+    from breakfast_cli.sessions.episode import run_setup
+
+    apart = run_setup(["cup", "apple"], seed=5).to_json()
+    together = run_setup(["cup", "apple"], seed=5, observers=[_InProcess()]).to_json()
+    assert "world_cpu_seconds" in apart["timing"] and "world_cpu_seconds" not in together["timing"]
+    assert _without_timings(apart) == _without_timings(together)
+
+
+def test_driver_answers_only_its_list_and_goes_with_the_socket():
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions.world_process import WorldProcess
+
+    catalog = load_catalog()
+    scene = load_scene(catalog=catalog)
+    with WorldProcess() as wp:
+        told = wp.setup(scene=scene, catalog=catalog, seed=0, robot="realistic", robot_seed=0, start=None,
+                        captures=None, video=None, record=None, info={})
+        assert len(told) == 3 and told != tuple(scene.robot_start)  # told by hand, with a person's error
+        pid = wp._proc.pid
+        with pytest.raises(ValueError, match="no operation 'true_base_pose'"):
+            wp.port._call("true_base_pose")
+        with pytest.raises(Exception, match="no encoder"):
+            wp.port.encoders(["base_x"])
+        t0 = wp.port.sim_time
+        wp.port.step(10)
+        assert wp.port.sim_time > t0
+    # stopped and reaped: no process of that pid is left
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        pytest.fail(f"the driver {pid} outlived its WorldProcess")
+
+
+def test_driver_ignores_an_interrupt_and_leaves_when_its_mind_goes(tmp_path):
+    import socket
+    from multiprocessing.connection import Connection
+
+    ours, theirs = socket.socketpair()
+    proc = subprocess.Popen([sys.executable, "-m", "breakfast_cli.world.process", str(theirs.fileno())],
+                            pass_fds=(theirs.fileno(),), stdout=subprocess.DEVNULL)
+    theirs.close()
+    conn = Connection(ours.detach())
+    try:
+        conn.send(("no such request", None))
+        assert conn.recv() == ("err", ("ValueError", "the world's driver has no request 'no such request'"))
+        proc.send_signal(signal.SIGINT)  # a terminal's Ctrl-C reaches the whole group: the mind decides
+        conn.send(("port", [("hello", ())]))
+        status, _ = conn.recv()  # no world yet: an error as data, and the driver still there
+        assert status == "err" and proc.poll() is None
+    finally:
+        conn.close()
+    assert proc.wait(timeout=10) == 0
