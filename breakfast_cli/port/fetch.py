@@ -2,6 +2,7 @@
 
     port = FetchPort(channel_end)            # made by breakfast_cli.world.driver.serve_hardware
     port.sim_time, port.dt, port.step(n), port.set_time_step(dt), port.compute_seconds()  # clock
+    port.step_later(n)        # a step that rides with the next request (an arm's stream of targets)
     port.set_joint_targets({...}), port.command_base(v, w)          # arm/torso/head; base velocity
     port.gripper_command(target, force), port.gripper_relax()       # the gripper action's goal
     port.encoders(names)      # arm, torso, head and finger joints only (a Fetch has no base encoder)
@@ -102,6 +103,11 @@ class FetchPort:
 
     def step(self, steps: int = 1) -> None:
         self._time, self._odom, self._mocap = self._call("step", int(steps))
+
+    def step_later(self, steps: int = 1) -> None:
+        """Step the world with the next request, after the commands queued before it (a stream
+        of targets and steps in one round trip); the clock and odometry move on at that request."""
+        self._send("step", int(steps))
 
     def compute_seconds(self) -> float:
         """CPU seconds the hardware's server thread has spent since it started (physics,

@@ -188,6 +188,11 @@ class Robot:
         cur = np.array(self.arm_conf())
         vmax = np.array(ARM_MAX_VEL) * speed
         t_used = 0.0
+        # With nothing to watch between ticks, a segment's targets go to the hardware as one
+        # stream (the port queues each tick's step with its targets: one round trip a segment,
+        # as a trajectory goal is one message to a Fetch's arm controller); the belief is
+        # brought up to date at the segment's end.  A port without streaming steps each tick.
+        later = getattr(self.hw, "step_later", None) if stop_if is None else None
         for goal in path:
             goal = np.array(goal)
             # smoothstep timing per segment: zero velocity at each waypoint, peak 1.5x mean,
@@ -199,7 +204,10 @@ class Robot:
                 s = s * s * (3 - 2 * s)
                 q = cur + (goal - cur) * s
                 self.set_targets(dict(zip(ARM_JOINTS, q)))
-                self.step(steps=2)
+                if later is not None and i < n and t_used + 2 * self.dt <= timeout:
+                    later(2)
+                else:
+                    self.step(steps=2)
                 t_used += 2 * self.dt
                 if stop_if is not None and stop_if():
                     self.set_targets(dict(zip(ARM_JOINTS, self.arm_conf())))
