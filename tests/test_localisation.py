@@ -240,13 +240,13 @@ def test_odometry_slip_drawn_in_blocks_is_the_stream_drawn_two_at_a_time():
 
 def test_odometry_standing_still_does_not_drift_and_turning_does():
     odo = WheelOdometry((1.0, 2.0, 0.5), FETCH_SLIP, np.random.default_rng(0))
-    for _ in range(100):
-        assert odo.update((1.0, 2.0, 0.5)) == (1.0, 2.0, 0.5)
+    for _ in range(100):  # the odometry's own origin, not the true pose
+        assert odo.update((1.0, 2.0, 0.5)) == (0.0, 0.0, 0.0)
     yaw = 0.5
     for _ in range(400):  # four full turns in place
         yaw += 2 * math.pi / 100
         o = odo.update((1.0, 2.0, yaw))
-    heading_error = abs((o[2] - yaw + math.pi) % (2 * math.pi) - math.pi)
+    heading_error = abs((o[2] - (yaw - 0.5) + math.pi) % (2 * math.pi) - math.pi)
     assert heading_error > math.radians(0.1)
     # the wheelbase error is the main source: about (E_b - 1) of the angle turned
     assert heading_error == pytest.approx(abs(odo.e_b - 1) * 8 * math.pi, rel=0.5, abs=math.radians(2))

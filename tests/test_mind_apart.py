@@ -146,3 +146,39 @@ def test_driver_ignores_an_interrupt_and_leaves_when_its_mind_goes(tmp_path):
     finally:
         conn.close()
     assert proc.wait(timeout=10) == 0
+
+
+def test_odometry_has_its_own_origin_and_the_localiser_places_it():
+    """A Fetch's /odom starts at (0, 0, 0) where its base driver started, not at its pose in
+    the map (an odometry that returned the true pose would fail here); the localiser's
+    map->odom puts the odometry's base on its belief."""
+    import math
+
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.robot.estimator import make_localiser
+    from breakfast_cli.sessions.world_process import WorldProcess
+
+    catalog = load_catalog()
+    scene = load_scene(catalog=catalog)
+    start = tuple(scene.dining.approach)  # a start away from the map's origin (the dock is at it)
+    assert math.hypot(*start[:2]) > 0.5 and abs(start[2]) > 0.1
+    with WorldProcess() as wp:
+        told = wp.setup(scene=scene, catalog=catalog, seed=2, robot="realistic", robot_seed=0, start=start,
+                        captures=None, video=None, record=None, info={})
+        port = wp.port
+        assert port.odometry() == (0.0, 0.0, 0.0)
+        loc = make_localiser("realistic", scene, told, seed=2)
+        port.command_base(0.3, 0.2)
+        for _ in range(60):
+            port.step(2)
+            loc.on_motion(port)
+        port.command_base(0.0, 0.0)
+        port.step(2)
+        odom = port.odometry()
+        assert 0.1 < math.hypot(odom[0], odom[1]) < 0.6  # it drove, from its own origin
+        x, y, yaw = loc._loc.map_to_odom()
+        c, s = math.cos(yaw), math.sin(yaw)
+        believed = loc._loc.pose()
+        assert math.hypot(x + c * odom[0] - s * odom[1] - believed[0], y + s * odom[0] + c * odom[1] - believed[1]) < 0.05
+        assert math.hypot(x - told[0], y - told[1]) < 0.3  # the odometry's origin is near where it started

@@ -290,8 +290,11 @@ class McapRecorder:
             belief = m.planar(data["pose"])
             self._log("/amcl_pose", t, m.pose_in_frame(t, "map", belief))
             self._log("/particlecloud", t, m.poses_in_frame(t, "map", np.asarray(data["particles"], float)))
-            # as amcl does: map->odom is the correction that puts the odometry's base on the belief
-            self._log("/tf", t, m.transforms([m.transform(t, "map", "odom", belief @ m.inverse(m.planar(data["odom"])))]))
+            # map->odom as the localiser published it (amcl's correction that puts the odometry's
+            # base on the belief); from the belief and the odometry for a belief without it
+            map_odom = (m.planar(data["map_to_odom"]) if "map_to_odom" in data
+                        else belief @ m.inverse(m.planar(data["odom"])))
+            self._log("/tf", t, m.transforms([m.transform(t, "map", "odom", map_odom)]))
         elif topic == "camera":
             base = m.planar(data["base"])
             cam = m.rigid(data["camera_pose"]["R"], data["camera_pose"]["t"])

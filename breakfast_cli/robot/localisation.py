@@ -382,8 +382,15 @@ class Localiser:
     def pose(self) -> tuple[float, float, float]:
         return self._belief
 
+    def map_to_odom(self) -> tuple[float, float, float]:
+        """Where the odometry frame's origin is in the map, as amcl publishes map->odom: the
+        correction that puts the odometry's base on the belief (identity before any odometry)."""
+        if self._odom_at_update is None:
+            return (0.0, 0.0, 0.0)
+        return _compose(self._estimate, _relative(self._odom_at_update, (0.0, 0.0, 0.0)))
+
     def snapshot(self) -> dict:
         """The belief as plain data (copies), for a recording: the pose, the odometry at the
-        last update (what the filter corrected) and the particles (n x 3: x, y, yaw)."""
+        last update (what the filter corrected), map->odom and the particles (n x 3: x, y, yaw)."""
         return {"pose": tuple(self._belief), "odom": tuple(self._odom_at_update or self._belief),
-                "particles": self.pf.particles.copy()}
+                "map_to_odom": self.map_to_odom(), "particles": self.pf.particles.copy()}

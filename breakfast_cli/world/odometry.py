@@ -1,7 +1,11 @@
 """Wheel odometry (world side): what a differential drive's encoders report while the floor slips.
 
-    odo = WheelOdometry(start_pose, FETCH_SLIP, rng)
+    odo = WheelOdometry(start_pose, FETCH_SLIP, rng)   # start_pose: the base's true pose now
     odom_pose = odo.update(true_base_pose)     # call after every control tick
+
+The odometry frame has its own origin: (0, 0, 0) where the base was when its driver started,
+as a Fetch's base driver publishes /odom, never the base's pose in the map.  Where that is in
+the map is the localiser's business (it publishes map->odom, robot/localisation.py).
 
 Each call takes the base's true motion since the last call, turns it into the distances the
 two wheels rolled over the floor, and corrupts them the way real wheels are wrong:
@@ -73,7 +77,7 @@ class WheelOdometry:
         if slip_rng is not None:
             self.rng = slip_rng
         self._true = tuple(float(v) for v in start_pose)
-        self.pose = self._true  # the odometry frame starts where the robot starts
+        self.pose = (0.0, 0.0, 0.0)  # the odometry frame's own origin, where the base starts
         self.distance = 0.0  # true distance driven (m) and angle turned (rad), for reports
         self.turned = 0.0
         self._noise: list[float] = []  # slip draws taken ahead in blocks (the stream is the same)
