@@ -104,7 +104,7 @@ def test_driver_answers_only_its_list_and_goes_with_the_socket():
     catalog = load_catalog()
     scene = load_scene(catalog=catalog)
     with WorldProcess() as wp:
-        told = wp.setup(scene=scene, catalog=catalog, seed=0, robot="realistic", robot_seed=0, start=None,
+        told, _ = wp.setup(scene=scene, catalog=catalog, seed=0, robot="realistic", robot_seed=0, start=None,
                         captures=None, video=None, record=None, info={})
         assert len(told) == 3 and told != tuple(scene.robot_start)  # told by hand, with a person's error
         pid = wp._proc.pid
@@ -164,7 +164,7 @@ def test_odometry_has_its_own_origin_and_the_localiser_places_it():
     start = tuple(scene.dining.approach)  # a start away from the map's origin (the dock is at it)
     assert math.hypot(*start[:2]) > 0.5 and abs(start[2]) > 0.1
     with WorldProcess() as wp:
-        told = wp.setup(scene=scene, catalog=catalog, seed=2, robot="realistic", robot_seed=0, start=start,
+        told, _ = wp.setup(scene=scene, catalog=catalog, seed=2, robot="realistic", robot_seed=0, start=start,
                         captures=None, video=None, record=None, info={})
         port = wp.port
         assert port.odometry() == (0.0, 0.0, 0.0)

@@ -1,6 +1,6 @@
 """Where the robot believes its base is: the localiser the navigator and the arm act on.
 
-    loc = make_localiser("realistic" | "ideal", scene, start_pose, seed)
+    loc = make_localiser("realistic" | "ideal", scene, start_pose, seed, grid=site.occupancy())
     loc.on_motion(hardware)   # after every step: odometry in, laser scans when they are due
     loc.pose() -> (x, y, yaw) # the estimate, in the map frame
     loc.correct_now(hardware) # take a laser scan now (before a look or a place)
@@ -83,13 +83,13 @@ class LaserLocaliser:
 
     kind = "realistic"
 
-    def __init__(self, scene, start_pose, seed: int = 0):
+    def __init__(self, scene, start_pose, seed: int = 0, grid=None):
         import numpy as np
 
         from breakfast_cli.body.sensors import FETCH_LASER
         from breakfast_cli.robot.localisation import Localiser
 
-        self._loc = Localiser(scene, FETCH_LASER, np.random.default_rng([seed, 0xA3C1]), start_pose)
+        self._loc = Localiser(scene, FETCH_LASER, np.random.default_rng([seed, 0xA3C1]), start_pose, grid=grid)
         self._period = 1.0 / FETCH_LASER.rate_hz  # a scan is there to use at the laser's rate only
         self._next_scan = 0.0
         self.scans = 0
@@ -116,9 +116,11 @@ class LaserLocaliser:
         return self._loc.pose()
 
 
-def make_localiser(kind: str, scene, start_pose, seed: int = 0):
+def make_localiser(kind: str, scene, start_pose, seed: int = 0, grid=None):
+    """``grid``: the site's map (breakfast_cli.house.site.Site.occupancy()) the laser is matched
+    against; without it, the scene's floor plan."""
     if kind == "ideal":
         return MocapLocaliser(start_pose)
     if kind == "odometry":
         return OdometryLocaliser(start_pose)
-    return LaserLocaliser(scene, start_pose, seed)
+    return LaserLocaliser(scene, start_pose, seed, grid=grid)

@@ -195,6 +195,7 @@ class Executor:
         self.lookalike_catches = 0  # close looks that saw a look-alike instead of the object
         self.costs = {"map_cpu_s": 0.0, "base_views": 0, "base_view_sim_s": 0.0}  # what the map and views cost
         self.placed: dict[str, tuple] = {}  # what the robot put on the dining table (belief)
+        self.measured_tables: dict[str, dict] = {}  # what it measured of each table (robot/table_survey.py)
         self.log: list[str] = []
         self.checks: list[dict] = []
         self._stage = None
@@ -376,12 +377,34 @@ class Executor:
         self._say(f"drive to {st.table}: {'ok' if res.ok else res.reason} ({res.distance:.1f} m)")
         return res.ok, res.reason
 
+    def _measure_table(self, name: str) -> None:
+        """Before the first grasp or place at a table: its top's height and near edge from the
+        robot's own depth (robot/table_survey.py); the planning scene, the obstacle map and every
+        later step use what it measured instead of the marks."""
+        from breakfast_cli.robot.occupancy import ObstacleMap
+        from breakfast_cli.robot.table_survey import measure_table
+
+        if name in self.measured_tables:
+            return
+        marked = self.scene.tables[name]
+        self.robot.look_at((marked.center[0], marked.center[1], marked.size[2]))
+        frame = self._frame(SCAN_MODE)
+        table, facts = measure_table(frame, marked, self.robot.base_pose()[:2])
+        self.measured_tables[name] = facts
+        self._say(f"measure {name}: " + ", ".join(f"{k} {v}" for k, v in facts.items()))
+        if table is None:
+            return
+        self.scene.tables[name] = table
+        self.robot.model.move_table(table)
+        self.omap.grids[name] = ObstacleMap(self.scene, tables=[name]).grids[name]
+
     def look(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
         """Look for a.item on st.table (at the dining table: docked at its slot, to check it)."""
         if st.table == self.scene.dining.name and self._stage is None and a.slot is not None:
             ok, why = self._dock_at(self.scene.dining, self.scene.dining.to_world(self.scene.dining.slots[a.slot]))
             if not ok:
                 return False, why
+        self._measure_table(st.table)
         return self._look(st, a)
 
     # -- look ------------------------------------------------------------------------------
@@ -714,6 +737,10 @@ class Executor:
         ok, why = self._dock_at(table, slot_xy)
         if not ok:
             return False, why
+        if st.table not in self.measured_tables:  # the slot moves with the table as measured
+            self._measure_table(st.table)
+            table = self.scene.tables[st.table]
+            slot_xy = table.to_world(table.slots[st.slot])
         for label, (xyz, obj) in self.placed.items():
             self.ps.add(label, obj, xyz)
         obj = self.catalog.get(a.item)

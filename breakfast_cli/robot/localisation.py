@@ -331,8 +331,13 @@ class Localiser:
 
     def __init__(self, scene: Scene, spec: LaserSpec, rng: np.random.Generator, start_pose,
                  sigma0=INITIAL_SIGMA, n: int = PARTICLES, alphas=FETCH_ODOM_ALPHAS, update_min_d=UPDATE_MIN_D,
-                 update_min_a=UPDATE_MIN_A, resolution: float = 0.025, sigma_hit: float = SIGMA_HIT):
-        self.field = LikelihoodField.from_scene(scene, spec, resolution, sigma_hit=sigma_hit)
+                 update_min_a=UPDATE_MIN_A, resolution: float = 0.025, sigma_hit: float = SIGMA_HIT, grid=None):
+        # grid: (occupied [i along x, j along y], origin, resolution), a site's map
+        # (breakfast_cli.house.site); without it, the scene's floor plan
+        if grid is not None:
+            self.field = LikelihoodField.from_occupancy(grid[0], grid[1], grid[2], spec, sigma_hit=sigma_hit)
+        else:
+            self.field = LikelihoodField.from_scene(scene, spec, resolution, sigma_hit=sigma_hit)
         self.pf = ParticleFilter(self.field, spec, rng, start_pose, sigma0, n)
         self.alphas, self.update_min_d, self.update_min_a = alphas, update_min_d, update_min_a
         self._odom_at_update = None  # odometry at the last filter update (None: none yet)

@@ -74,6 +74,7 @@ class KinematicModel:
         self.camera_link = self.links["head_camera_link"]
         # the map's fixed furniture, collision shapes only (nothing is rendered here)
         self.static: list[int] = []
+        self.table_bodies: dict[str, tuple[int, object]] = {}  # name -> (body, the table it was built as)
         for half, centre in wall_boxes(scene):
             self.static.append(_box_body(p, c, half, centre))
         for t in scene.tables.values():
@@ -95,6 +96,20 @@ class KinematicModel:
                                      linkJointTypes=[p.JOINT_FIXED] * len(parts),
                                      linkJointAxis=[[0, 0, 1]] * len(parts), physicsClientId=c)
             self.static.append(body)
+            self.table_bodies[t.name] = (body, t)
+
+    def move_table(self, table) -> None:
+        """Put a table's collision body where the robot measured it (robot/table_survey.py): the
+        body built at its marked pose, moved rigidly by the planar correction and the top's height."""
+        body, built = self.table_bodies[table.name]
+        dyaw = table.yaw - built.yaw
+        c, s = math.cos(dyaw), math.sin(dyaw)
+        # measured = T * built: T turns by dyaw about the map's origin, then translates
+        tx = table.center[0] - (c * built.center[0] - s * built.center[1])
+        ty = table.center[1] - (s * built.center[0] + c * built.center[1])
+        self.p.resetBasePositionAndOrientation(body, [tx, ty, table.size[2] - built.size[2]],
+                                               self.p.getQuaternionFromEuler((0, 0, dyaw)),
+                                               physicsClientId=self.client)
 
     def close(self) -> None:
         with contextlib.suppress(Exception):

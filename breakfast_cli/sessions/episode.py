@@ -84,11 +84,22 @@ def told_start(start, robot: str, seed: int):
     return told(start, robot, seed)
 
 
-def mind_localiser(world, robot: str, seed: int, start=None):
+def surveyed_site(scene):
+    """The household's site as its owner made it (breakfast_cli.world.survey), read back from its
+    files as a mind reads a site directory."""
+    from breakfast_cli.house.site import parse_site
+    from breakfast_cli.world.survey import survey_files
+
+    return parse_site(survey_files(scene), "survey")
+
+
+def mind_localiser(world, robot: str, seed: int, start=None, site=None):
+    """The mind's localiser on its site's map (default the household's surveyed site)."""
     from breakfast_cli.robot.estimator import make_localiser
 
+    site = site or surveyed_site(world.scene)
     start = world.scene.robot_start if start is None else start
-    return make_localiser(robot, world.scene, told_start(start, robot, seed), seed)
+    return make_localiser(robot, site.mind_scene(), told_start(start, robot, seed), seed, grid=site.occupancy())
 
 
 @contextlib.contextmanager
@@ -105,7 +116,8 @@ def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0
     body, hw, log, _ = build_hardware(world, robot, seed, robot_seed, start=start)
     port = serve_hardware(hw)
     try:
-        mind = Robot(port, world.scene, mind_localiser(world, robot, seed, start),
+        site = surveyed_site(world.scene)
+        mind = Robot(port, site.mind_scene(), mind_localiser(world, robot, seed, start, site=site),
                      camera_correction if robot == "realistic" else None)
     except BaseException:
         port.close()
@@ -140,8 +152,12 @@ def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery
             obs.attach(world, body)
     port = serve_hardware(hw)
     try:
-        ex = Executor(port, scene, world.catalog, detect, mind_localiser(world, robot, seed), seed=seed,
-                      recovery=recovery, captures=Path(captures) if captures else None,
+        from breakfast_cli.world.survey import site_error
+
+        site = surveyed_site(scene)
+        info["site"] = site_error(site, scene)
+        ex = Executor(port, site.mind_scene(), world.catalog, detect, mind_localiser(world, robot, seed, site=site),
+                      seed=seed, recovery=recovery, captures=Path(captures) if captures else None,
                       camera_correction=correction)
     except BaseException:
         port.close()
@@ -219,10 +235,12 @@ def _split_observers(observers):
 def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene | None = None, detect=None,
               captures: Path | None = None, robot: str = "realistic", recovery: bool = True,
               robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None,
-              observers=()):
+              observers=(), site=None):
     """Plan, build the household (seeded), run the robot, score.  The world runs in a driver
     process of its own (breakfast_cli.sessions.world_process) and this process is the mind's;
-    an observer that needs the world itself (a GUI's live view) keeps both in this process."""
+    an observer that needs the world itself (a GUI's live view) keeps both in this process.
+    ``site`` (breakfast_cli.house.site.Site): what the mind starts with; default the
+    household's, as its owner made it (breakfast_cli.world.survey)."""
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
 
@@ -242,8 +260,8 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
         # compute however many other threads its process runs (a Dask worker's, a pool's)
         result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
         return result
-    result = _run_apart(steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction,
-                        video, mind_watchers, requests[0] if requests else None)
+    result = _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction,
+                        video, mind_watchers, requests[0] if requests else None, site=site)
     result.wall_seconds = time.monotonic() - w0
     result.mind_cpu_seconds = time.thread_time() - cpu0
     result.hardware_cpu_seconds = result.world_cpu_seconds
@@ -260,9 +278,11 @@ def robot_info(scene: Scene, robot: str, robot_seed: int, recovery: bool, calibr
             "calibrated": calibrated}
 
 
-def _run_apart(steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction, video,
-               watchers, record):
-    """The mind here, the world in its driver process; the scored outcome comes back as data."""
+def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction, video,
+               watchers, record, site=None):
+    """The mind here, the world in its driver process; the scored outcome comes back as data.
+    The mind works from its site (``site``, or the household's as its owner made it), never
+    the scene, which only the world's process builds from."""
     from breakfast_cli.robot.estimator import make_localiser
     from breakfast_cli.robot.executor import Executor
     from breakfast_cli.sessions.world_process import WorldProcess
@@ -270,19 +290,22 @@ def _run_apart(steps, seed, catalog, scene, detect, captures, robot, recovery, r
     correction = camera_correction if robot == "realistic" else None
     info = robot_info(scene, robot, robot_seed, recovery, correction is not None)
     with WorldProcess() as wp:
-        told = wp.setup(scene=scene, catalog=catalog, seed=seed, robot=robot, robot_seed=robot_seed, start=None,
-                        captures=str(captures) if captures else None, video=str(video) if video else None,
-                        record=record, info=info, watchers=watchers)
+        told, site = wp.setup(scene=scene, catalog=catalog, seed=seed, robot=robot, robot_seed=robot_seed,
+                              start=None, captures=str(captures) if captures else None,
+                              video=str(video) if video else None, record=record, info=info, watchers=watchers,
+                              site=site)
         port = wp.port
         try:
-            ex = Executor(port, scene, catalog, detect, make_localiser(robot, scene, told, seed), seed=seed,
+            house = site.mind_scene()
+            ex = Executor(port, house, catalog, detect,
+                          make_localiser(robot, house, told, seed, grid=site.occupancy()), seed=seed,
                           recovery=recovery, captures=Path(captures) if captures else None,
                           camera_correction=correction)
         except BaseException:
             port.close()
             raise
         try:
-            report = ex.execute(steps)
+            report = ex.execute(plan(items, catalog, house))  # the site's tables: the scene's names
         finally:
             close_executor(ex)
         for obs in watchers:

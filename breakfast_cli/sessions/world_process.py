@@ -84,16 +84,22 @@ class WorldProcess:
         return value
 
     def setup(self, watchers=(), **spec) -> tuple:
-        """Build the household and the robot there; the start pose the robot is told.
-        ``watchers`` (in this process) are handed what the mind publishes on the port."""
+        """Build the household and the robot there; (the start pose the robot is told, the site:
+        spec's "site", or without one the household's as its owner made it).  ``watchers`` (in
+        this process) are handed what the mind publishes on the port."""
+        from breakfast_cli.house.site import parse_site
+
         hello = self._request("setup", spec)
+        site = spec.get("site")
+        if site is None and "site_files" in hello:
+            site = parse_site(hello["site_files"], "survey")
         self._end = PipeEnd(self._conn)
         watchers = [w for w in watchers if hasattr(w, "on_publish")]
         try:
             self.port = _WatchedPort(self._end, watchers) if watchers else FetchPort(self._end)
         except RemoteError as e:
             _raise(e.kind, str(e))
-        return hello["told_start"]
+        return hello["told_start"], site
 
     @property
     def port_cpu_seconds(self) -> float:

@@ -5,7 +5,8 @@ cameras, served to a mind in another process over one socket.
 
 On the socket (a multiprocessing Connection on file descriptor FD), in order:
 
-    ("setup", spec)        -> ("ok", {"told_start": (x, y, yaw)})   build the world and the robot
+    ("setup", spec)        -> ("ok", {"told_start": (x, y, yaw), "site_files": {...} when spec
+                              has no "site"})   build the world and the robot (and survey the site)
     ("port", batch)        -> ("ok", value) | ("err", (kind, message))   the Hardware's operations
                               (breakfast_cli.world.driver's list, nothing else), any number of times
     ("score", report)      -> ("ok", SetupResult)   the mind is done: observers finish, the final
@@ -13,7 +14,7 @@ On the socket (a multiprocessing Connection on file descriptor FD), in order:
     ("discard", None)      -> ("ok", None)          the run failed: recordings leave no file
     ("close", None) or EOF -> the process exits
 
-``spec``: {"scene", "catalog", "seed", "robot", "robot_seed", "start", "captures", "video",
+``spec``: {"site": a house.site.Site or None, "scene", "catalog", "seed", "robot", "robot_seed", "start", "captures", "video",
 "record": RecordRequest | None, "info": the robot block's
 run facts}.  The mind's process never imports this package: it gets a
 FetchPort over the socket and, at the end, the scored outcome (breakfast_cli.port.outcome).
@@ -55,7 +56,16 @@ def _build(spec: dict):
         obs.attach(world, body)
     run = {"ctx": ctx, "world": world, "log": log, "observers": observers, "recorder": recorder, "mcap": mcap,
            "handle": _handler(hw)}
-    return run, {"told_start": tuple(float(v) for v in told_start(start, spec["robot"], spec["seed"]))}
+    hello = {"told_start": tuple(float(v) for v in told_start(start, spec["robot"], spec["seed"]))}
+    if spec.get("site") is None:  # the mind has no site of its own: the household's, as its owner made it
+        from breakfast_cli.house.site import parse_site
+        from breakfast_cli.world.survey import survey_files
+
+        hello["site_files"] = survey_files(world.scene)
+        run["site"] = parse_site(hello["site_files"], "survey")
+    else:
+        run["site"] = spec["site"]
+    return run, hello
 
 
 def _score(run: dict, spec: dict, report):
@@ -65,7 +75,9 @@ def _score(run: dict, spec: dict, report):
     film = run["recorder"].finish() if run["recorder"] is not None else None
     if spec.get("captures"):
         world.capture_dining(Path(spec["captures"]) / "dining-final.png", spec["seed"])
-    result = score(report, run["log"], world, spec["info"])
+    from breakfast_cli.world.survey import site_error
+
+    result = score(report, run["log"], world, {**spec["info"], "site": site_error(run["site"], world.scene)})
     result.video = film
     if run["mcap"] is not None:
         run["mcap"].finish()
