@@ -206,7 +206,8 @@ def test_interfaces_and_a_dry_run_that_sends_nothing(graph):
     for topic in (F.JOINT_STATES, F.ODOM, F.SCAN, F.CLOCK):
         assert pubs[topic] == ["/fetch_sim"]
     before = _store(graph)
-    rc, out, err = graph.run("serve", "milk-in-a-cup", "--ros", "--dry-run", "--json")
+    site = Path(__file__).resolve().parents[1] / "sim_scenes" / "sites" / "tidy"  # an owner's map and marks
+    rc, out, err = graph.run("serve", "milk-in-a-cup", "--ros", "--dry-run", "--json", "--site", str(site))
     assert rc == 0, err
     doc = json.loads(out)
     assert doc["dry_run"] and doc["first_drive"], doc
@@ -314,6 +315,8 @@ def test_ros_without_ros_is_one_line_naming_the_debian_packages(run, monkeypatch
     (["surprise", "--ros", "--count", "2", "--yes"], "one surprise at a time"),
     (["ros-driver", "--rate", "0"], "--rate must be"),
     (["ros-driver", "--scene", "nowhere.yaml"], "no such file"),
+    (["serve", "milk-in-a-cup", "--sim", "--site", "x"], "--site needs --ros"),
+    (["serve", "milk-in-a-cup", "--ros", "--yes", "--site", "nowhere"], "no such site directory"),
 ])
 def test_ros_options_are_checked_first(run, args, says):
     run("teach", "--from-file", "paper-7")

@@ -382,14 +382,26 @@ class Executor:
         robot's own depth (robot/table_survey.py); the planning scene, the obstacle map and every
         later step use what it measured instead of the marks."""
         from breakfast_cli.robot.occupancy import ObstacleMap
-        from breakfast_cli.robot.table_survey import measure_table
+        from breakfast_cli.robot.table_survey import end_point, look_point, measure_table, slid
 
         if name in self.measured_tables:
             return
         marked = self.scene.tables[name]
-        self.robot.look_at((marked.center[0], marked.center[1], marked.size[2]))
+        self.robot.look_at(look_point(marked, self.robot.base_pose()[:2]))
         frame = self._frame(SCAN_MODE)
-        table, facts = measure_table(frame, marked, self.robot.base_pose()[:2])
+        base = self.robot.base_pose()[:2]
+        table, facts = measure_table(frame, marked, base)
+        if table is not None and marked.slots and facts.get("near_edge_seen") and not facts["ends_seen"]:
+            # where it places, the slots run along the near edge: its ends say where along it they are
+            slides = []
+            for end in (-1.0, 1.0):
+                self.robot.look_at(end_point(table, base, end))
+                _, more = measure_table(self._frame(SCAN_MODE), table, base)
+                if more.get("ends_seen"):
+                    slides.append(more["edge_slide_m"])
+            if slides:
+                table = slid(table, base, sum(slides) / len(slides))
+                facts.update({"ends_seen": len(slides), "edge_slide_m": round(sum(slides) / len(slides), 4)})
         self.measured_tables[name] = facts
         self._say(f"measure {name}: " + ", ".join(f"{k} {v}" for k, v in facts.items()))
         if table is None:

@@ -108,6 +108,29 @@ class AppState:
 
         return model_dir_of(self.store)
 
+    def site(self, site_dir: Path | None = None, required: bool = False):
+        """What the robot's mind starts with (breakfast_cli.house.site): ``site_dir`` when given
+        (an owner's own: `serve --ros --site DIR`); else the store's site for its household,
+        ``<store>/sites/<household>/`` (an owner puts their own there); else the shipped one
+        (sim_scenes/sites/<household>/), which is what a new store starts with; else None (a --sim
+        run's world then surveys the household) or, when ``required``, a one-line error."""
+        from breakfast_cli.house.resources import SCENES_DIR, household_label
+        from breakfast_cli.house.site import load_site
+
+        if site_dir is not None:
+            return load_site(Path(site_dir))
+        label = household_label(self.scene.source)
+        stored = self.store.path("sites") / label
+        if (stored / "map.yaml").is_file():
+            return load_site(stored)
+        shipped = SCENES_DIR / "sites" / label
+        if (shipped / "map.yaml").is_file():
+            return load_site(shipped)
+        if required:
+            raise BreakfastError(f"no site for the household '{label}': give the robot's map and marked tables "
+                                 "with --site DIR (sim_scenes/sites/README.md)")
+        return None
+
     def train_hint(self) -> str:
         return f"train one for this household with `breakfast --home {self.home} perception train`"
 

@@ -8,8 +8,9 @@ no ground truth): an object is delivered when it put it down at its place (or as
 person to bring it) and noticed nothing wrong.  A simulated Fetch (breakfast ros-driver)
 scores the same run against its world and prints that when it stops.
 
-The start pose the mind is told is the scene's dock (scene.robot_start): park the robot
-there, facing the way the scene says, before you serve.
+The mind works from a site (breakfast_cli.house.site: `--site DIR`, else the store's or the
+household's shipped one), never the scene file.  The start pose it is told is the site's dock:
+park the robot there, facing the way the site marks it, before you serve.
 """
 
 from __future__ import annotations
@@ -99,32 +100,32 @@ def believed_outcome(report, placed: dict, info: dict, wall: float, cpu: float) 
             "robot": info, "scored_by": "robot"}
 
 
-def _mind(state, port, seed: int):
+def _mind(state, port, seed: int, site):
     from breakfast_cli.robot.estimator import make_localiser
     from breakfast_cli.robot.executor import Executor
 
     options = state.setup_options
-    scene = state.scene
-    localiser = make_localiser("realistic", scene, scene.robot_start, seed)
+    house = site.mind_scene()
+    localiser = make_localiser("realistic", house, site.dock, seed, grid=site.occupancy())
     detect = state.detector().detect
-    return Executor(port, scene, state.catalog, detect, localiser, seed=seed, recovery=options.get("recovery", True),
+    return Executor(port, house, state.catalog, detect, localiser, seed=seed, recovery=options.get("recovery", True),
                     camera_correction=options.get("camera_correction"))
 
 
-def _dry_run(state, port, steps, seed: int, out) -> dict:
+def _dry_run(state, port, steps, seed: int, out, site) -> dict:
     """Read every sensor once, plan the drive to the first table, print what would be sent."""
     import math
 
     from breakfast_cli.robot.estimator import make_localiser
     from breakfast_cli.robot.navigation import Navigator
 
-    scene = state.scene
+    scene = site.mind_scene()
     enc = port.encoders(["torso_lift", "head_pan", "head_tilt"])
     scan = port.laser_scan()
     odom = port.odometry()
     frame = port.camera_frame("vga")
     grip = port.gripper_state()
-    localiser = make_localiser("realistic", scene, scene.robot_start, seed)
+    localiser = make_localiser("realistic", scene, site.dock, seed, grid=site.occupancy())
     localiser.correct_now(port)
     pose = localiser.pose()
     print(f"sensors: torso {enc['torso_lift']:.3f} m, head pan {enc['head_pan']:.2f} tilt {enc['head_tilt']:.2f} rad; "
@@ -152,9 +153,13 @@ def _dry_run(state, port, steps, seed: int, out) -> dict:
             "sent": 0}
 
 
-def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, json_out: bool = False):
+def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, json_out: bool = False,
+                 site_dir=None):
     """An ``execute(items, steps)`` for serving: the mind on the robot at $ROS_MASTER_URI (a dry
-    run's lines go to stdout, or to stderr beside --json's document)."""
+    run's lines go to stdout, or to stderr beside --json's document).  The mind works from the
+    site (``site_dir``: an owner's map and marked tables; else the store's or the household's,
+    AppState.site), told it starts at the site's dock."""
+    site = state.site(site_dir, required=True)  # before ROS: a bad site is one line
     check_ros_options(yes, dry_run)
 
     def execute(items, steps):
@@ -169,16 +174,18 @@ def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, jso
         info = {"kind": "realistic", "household": household_label(state.scene.source), "robot_seed": None,
                 "recovery": state.setup_options.get("recovery", True),
                 "calibrated": state.setup_options.get("camera_correction") is not None,
-                "over": "ros", "master": rosgraph.get_master_uri()}
+                "over": "ros", "master": rosgraph.get_master_uri(),
+                "site": {"map_source": site.map_source, "resolution": site.resolution, "tables": len(site.tables),
+                         "source": str(site.source)}}
         try:
             port = RosFetchPort(confirm=None if yes else _confirm, dry_run=dry_run, out=out)
         except RobotStopped as e:
             raise TasksFailed(f"the robot at {info['master']}: {e}", []) from None
         try:
             if dry_run:
-                doc = _dry_run(state, port, steps, seed, out)
+                doc = _dry_run(state, port, steps, seed, out, site)
                 raise _DryRunDone(doc)
-            ex = _mind(state, port, seed)
+            ex = _mind(state, port, seed, site)
             try:
                 report = ex.execute(steps)
             finally:

@@ -186,6 +186,9 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         ros: bool = ROS_OPTION,
         dry_run: bool = DRY_RUN_OPTION,
         yes: bool = YES_OPTION,
+        site: Optional[Path] = typer.Option(None, "--site", help="With --ros: the robot's site, a directory of its "
+                                            "map (map.yaml and its PGM, map_server's format) and tables.yaml, the "
+                                            "tables marked on it (default: the store's, else the household's)."),
     ) -> None:
         """Serve a breakfast: print the task plan (or, with --sim, execute it; with --ros, on a robot over ROS)
         and log the day in STM."""
@@ -198,10 +201,12 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         flag = sim_output_flag(captures, video, record)
         if not sim and flag:
             raise BreakfastError(f"{flag} needs --sim")
+        if site is not None and not ros:
+            raise BreakfastError("--site needs --ros (a --sim run's robot works from its household's site)")
         if ros:
             from breakfast_cli.sessions.ros_mind import ros_executor, serve_dry
 
-            execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out)
+            execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out, site_dir=site)
             served, dry = serve_dry(lambda: serve_once(state, name, seed, stm_days, execute=execute))
             if dry is not None:
                 emit_json(dry) if json_out else None
