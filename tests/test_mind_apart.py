@@ -182,3 +182,31 @@ def test_odometry_has_its_own_origin_and_the_localiser_places_it():
         believed = loc._loc.pose()
         assert math.hypot(x + c * odom[0] - s * odom[1] - believed[0], y + s * odom[0] + c * odom[1] - believed[1]) < 0.05
         assert math.hypot(x - told[0], y - told[1]) < 0.3  # the odometry's origin is near where it started
+
+
+@pytest.mark.slow
+def test_the_mind_finds_things_where_the_world_has_them_not_where_the_scene_file_says(monkeypatch):
+    """The audit's plant of perception replaced by the scene file's placements: here the world
+    the driver builds has the milk and the juice swapped on their table, while the scene file
+    (and the caller's Scene) say otherwise.  A mind that read placements instead of perceiving
+    would reach for the juice; this one finds the milk where it is."""
+    import dataclasses
+
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.sessions import world_process
+    from breakfast_cli.sessions.episode import run_setup
+
+    scene = load_scene()
+    objects = dict(scene.objects)
+    objects["milk"], objects["juice"] = scene.objects["juice"], scene.objects["milk"]
+    moved = dataclasses.replace(scene, objects=objects)
+    setup = world_process.WorldProcess.setup
+
+    def swapped(self, **spec):
+        return setup(self, **{**spec, "scene": moved})
+
+    monkeypatch.setattr(world_process.WorldProcess, "setup", swapped)
+    out = run_setup(["milk"], seed=4, scene=scene).to_json()
+    milk = out["objects"][0]
+    assert milk["delivered"] and not milk["pe"] and milk["mistaken_for"] is None, milk
+    assert milk["perceived_error_m"] < 0.02
