@@ -210,3 +210,33 @@ def test_the_mind_finds_things_where_the_world_has_them_not_where_the_scene_file
     milk = out["objects"][0]
     assert milk["delivered"] and not milk["pe"] and milk["mistaken_for"] is None, milk
     assert milk["perceived_error_m"] < 0.02
+
+
+def test_the_store_is_not_locked_while_the_robot_runs(tmp_path):
+    """serve with a robot: the store's lock is taken to choose and to log the day, not held
+    through the run, so another command can write to the store meanwhile."""
+    from filelock import FileLock, Timeout
+
+    from breakfast_cli.memory import stm
+    from breakfast_cli.planning.serving import serve_once
+    from breakfast_cli.sessions.app_state import AppState
+
+    from typer.testing import CliRunner
+
+    from breakfast_cli.command_line.app import app
+
+    assert CliRunner().invoke(app, ["--home", str(tmp_path / "home"), "teach", "quick", "--items", "milk"]).exit_code == 0
+    state = AppState(tmp_path / "home")
+    seen = {}
+
+    def execute(items, steps):
+        try:
+            FileLock(str(tmp_path / "home" / ".lock")).acquire(timeout=2.0)  # another process's writer would wait here
+            seen["free"] = True
+        except Timeout:
+            seen["free"] = False
+        return {"correct": True}
+
+    served = serve_once(state, "quick", 0, execute=execute)
+    assert seen == {"free": True}
+    assert served.day == 1 and stm.load(state.store).days[-1].correct is True

@@ -40,9 +40,13 @@ def serve_once(
 ) -> Served:
     """Serve ``name`` (or the least-eaten option), execute it if asked, and log it as the next day.
 
-    Choice, execution and log happen under one store lock, so two concurrent serves never
-    take the same day or both see the same STM counts.  A failed execution (bad input)
-    logs nothing: STM records only what was served.
+    Without ``execute``, choice and log happen under one store lock, so two concurrent serves
+    never take the same day or both see the same STM counts.  With it (a robot laying the
+    table for a minute or more), the lock is held to choose and again to log, not through the
+    run: other commands on the store go on meanwhile, days still never collide (a day's number
+    is taken when it is logged), and two serves choosing the least-eaten at the same moment
+    may choose alike, as two people asking at once would be told the same.  A failed
+    execution (bad input) logs nothing: STM records only what was served.
     """
     if k is not None:
         stm.check_k(k)
@@ -60,7 +64,9 @@ def serve_once(
         else:
             chosen = episodic.find(memory, stm.least_eaten(counts, seed, short.next_day))
             reason = "least-eaten"
-        return _carry_out(state, chosen.name, chosen.items, reason, counts, k, execute)
+        if execute is None:
+            return _carry_out(state, chosen.name, chosen.items, reason, counts, k, None)
+    return _carry_out(state, chosen.name, chosen.items, reason, counts, k, execute)  # the run outside the lock
 
 
 def serve_items(state, name: str, items, k: int | None = None, execute: Execute | None = None) -> Served:
@@ -68,7 +74,9 @@ def serve_items(state, name: str, items, k: int | None = None, execute: Execute 
     with state.store.locked():
         short = stm.load(state.store)
         counts = short.counts([b.name for b in episodic.load(state.store, state.catalog)])
-        return _carry_out(state, name, tuple(items), "surprise", counts, k, execute)
+        if execute is None:
+            return _carry_out(state, name, tuple(items), "surprise", counts, k, None)
+    return _carry_out(state, name, tuple(items), "surprise", counts, k, execute)  # the run outside the lock
 
 
 def _carry_out(state, name, items, reason, counts, k, execute) -> Served:
