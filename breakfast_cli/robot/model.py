@@ -52,10 +52,10 @@ def _box_body(p, client, half, pos, yaw=0.0) -> int:
 
 class KinematicModel:
     def __init__(self, scene, urdf=URDF):
+        self.client = connect_direct()  # first: it imports pybullet with its banner kept off the terminal
         import pybullet as p
 
         self.p = p
-        self.client = connect_direct()
         c = self.client
         self.body = p.loadURDF(str(urdf), [0, 0, 0], useFixedBase=True, physicsClientId=c)
         self.joints: dict[str, int] = {}
