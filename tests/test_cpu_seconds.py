@@ -1,4 +1,4 @@
-"""A setup's "cpu_seconds": its own thread and its hardware's, not its process's other threads."""
+"""A setup's "cpu_seconds": its own thread and its world's driver process, not its process's other threads."""
 
 from __future__ import annotations
 
@@ -33,8 +33,10 @@ def test_cpu_seconds_count_the_setup_and_its_hardware_not_a_busy_neighbour_threa
         stop.set()
         neighbour.join()
     process = time.process_time() - c0
-    assert result.cpu_seconds > result.hardware_cpu_seconds > 0  # the physics ran in the hardware's thread
+    assert result.cpu_seconds > result.hardware_cpu_seconds > 0  # the physics ran in the world's process
+    assert result.hardware_cpu_seconds == result.world_cpu_seconds
+    assert result.cpu_seconds == pytest.approx(result.mind_cpu_seconds + result.world_cpu_seconds)
     assert burnt[0] > 0.1
-    # everything the process spent, less the neighbour's share, bounds the setup's own
-    assert result.cpu_seconds <= process - burnt[0] + 0.05
+    # everything this process spent, less the neighbour's share, bounds the mind's part
+    assert result.mind_cpu_seconds <= process - burnt[0] + 0.05
     assert result.to_json()["timing"]["cpu_seconds"] == round(result.cpu_seconds, 2)

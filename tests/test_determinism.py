@@ -25,7 +25,9 @@ def test_the_same_seed_gives_byte_identical_json(robot):
         doc = r.to_json()
         assert doc.pop("wall_seconds") > 0
         timing = doc.pop("timing")  # the compute it took, in CPU seconds: a timing like the wall's
-        assert timing["cpu_seconds"] > 0 and set(timing) == {"wall_seconds", "cpu_seconds"}
+        # the compute, and with the world in its driver process its split and the port's round trips
+        assert timing["cpu_seconds"] > 0 and set(timing) == {"wall_seconds", "cpu_seconds", "world_cpu_seconds",
+                                                             "mind_cpu_seconds", "round_trips", "port_cpu_seconds"}
         docs.append(json.dumps(doc, sort_keys=True))
         logs.append(list(r.log))
     assert docs[0] == docs[1]

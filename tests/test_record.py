@@ -57,7 +57,8 @@ def milk_home(run, home):
 def _strip(doc):
     """The outcome without what may differ: timings (wall, CPU) and the recording's own facts."""
     if isinstance(doc, dict):
-        return {k: _strip(v) for k, v in doc.items() if k not in ("wall_seconds", "cpu_seconds", "record")}
+        return {k: _strip(v) for k, v in doc.items()
+                if k not in ("wall_seconds", "record") and not k.endswith("cpu_seconds")}
     if isinstance(doc, list):
         return [_strip(v) for v in doc]
     return doc
@@ -83,8 +84,9 @@ def _xy(pose_msg):
 
 @pytest.fixture
 def counted(monkeypatch):
-    """The frames and scans the robot took, counted at the Hardware (world side)."""
-    from breakfast_cli.world.hardware import Hardware
+    """The frames and scans the robot took, counted at its port (the Hardware is in the world's
+    driver process; each port call is one Hardware call there)."""
+    from breakfast_cli.port.fetch import FetchPort as Hardware
 
     n = {"frames": 0, "scans": 0}
     frame, scan = Hardware.camera_frame, Hardware.laser_scan
@@ -258,6 +260,14 @@ def test_a_failing_recorder_leaves_the_run_alone_and_says_so_after(tmp_path, mon
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(messages, "compressed_image", full_disk)
+    # the recorder runs beside the world, in its driver process: the disk fills up there too
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(
+        "import breakfast_cli.recording.messages as m\n"
+        "def full_disk(*a, **k):\n    raise OSError(28, 'No space left on device')\n"
+        "m.compressed_image = full_disk\n")
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(hook), os.environ.get("PYTHONPATH", "")]))
     finished = []
 
     def run(observers):
@@ -270,7 +280,7 @@ def test_a_failing_recorder_leaves_the_run_alone_and_says_so_after(tmp_path, mon
     assert finished and finished[0]["objects"][0]["item"] == "milk"
     plain = run_setup(["milk"], seed=2, robot="ideal").to_json()
     assert json.dumps(_strip(finished[0]), sort_keys=True) == json.dumps(_strip(plain), sort_keys=True)
-    assert list(tmp_path.iterdir()) == []
+    assert [p.name for p in tmp_path.iterdir()] == ["hook"]
 
 
 BAD = [

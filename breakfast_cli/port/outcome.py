@@ -60,6 +60,7 @@ class SetupResult:
     round_trips: int | None = None
     port_cpu_seconds: float | None = None  # both sides' CPU seconds moving the port's batches
     record: dict | None = None  # {path, format, bytes, messages, topics}: the world side's recording
+    record_error: str | None = None  # why the recording failed (the run itself went on untouched)
 
     def to_json(self) -> dict:
         doc = {"correct": self.correct, "objects": [o.to_json() for o in self.objects],

@@ -33,7 +33,12 @@ class RecordRequest:
 def setup_outcome(run, record: Path | None = None, labels: dict | None = None) -> dict:
     if record is None:
         return run([]).to_json()
-    doc = run([RecordRequest(Path(record), labels)]).to_json()
+    result = run([RecordRequest(Path(record), labels)])
+    if getattr(result, "record_error", None):
+        from breakfast_cli.base.errors import BreakfastError
+
+        raise BreakfastError(result.record_error)
+    doc = result.to_json()
     if "record" not in doc:
         raise RuntimeError("the run was handed a RecordRequest and returned no recording")
     return doc

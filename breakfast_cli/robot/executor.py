@@ -377,6 +377,13 @@ class Executor:
         self._say(f"drive to {st.table}: {'ok' if res.ok else res.reason} ({res.distance:.1f} m)")
         return res.ok, res.reason
 
+    def _survey_frame(self):
+        """A frame for measuring a table; its detections go out like every frame's (a recording's
+        /head_camera/rgb/detections has one message a frame)."""
+        frame = self._frame(SCAN_MODE)
+        self._detect(frame)
+        return frame
+
     def _measure_table(self, name: str) -> None:
         """Before the first grasp or place at a table: its top's height and near edge from the
         robot's own depth (robot/table_survey.py); the planning scene, the obstacle map and every
@@ -388,7 +395,7 @@ class Executor:
             return
         marked = self.scene.tables[name]
         self.robot.look_at(look_point(marked, self.robot.base_pose()[:2]))
-        frame = self._frame(SCAN_MODE)
+        frame = self._survey_frame()
         base = self.robot.base_pose()[:2]
         table, facts = measure_table(frame, marked, base)
         if table is not None and marked.slots and facts.get("near_edge_seen") and not facts["ends_seen"]:
@@ -396,7 +403,7 @@ class Executor:
             slides = []
             for end in (-1.0, 1.0):
                 self.robot.look_at(end_point(table, base, end))
-                _, more = measure_table(self._frame(SCAN_MODE), table, base)
+                _, more = measure_table(self._survey_frame(), table, base)
                 if more.get("ends_seen"):
                     slides.append(more["edge_slide_m"])
             if slides:

@@ -260,13 +260,8 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
         # compute however many other threads its process runs (a Dask worker's, a pool's)
         result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
         return result
-    result = _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction,
-                        video, mind_watchers, requests[0] if requests else None, site=site)
-    result.wall_seconds = time.monotonic() - w0
-    result.mind_cpu_seconds = time.thread_time() - cpu0
-    result.hardware_cpu_seconds = result.world_cpu_seconds
-    result.cpu_seconds = result.mind_cpu_seconds + result.world_cpu_seconds
-    return result
+    return _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction,
+                      video, mind_watchers, requests[0] if requests else None, site=site, clocks=(w0, cpu0))
 
 
 def robot_info(scene: Scene, robot: str, robot_seed: int, recovery: bool, calibrated: bool) -> dict:
@@ -279,7 +274,7 @@ def robot_info(scene: Scene, robot: str, robot_seed: int, recovery: bool, calibr
 
 
 def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction, video,
-               watchers, record, site=None):
+               watchers, record, site=None, clocks=None):
     """The mind here, the world in its driver process; the scored outcome comes back as data.
     The mind works from its site (``site``, or the household's as its owner made it), never
     the scene, which only the world's process builds from."""
@@ -314,6 +309,14 @@ def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, r
         result = wp.score(report)
         result.round_trips = wp.round_trips
         result.port_cpu_seconds = (result.port_cpu_seconds or 0.0) + wp.port_cpu_seconds
+        w0, cpu0 = clocks if clocks is not None else (time.monotonic(), time.thread_time())
+        result.wall_seconds = time.monotonic() - w0
+        result.mind_cpu_seconds = time.thread_time() - cpu0
+        result.hardware_cpu_seconds = result.world_cpu_seconds
+        result.cpu_seconds = result.mind_cpu_seconds + result.world_cpu_seconds
+        if record is not None:  # the outcome as it is printed goes into the file's metadata
+            closed = wp.close_record(result.to_json())
+            result.record, result.record_error = closed.get("record"), closed.get("error")
     return result
 
 
@@ -321,6 +324,7 @@ def _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot,
                     camera_correction, video, observers, requests):
     """Both sides in this process, for an observer that needs the world's objects (a GUI's
     live view); a RecordRequest becomes a McapRecorder beside them, as the driver makes it."""
+    from breakfast_cli.base.errors import BreakfastError
     from breakfast_cli.recording.setup import RecordRequest
     from breakfast_cli.world.world import open_world
 
@@ -337,7 +341,10 @@ def _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot,
                                 robot_seed=robot_seed, captures=captures, camera_correction=camera_correction,
                                 video=video, observers=observers)
         if rec is not None:
-            result.record = rec.close(result.to_json())
+            try:
+                result.record = rec.close(result.to_json())
+            except BreakfastError as e:  # the run stands; setup_outcome says what became of its recording
+                result.record_error = str(e)
     except BaseException:
         if rec is not None:
             rec.discard()

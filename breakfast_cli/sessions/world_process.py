@@ -114,6 +114,10 @@ class WorldProcess:
         """The mind's report, scored against the world's truth there (plain data back)."""
         return self._request("score", plain(report))
 
+    def close_record(self, outcome: dict) -> dict:
+        """Close the world side's recording with this outcome: {"record": facts} or {"error": why}."""
+        return self._request("record", outcome)
+
     def discard(self) -> None:
         try:
             self._request("discard")

@@ -10,7 +10,9 @@ On the socket (a multiprocessing Connection on file descriptor FD), in order:
     ("port", batch)        -> ("ok", value) | ("err", (kind, message))   the Hardware's operations
                               (breakfast_cli.world.driver's list, nothing else), any number of times
     ("score", report)      -> ("ok", SetupResult)   the mind is done: observers finish, the final
-                              picture, the scorer, the recording closed with the outcome
+                              picture, the scorer
+    ("record", outcome)    -> ("ok", {"record": facts} | {"error": why})   the recording closed
+                              with the caller's final outcome in its metadata
     ("discard", None)      -> ("ok", None)          the run failed: recordings leave no file
     ("close", None) or EOF -> the process exits
 
@@ -80,11 +82,22 @@ def _score(run: dict, spec: dict, report):
     result = score(report, run["log"], world, {**spec["info"], "site": site_error(run["site"], world.scene)})
     result.video = film
     if run["mcap"] is not None:
-        run["mcap"].finish()
-        result.record = run["mcap"].close(result.to_json())
-        run["mcap"] = None
+        run["mcap"].finish()  # closed by a "record" request, with the outcome as the caller made it
     result.world_cpu_seconds = time.process_time()
     return result
+
+
+def _close_record(run: dict, outcome: dict) -> dict:
+    """The recording closed with the setup's outcome in its metadata: {"record"} or {"error"}."""
+    from breakfast_cli.base.errors import BreakfastError
+
+    mcap, run["mcap"] = run["mcap"], None
+    if mcap is None:
+        return {"error": "no recording was asked for"}
+    try:
+        return {"record": mcap.close(outcome)}
+    except BreakfastError as e:  # the run stands; the caller says what became of its recording
+        return {"error": str(e)}
 
 
 def _discard(run: dict | None) -> None:
@@ -129,6 +142,8 @@ def serve(conn) -> None:
                 elif kind == "score":
                     value = _score(run, spec, body)
                     value.port_cpu_seconds = spent["port"]
+                elif kind == "record":
+                    value = _close_record(run, body)
                 elif kind == "discard":
                     _discard(run)
                     value = None
