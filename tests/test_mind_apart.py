@@ -25,7 +25,9 @@ WORLD_MODULES = "[m for m in sys.modules if m == 'breakfast_cli.world' or m.star
 
 
 def _python(code: str, tmp_path, timeout: float = 600):
-    env = {**os.environ, "BREAKFAST_HOME": str(tmp_path / "home")}
+    from breakfast_cli.base.numerics import pinned_env
+
+    env = {**pinned_env(), "BREAKFAST_HOME": str(tmp_path / "home")}
     out = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, env=env,
                          timeout=timeout, cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-3000:]
@@ -73,13 +75,6 @@ def test_serve_sim_command_never_imports_the_world(tmp_path):
     assert doc["out"]["objects"][0]["item"] == "milk" and "world_cpu_seconds" in doc["out"]["timing"]
 
 
-class _InProcess:
-    """An observer that wants the world's objects: run_setup keeps both sides in one process."""
-
-    def attach(self, world, body):
-        pass
-
-
 def _without_timings(doc: dict) -> dict:
     doc = json.loads(json.dumps(doc))
     doc.pop("timing"), doc.pop("wall_seconds")
@@ -87,11 +82,22 @@ def _without_timings(doc: dict) -> dict:
 
 
 @pytest.mark.slow
-def test_apart_and_in_one_process_agree():
-    from breakfast_cli.sessions.episode import run_setup
+def test_apart_and_in_one_process_agree(tmp_path):
+    """Run where both processes start with the same numerics (base/numerics.py: libm's code is
+    chosen when a process starts, so this test's own process may differ from its children)."""
+    doc = _python("""
+        import json
+        from breakfast_cli.sessions.episode import run_setup
 
-    apart = run_setup(["cup", "apple"], seed=5).to_json()
-    together = run_setup(["cup", "apple"], seed=5, observers=[_InProcess()]).to_json()
+        class InProcess:  # an observer that wants the world's objects: both sides in one process
+            def attach(self, world, body):
+                pass
+
+        apart = run_setup(["cup", "apple"], seed=5).to_json()
+        together = run_setup(["cup", "apple"], seed=5, observers=[InProcess()]).to_json()
+        print(json.dumps({"apart": apart, "together": together}))
+    """, tmp_path)
+    apart, together = doc["apart"], doc["together"]
     assert "world_cpu_seconds" in apart["timing"] and "world_cpu_seconds" not in together["timing"]
     assert _without_timings(apart) == _without_timings(together)
 
