@@ -130,30 +130,55 @@ def test_without_gymnasium_the_import_names_the_extra(monkeypatch):
 
 
 @pytest.mark.parametrize("household, seed, breakfast", [("tidy", 3, "milk-and-banana"),
-                                                         ("cluttered", 2002, "fruit-plate")])
+                                                         ("cluttered", 1, "fruit-plate")])
 @pytest.mark.slow
 def test_the_planner_agent_reaches_serve_sims_outcome(run, taught, household, seed, breakfast):
     """serve --sim runs recovery's retries inside the executor; the planner agent replays the
     plan's steps only, so both run with --no-recovery.  Everything but the wall time is
     byte-identical: the per-object outcomes, sim seconds and the robot's belief errors.
-    Tidy seed 3 sets all three; cluttered seed 2002 fails a pick (the apple between the paper
-    towel and the lemon: no free grasp from any base pose), so the agent's skipping of a failed
-    object's steps is checked too."""
-    from breakfast_cli.env import BreakfastEnv, PlannerAgent
+    Tidy seed 3 sets all three; cluttered seed 1 fails a pick (the apple: no collision-free
+    grasp from any base pose), so the agent's skipping of a failed object's steps is checked
+    too."""
+    import subprocess
+    import sys
+    import textwrap
 
-    doc = run.json("serve", breakfast, "--sim", "--seed", seed, "--household", household, "--no-recovery")
-    env = BreakfastEnv(recovery=False, household=household)
-    obs, info = env.reset(seed=seed, options={"breakfast": doc["items"]})
-    assert [s.to_json() for s in env.plan] == doc["plan"]
-    agent, total, steps = PlannerAgent(env), 0.0, 0
-    while True:
-        obs, reward, terminated, truncated, info = env.step(agent.act(obs, info))
-        total += reward
-        steps += 1
-        if terminated or truncated:
-            break
+    from breakfast_cli.base.numerics import pinned_env
+
+    # serve --sim's world runs in its driver process, started with the pinned numerics; the env
+    # holds its world in its own process: both run in a process started the same way
+    # (base/numerics.py: libm's code is chosen when a process starts)
+    code = textwrap.dedent(f"""
+        import json
+        from typer.testing import CliRunner
+        from breakfast_cli.command_line.app import app
+        from breakfast_cli.env import BreakfastEnv, PlannerAgent
+
+        res = CliRunner().invoke(app, ["serve", {breakfast!r}, "--sim", "--seed", "{seed}", "--household",
+                                       {household!r}, "--no-recovery", "--json"])
+        assert res.exit_code == 0, res.output
+        doc = json.loads(res.stdout)
+        env = BreakfastEnv(recovery=False, household={household!r})
+        obs, info = env.reset(seed={seed}, options={{"breakfast": doc["items"]}})
+        plan = [s.to_json() for s in env.plan]
+        agent, total, steps = PlannerAgent(env), 0.0, 0
+        while True:
+            obs, reward, terminated, truncated, info = env.step(agent.act(obs, info))
+            total += reward
+            steps += 1
+            if terminated or truncated:
+                break
+        env.close()
+        print(json.dumps({{"doc": doc, "plan": plan, "total": total, "steps": steps, "terminated": terminated,
+                          "outcome": info["outcome"]}}))
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=pinned_env(), timeout=900)
+    assert out.returncode == 0, out.stderr[-3000:]
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    doc, total, steps, terminated = got["doc"], got["total"], got["steps"], got["terminated"]
+    assert got["plan"] == doc["plan"]
     assert terminated and steps <= len(doc["plan"]) + 1  # + "done" when something failed
-    outcome = info["outcome"]
+    outcome = got["outcome"]
     for d in (doc, outcome):
         assert d.pop("wall_seconds") > 0
     mine = {k: outcome[k] for k in ("correct", "objects", "sim_seconds", "robot")}
@@ -164,4 +189,3 @@ def test_the_planner_agent_reaches_serve_sims_outcome(run, taught, household, se
     if household == "cluttered":  # the case is there for its failures: make sure it still has them
         assert sum(bool(o["note"]) for o in outcome["objects"]) >= 1, outcome["objects"]
     assert any(o["user_fetch"] for o in outcome["objects"])  # the banana: ask_user was replayed too
-    env.close()

@@ -33,7 +33,7 @@ def _strip(doc):
     """The outcome without what may differ: timings (wall, CPU) and the video's own facts."""
     if isinstance(doc, dict):
         return {k: _strip(v) for k, v in doc.items()
-                if k not in ("wall_seconds", "median_wall_seconds", "cpu_seconds", "median_cpu_seconds", "video")}
+                if k not in ("wall_seconds", "median_wall_seconds", "video") and not k.endswith("cpu_seconds")}
     if isinstance(doc, list):
         return [_strip(v) for v in doc]
     return doc
@@ -113,14 +113,24 @@ def _has_ffmpeg() -> bool:
 
 @pytest.mark.slow
 def test_serve_sim_video_gif_has_frames_inset_and_captions(run, milk_home, tmp_path, monkeypatch):
-    from breakfast_cli.world import recorder as rec_mod
+    import os
+
     from breakfast_cli.world.recorder import NO_VIEW, inset_box
 
-    said = []
-    real_caption = rec_mod.Recorder.caption
-    monkeypatch.setattr(rec_mod.Recorder, "caption", lambda self, text: (said.append(text), real_caption(self, text)))
+    # the recorder films beside the world, in its driver process: its captions are noted there
+    hook, noted = tmp_path / "hook", tmp_path / "captions.txt"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(
+        "import breakfast_cli.world.recorder as r\n"
+        "real = r.Recorder.caption\n"
+        "def caption(self, text):\n"
+        f"    open({str(noted)!r}, 'a').write(text + '\\n')\n"
+        "    return real(self, text)\n"
+        "r.Recorder.caption = caption\n")
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(hook), os.environ.get("PYTHONPATH", "")]))
     path = tmp_path / "run.gif"
     doc = run.json("serve", "just-milk", "--sim", "--seed", "3", "--video", path)
+    said = noted.read_text().splitlines()
     film = doc["video"]
     assert film["path"] == str(path) and film["format"] == "gif" and film["bytes"] == path.stat().st_size
     frames = _gif_frames(path)
