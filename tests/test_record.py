@@ -128,8 +128,11 @@ def test_serve_record_holds_what_the_robot_sensed_and_believed_beside_the_truth(
     assert frames >= 3 and scans > 10  # a look, a closer look, a check of the set-down
     for t in ("/head_camera/rgb/image_raw/compressed", "/head_camera/depth_registered/image_raw",
               "/head_camera/rgb/camera_info", "/head_camera/rgb/detections", "/head_camera/pose",
-              "/truth/head_camera/pose", "/joint_states"):
+              "/truth/head_camera/pose"):
         assert len(topics[t]) == frames, t
+    # the encoders at 20 Hz besides, and what the mind commanded (for `record export --lerobot`)
+    assert len(topics["/joint_states"]) > frames
+    assert topics["/cmd_vel"] and topics["/arm_controller/command"] and topics["/gripper_controller/gripper_action/goal"]
     assert len(topics["/base_scan"]) == scans
     assert len(topics["/amcl_pose"]) == len(topics["/particlecloud"]) == scans  # a correction per scan
     # time stamps: simulated time, monotonic per topic, over the run's simulated seconds
@@ -229,7 +232,10 @@ def test_reproduce_all_record_marks_the_report_setup_of_each_run(tmp_path):
 
 
 @pytest.mark.slow
-def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path):
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path, sig, code):
+    """Ctrl-C or SIGTERM mid-run: no file under the final name, no partial file (SIGTERM left
+    .run.partial-PID.mcap behind, issue 35)."""
     path = tmp_path / "run.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "breakfast_cli", "--home", str(milk_home), "serve", "just-milk",
                              "--sim", "--record", str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
@@ -240,14 +246,15 @@ def test_interrupted_run_leaves_no_file_under_the_final_name(milk_home, tmp_path
             time.sleep(0.1)
         assert proc.poll() is None, proc.stderr.read().decode()
         time.sleep(1.0)  # mid-run
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode != 0
+    assert proc.returncode == code, proc.stderr.read().decode()
     assert not path.exists() and not list(tmp_path.glob(".*partial*"))
+    assert "Traceback" not in proc.stderr.read().decode()
 
 
 @pytest.mark.slow

@@ -23,7 +23,12 @@ Topics (Fetch's names where Fetch has them), all stamped in simulated time:
     /head_camera/pose                       PoseInFrame (map)        where it believed the camera was
     /base_scan                              LaserScan (base_link)    every scan it took
     /odom                                   Odometry                 wheel odometry, ODOM_HZ
-    /joint_states                           JointStates              at every frame
+    /joint_states                           JointStates              the encoders, ODOM_HZ and at every frame
+    /cmd_vel                                JointStates: "linear_x" and "angular_z" velocities
+                                                                     each base command the mind sent
+    /arm_controller/command                 JointStates (position: the target)   each joint target command
+    /gripper_controller/gripper_action/goal JointStates "gripper": position the opening (NaN: relaxed),
+                                                                     effort the max effort   each gripper goal
     /tf                                     FrameTransforms          believed: map->odom (at each
                                                                      laser correction), odom->base_link
                                                                      (odometry), base_link->camera
@@ -50,13 +55,12 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
-from breakfast_cli.recording.files import partial_path, publish_file, rename_target, require_record
+from breakfast_cli.recording.files import partial_path, publish_file, require_record
 
 ODOM_HZ = 20.0  # /odom, odom->base_link and the true base pose (the odometry arrives every physics step)
 TRUTH_OBJECTS_HZ = 2.0  # /truth/objects between frames (objects move only when carried)
@@ -88,14 +92,17 @@ TOPICS = {
     "/truth/head_camera/pose": "PoseInFrameChannel",
     "/truth/objects": "SceneUpdateChannel",
 }
+# what the mind commanded: JointStates (a schema every MCAP reader decodes) on the Fetch controllers' topics
+COMMAND_TOPICS = {"base": "/cmd_vel", "joints": "/arm_controller/command",
+                  "gripper": "/gripper_controller/gripper_action/goal"}
+TOPICS.update({topic: "JointStatesChannel" for topic in COMMAND_TOPICS.values()})
 
 
 class McapRecorder:
     def __init__(self, path: Path, labels: dict | None = None):
         require_record()
         self.path = Path(path)
-        self._target = rename_target(self.path)  # a link's file; None for /dev/null
-        self.tmp = partial_path(self._target or Path(tempfile.gettempdir()) / self.path.name)
+        self.tmp = None  # the partial file, made when the run starts (attach)
         self.labels = {k: v if isinstance(v, str) else json.dumps(v, sort_keys=True) for k, v in (labels or {}).items()}
         self.error: Exception | None = None
         self.counts: dict[str, int] = {}
@@ -120,7 +127,8 @@ class McapRecorder:
         self._catalog, self._scene = world.catalog, world.scene
         self._attached = True
         try:
-            self.tmp.parent.mkdir(parents=True, exist_ok=True)
+            self.path.absolute().parent.mkdir(parents=True, exist_ok=True)
+            self.tmp = partial_path(self.path)
             self._ctx = foxglove.Context()
             self._writer = foxglove.open_mcap(self.tmp, allow_overwrite=True, context=self._ctx)
         except Exception as exc:  # noqa: BLE001 - the run goes on; close() reports it
@@ -137,9 +145,14 @@ class McapRecorder:
     def on_publish(self, t: float, topic: str, data) -> None:
         self._guard(self._published, t, topic, data)
 
+    def on_command(self, t: float, kind: str, data) -> None:
+        self._guard(self._command, t, kind, data)
+
     def finish(self) -> None:
         """The run is over (sessions/episode.py): nothing more is written until close() adds the outcome."""
         self._done = True
+        if getattr(self, "_body", None) is not None:
+            self._body.every(None, None, key="record")
 
     def close(self, outcome: dict | None = None) -> dict:
         """Store the scored outcome in the file's metadata, close the file and rename it into
@@ -154,7 +167,7 @@ class McapRecorder:
             self._close()
             if self.error is not None:
                 raise BreakfastError(f"--record {self.path}: recording failed ({type(self.error).__name__}: {self.error})")
-            size = publish_file(self.tmp, self._target)
+            size = publish_file(self.tmp, self.path)
         except OSError as exc:
             raise BreakfastError(f"--record {self.path}: cannot write it ({exc.strerror or exc})") from None
         finally:
@@ -195,6 +208,8 @@ class McapRecorder:
         self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def _close(self) -> None:
+        if self._attached and getattr(self, "_body", None) is not None:
+            self._body.every(None, None, key="record")
         if self._writer is not None:
             writer, self._writer = self._writer, None
             for ch in self._channels.values():
@@ -202,6 +217,8 @@ class McapRecorder:
             writer.close()
 
     def _unlink_tmp(self) -> None:
+        if self.tmp is None:
+            return
         try:
             os.unlink(self.tmp)
         except OSError:  # not there (never opened, or renamed into place)
@@ -227,6 +244,20 @@ class McapRecorder:
                                              m.boxes_entity(t, "walls", walls, MAP_RGBA["wall"])]))
         self._truth_base(t)
         self._truth_objects(t)
+        self._joints(t)
+        self._body.every(1.0 / ODOM_HZ, lambda now: self._guard(self._joints, now), key="record")
+
+    def _joints(self, t: float) -> None:
+        """The encoders at ODOM_HZ (a Fetch publishes /joint_states at 100 Hz), as the Hardware reads them."""
+        from breakfast_cli.port.fetch import SENSED
+        from breakfast_cli.recording import messages as m
+
+        self._log("/joint_states", t, m.joint_states(t, self._body.encoders(list(SENSED))))
+
+    def _command(self, t: float, kind: str, data) -> None:
+        from breakfast_cli.recording import messages as m
+
+        self._log(COMMAND_TOPICS[kind], t, m.command(t, kind, data))
 
     def _truth_base(self, t: float) -> None:
         from breakfast_cli.recording import messages as m

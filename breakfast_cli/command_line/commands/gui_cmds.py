@@ -185,7 +185,8 @@ def run_server(settings, sock, bind: str, token: str | None, generated: bool, lo
     urls = page_urls(bind, port, token)
     url = urls[0]
     pictures = Thumbnails(settings.state(sim=False).catalog)
-    app = make_app(settings, token, allowed_hosts(bind, port) if loopback else None, pictures, session, record, strings)
+    app = make_app(settings, token, allowed_hosts(bind, port), pictures, session, record,
+                   strings)  # a Host allow-list on every address
     who = "" if session is None or session.participant is None else f", participant {session.participant}"
     if json_out:
         import json

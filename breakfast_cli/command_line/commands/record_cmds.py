@@ -1,4 +1,5 @@
-"""record info: what a recording (serve --sim --record run.mcap) holds; record layout: a Foxglove layout for it."""
+"""record info: what a recording (serve --sim --record run.mcap) holds; record layout: a Foxglove layout for it;
+record export: recordings as LeRobot episodes."""
 
 from __future__ import annotations
 
@@ -55,31 +56,37 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         belief beside the truth, the narration, the believed and true base position over time."""
         from breakfast_cli.recording.layout import layout_json
 
-        _write_atomic(out, layout_json() + "\n")
+        from breakfast_cli.base.outputs import write_file
+
+        write_file(out, layout_json() + "\n", "--out")  # the one writer: a device written through, a link followed
         if json_out:
             emit_json({"out": str(out)})
             return
         typer.echo(f"layout written to {out} (in Foxglove: Layouts > Import from file)")
 
+    @command(record_app, "export", outputs={"lerobot": "lerobot"})
+    def export(
+        paths: list[Path] = typer.Argument(..., help="Recordings (.mcap) written with --record."),
+        lerobot: Path = typer.Option(..., "--lerobot", help="The LeRobot v3.0 dataset directory to add them to "
+                                     "(one episode each; needs breakfast-cli[lerobot])."),
+        json_out: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Add recordings to a LeRobot dataset, one episode each: the robot's own frames (held from look
+        to look), joint readings, believed base and commands, with the outcome as labels."""
+        from breakfast_cli.command_line.lerobot_option import lerobot_append, lerobot_line, lerobot_run
+        from breakfast_cli.recording.lerobot_export import check_exportable, stage_recording
+
+        for p in paths:  # every file before any is read in full: a bad one is one line, nothing written
+            check_exportable(p)
+        with lerobot_run(lerobot) as stage:
+            staged = []
+            for i, p in enumerate(paths, 1):
+                stage_recording(p, stage / f"recording-{i:03d}")
+                staged.append(stage / f"recording-{i:03d}")
+            summary = lerobot_append(lerobot, staged)
+        if json_out:
+            emit_json(summary)
+            return
+        typer.echo(lerobot_line(summary))
+
     app.add_typer(record_app, name="record")
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    import os
-    import tempfile
-
-    from breakfast_cli.base.errors import BreakfastError
-
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.absolute().parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-    except OSError as exc:
-        raise BreakfastError(f"{path}: cannot write it ({exc.strerror or exc})") from None
