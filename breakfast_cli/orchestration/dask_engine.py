@@ -131,7 +131,9 @@ class DaskEngine:
             diff = [f"{k} {versions.get(k)} (here {v})" for k, v in here.items() if versions.get(k) != v]
             if diff:
                 self.close()
-                raise BreakfastError(f"Dask worker {worker} runs {', '.join(diff)}: results would not match")
+                hint = ("; start the workers with the environment of docs/reproducibility.md"
+                        if versions.get("numerics") != here.get("numerics") else "")
+                raise BreakfastError(f"Dask worker {worker} runs {', '.join(diff)}: results would not match{hint}")
 
     @property
     def workers(self) -> int:

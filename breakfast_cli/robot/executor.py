@@ -117,6 +117,7 @@ class Executor(Looking, Picking, Placing, Recovery):
         self.lookalike_catches = 0  # close looks that saw a look-alike instead of the object
         self.costs = {"map_cpu_s": 0.0, "base_views": 0, "base_view_sim_s": 0.0}  # what the map and views cost
         self.placed: dict[str, tuple] = {}  # what the robot put on the dining table (belief)
+        self.measured_tables: dict[str, dict] = {}  # what it measured of each table (robot/table_survey.py)
         self.log: list[str] = []
         self.checks: list[dict] = []
         self._stage = None
@@ -242,6 +243,46 @@ class Executor(Looking, Picking, Placing, Recovery):
         res = self.nav.go_to(self.robot, table.approach)
         self._say(f"drive to {st.table}: {'ok' if res.ok else res.reason} ({res.distance:.1f} m)")
         return res.ok, res.reason
+
+    def _survey_frame(self):
+        """A frame for measuring a table; its detections go out like every frame's (a recording's
+        /head_camera/rgb/detections has one message a frame)."""
+        frame = self._frame(SCAN_MODE)
+        self._detect(frame)
+        return frame
+
+    def _measure_table(self, name: str) -> None:
+        """Before the first grasp or place at a table: its top's height and near edge from the
+        robot's own depth (robot/table_survey.py); the planning scene, the obstacle map and every
+        later step use what it measured instead of the marks."""
+        from breakfast_cli.robot.occupancy import ObstacleMap
+        from breakfast_cli.robot.table_survey import end_point, look_point, measure_table, slid
+
+        if name in self.measured_tables:
+            return
+        marked = self.scene.tables[name]
+        self.robot.look_at(look_point(marked, self.robot.base_pose()[:2]))
+        frame = self._survey_frame()
+        base = self.robot.base_pose()[:2]
+        table, facts = measure_table(frame, marked, base)
+        if table is not None and marked.slots and facts.get("near_edge_seen") and not facts["ends_seen"]:
+            # where it places, the slots run along the near edge: its ends say where along it they are
+            slides = []
+            for end in (-1.0, 1.0):
+                self.robot.look_at(end_point(table, base, end))
+                _, more = measure_table(self._survey_frame(), table, base)
+                if more.get("ends_seen"):
+                    slides.append(more["edge_slide_m"])
+            if slides:
+                table = slid(table, base, sum(slides) / len(slides))
+                facts.update({"ends_seen": len(slides), "edge_slide_m": round(sum(slides) / len(slides), 4)})
+        self.measured_tables[name] = facts
+        self._say(f"measure {name}: " + ", ".join(f"{k} {v}" for k, v in facts.items()))
+        if table is None:
+            return
+        self.scene.tables[name] = table
+        self.robot.model.move_table(table)
+        self.omap.grids[name] = ObstacleMap(self.scene, tables=[name]).grids[name]
 
     # -- the user's part ---------------------------------------------------------------------
     def ask_user(self, st: Step, a: ObjectReport) -> tuple[bool, str]:

@@ -39,6 +39,7 @@ class Looking:
             ok, why = self._dock_at(self.scene.dining, self.scene.dining.to_world(self.scene.dining.slots[a.slot]))
             if not ok:
                 return False, why
+        self._measure_table(st.table)  # the table's height and edge from its own depth (Executor)
         return self._look(st, a)
 
     # -- look ------------------------------------------------------------------------------

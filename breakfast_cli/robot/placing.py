@@ -35,6 +35,10 @@ class Placing:
         ok, why = self._dock_at(table, slot_xy)
         if not ok:
             return False, why
+        if st.table not in self.measured_tables:  # the slot moves with the table as measured
+            self._measure_table(st.table)
+            table = self.scene.tables[st.table]
+            slot_xy = table.to_world(table.slots[st.slot])
         for label, (xyz, obj) in self.placed.items():
             self.ps.add(label, obj, xyz)
         obj = self.catalog.get(a.item)
