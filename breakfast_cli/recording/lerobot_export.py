@@ -25,7 +25,8 @@ import numpy as np
 
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.recording import lerobot_format as fmt
-from breakfast_cli.recording.lerobot_rows import RowState, compose
+from breakfast_cli.base.planar import compose
+from breakfast_cli.recording.lerobot_rows import RowState
 
 COMMAND_TOPICS = ("/cmd_vel", "/arm_controller/command", "/gripper_controller/gripper_action/goal")
 READ = {"/odom", "/tf", "/base_pose", "/joint_states", "/narration", "/head_camera/rgb/image_raw/compressed",

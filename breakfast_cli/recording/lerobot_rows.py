@@ -17,28 +17,10 @@ one carried forward by the wheel odometry since, as the robot's localiser itself
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from breakfast_cli.base.planar import between, compose
 from breakfast_cli.recording import lerobot_format as fmt
-
-
-def compose(a, b):
-    """Planar poses (x, y, yaw): b expressed in a's frame, then a."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], wrap(a[2] + b[2]))
-
-
-def between(a, b):
-    """b as seen from a: the motion from pose a to pose b."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    return (c * dx + s * dy, -s * dx + c * dy, wrap(b[2] - a[2]))
-
-
-def wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 class RowState:

@@ -16,24 +16,7 @@ it publishes goes one way and changes nothing.
 
 from __future__ import annotations
 
-import math
-
-
-def _compose(a, b):
-    """Pose a followed by the relative motion b (both (x, y, yaw))."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], _wrap(a[2] + b[2]))
-
-
-def _between(a, b):
-    """The relative motion from pose a to pose b, in a's frame."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    return (c * dx + s * dy, -s * dx + c * dy, _wrap(b[2] - a[2]))
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
+from breakfast_cli.base.planar import between as _between, compose as _compose
 
 
 class MocapLocaliser:

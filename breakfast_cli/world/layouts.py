@@ -96,6 +96,14 @@ def cluttered_layout(seed: int, catalog, objects, distractors: int = 6, tables=(
             raise ValueError(f"no room for the {name} on {table}")
         obj_docs[name] = {"table": table, "at": got[0], "yaw": got[1]}
     dis = []
+    dis.extend(_clutter(rng, tables, draw, distractors))
+    return _base(obj_docs, dis)
+
+
+def _clutter(rng, tables, draw, distractors: int) -> list[dict]:
+    """Up to `distractors` seeded boxes, cylinders and balls where `draw` finds room (one that finds
+    none is left out), in the order of their draws."""
+    out = []
     for k in range(distractors):
         shape, lo, hi = DISTRACTOR_KINDS[int(rng.integers(len(DISTRACTOR_KINDS)))]
         size = [round(float(v), 3) for v in rng.uniform(lo, hi)]
@@ -105,12 +113,11 @@ def cluttered_layout(seed: int, catalog, objects, distractors: int = 6, tables=(
             size = [size[0]] * 3
         table = tables[int(rng.integers(len(tables)))]
         got = draw(table, shape, size)
-        if got is None:
-            continue
-        dis.append({"name": f"clutter_{k}", "table": table, "at": got[0], "yaw": got[1], "shape": shape,
-                    "size": size, "colour": [round(float(v), 2) for v in rng.uniform(0.1, 0.95, 3)],
-                    "mass": round(float(rng.uniform(0.1, 0.8)), 2)})
-    return _base(obj_docs, dis)
+        if got is not None:
+            out.append({"name": f"clutter_{k}", "table": table, "at": got[0], "yaw": got[1], "shape": shape,
+                        "size": size, "colour": [round(float(v), 2) for v in rng.uniform(0.1, 0.95, 3)],
+                        "mass": round(float(rng.uniform(0.1, 0.8)), 2)})
+    return out
 
 
 LOOKALIKE_OF = {"milk": "oat_drink", "juice": "oat_drink", "cup": "mug", "cereal": "muesli", "granola": "muesli",
@@ -187,19 +194,7 @@ def lookalike_layout(seed: int, catalog, objects, distractors: int = 3,
     spreads = [n for n in ("honey", "jam", "peanut_butter") if n in catalog]
     for _ in range(EXTRA_JARS if spreads else 0):
         add("spread_jar", catalog.get(spreads[int(rng.integers(len(spreads)))]), tables[int(rng.integers(len(tables)))])
-    for k in range(distractors):
-        shape, lo, hi = DISTRACTOR_KINDS[int(rng.integers(len(DISTRACTOR_KINDS)))]
-        size = [round(float(v), 3) for v in rng.uniform(lo, hi)]
-        if shape != "box":
-            size[1] = size[0]
-        if shape == "sphere":
-            size = [size[0]] * 3
-        table = tables[int(rng.integers(len(tables)))]
-        got = draw(table, shape, size)
-        if got is not None:
-            dis.append({"name": f"clutter_{k}", "table": table, "at": got[0], "yaw": got[1], "shape": shape,
-                        "size": size, "colour": [round(float(v), 2) for v in rng.uniform(0.1, 0.95, 3)],
-                        "mass": round(float(rng.uniform(0.1, 0.8)), 2)})
+    dis.extend(_clutter(rng, tables, draw, distractors))
     return _base(obj_docs, dis)
 
 
