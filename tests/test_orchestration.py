@@ -29,8 +29,8 @@ def strip_wall(doc):
     """The JSON minus timings, wall and CPU (the one thing allowed to differ between runs)."""
     if isinstance(doc, dict):
         return {k: strip_wall(v) for k, v in doc.items()
-                if k not in ("wall_seconds", "median_wall_seconds", "speedup_vs_paper", "cpu_seconds",
-                             "median_cpu_seconds")}
+                if k not in ("wall_seconds", "median_wall_seconds", "speedup_vs_paper", "port_cpu_seconds")
+                and not k.endswith("cpu_seconds")}  # the setup's, the world's and the mind's CPU
     if isinstance(doc, list):
         return [strip_wall(v) for v in doc]
     return doc

@@ -72,8 +72,15 @@ def _run_wrapped(monkeypatch, robot="realistic", job=None):
         if callable(fn) and not name.startswith("_") and name != "connect" and not isinstance(fn, type):
             monkeypatch.setattr(pb, name, wrap(name, fn))
     monkeypatch.setattr(pb, "connect", connect)
-    result = job() if job is not None else run_setup(["milk"], seed=3, robot=robot)
+    # an observer that wants the world (a GUI's live view) keeps world and mind in this one process
+    # (sessions/episode._split_observers): that path is the one a wrapped pybullet can watch
+    result = job() if job is not None else run_setup(["milk"], seed=3, robot=robot, observers=[_InOneProcess()])
     return result, world_clients, offending, robot_calls["n"]
+
+
+class _InOneProcess:
+    def attach(self, world, body) -> None:
+        pass
 
 
 @pytest.mark.slow
