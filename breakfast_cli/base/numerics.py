@@ -57,9 +57,10 @@ def environment_before_pin() -> dict:
     return dict(_BEFORE_PIN)
 
 
-def wanted() -> bool:
-    """Whether this process pins its numerics (no BREAKFAST_NUMERICS=native in the environment)."""
-    return os.environ.get("BREAKFAST_NUMERICS", "").strip().lower() != NATIVE
+def wanted(env=None) -> bool:
+    """Whether a process with `env` (this one's by default) pins its numerics: no
+    BREAKFAST_NUMERICS=native in it."""
+    return (os.environ if env is None else env).get("BREAKFAST_NUMERICS", "").strip().lower() != NATIVE
 
 
 def is_x86_64_linux() -> bool:
@@ -69,7 +70,7 @@ def is_x86_64_linux() -> bool:
 def pinned_env(env: dict | None = None) -> dict:
     """The variables that pin a process started with `env` (a copy of os.environ by default)."""
     env = dict(os.environ if env is None else env)
-    if env.get("BREAKFAST_NUMERICS", "").strip().lower() == NATIVE:
+    if not wanted(env):
         return env
     env.update(THREADS)
     env.update(OPENCV_THREADS)
