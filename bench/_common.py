@@ -57,6 +57,34 @@ def checkout_env(tree) -> dict:
     return dict(os.environ, PYTHONPATH=str(checkout(tree)))
 
 
+def run_breakfast_json(args: list[str], code=None, what: str = "simulate-days") -> dict:
+    """`breakfast ARGS` (ending in --json) in a child process with a temporary store, importing the
+    package from checkout `code` (default: this one); its document plus "_cpu_s" (the child's CPU
+    seconds) and "_wall_s".  A failure is SystemExit naming `what`."""
+    import json
+    import resource
+    import subprocess
+    import tempfile
+
+    env = dict(os.environ)
+    if code is not None:
+        env["PYTHONPATH"] = str(code)
+    with tempfile.TemporaryDirectory() as home:
+        env["BREAKFAST_HOME"] = home
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.monotonic()
+        proc = subprocess.run([sys.executable, "-c", "from breakfast_cli.command_line.entry import main; main()",
+                               *args], capture_output=True, text=True, env=env, cwd=str(code or ROOT))
+        wall = time.monotonic() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise SystemExit(f"error: {what} failed: {proc.stderr.strip()[-400:]}")
+    doc = json.loads(proc.stdout)
+    doc["_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    doc["_wall_s"] = wall
+    return doc
+
+
 def seeds(text: str) -> list[int]:
     """A --seeds value: "A..B" (A to B, both in) or "a,b,c"."""
     if ".." in text:

@@ -29,13 +29,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _common import run_breakfast_json
 
 ROOT = Path(__file__).resolve().parent.parent
 if not os.environ.get("PYTHONPATH"):  # PYTHONPATH=OTHER_CHECKOUT runs that code in-process
@@ -49,23 +49,7 @@ def run_config(robot: str, household: str, seeds: str, workers: int, recovery: b
     """simulate-days --sim --json in a subprocess; returns its document plus CPU and wall seconds."""
     args = ["simulate-days", "--sim", "--days", "15", "--seeds", seeds, "--workers", str(workers),
             "--robot", robot, "--household", household, "--json"] + ([] if recovery else ["--no-recovery"])
-    env = dict(os.environ)
-    if code is not None:
-        env["PYTHONPATH"] = str(code)
-    with tempfile.TemporaryDirectory() as home:
-        env["BREAKFAST_HOME"] = home
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        t0 = time.monotonic()
-        proc = subprocess.run([sys.executable, "-c", "from breakfast_cli.command_line.entry import main; main()", *args],
-                              capture_output=True, text=True, env=env, cwd=str(code or ROOT))
-        wall = time.monotonic() - t0
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if proc.returncode != 0:
-        raise SystemExit(f"error: simulate-days failed for {robot}/{household}: {proc.stderr.strip()[-400:]}")
-    doc = json.loads(proc.stdout)
-    doc["_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    doc["_wall_s"] = wall
-    return doc
+    return run_breakfast_json(args, code, f"simulate-days for {robot}/{household}")
 
 
 def summarise(doc: dict) -> dict:

@@ -25,14 +25,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import resource
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from _common import run_breakfast_json
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -42,24 +40,8 @@ CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved")
 
 
 def run(args: list[str], code: Path | None, scene: Path | None = None) -> dict:
-    env = dict(os.environ)
-    if code is not None:
-        env["PYTHONPATH"] = str(code)
     pre = ["--scene", str(scene)] if scene is not None else []
-    with tempfile.TemporaryDirectory() as home:
-        env["BREAKFAST_HOME"] = home
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        t0 = time.monotonic()
-        proc = subprocess.run([sys.executable, "-c", "from breakfast_cli.command_line.entry import main; main()",
-                               *pre, *args], capture_output=True, text=True, env=env, cwd=str(code or ROOT))
-        wall = time.monotonic() - t0
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if proc.returncode != 0:
-        raise SystemExit(f"error: simulate-days failed: {proc.stderr.strip()[-400:]}")
-    doc = json.loads(proc.stdout)
-    doc["_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    doc["_wall_s"] = wall
-    return doc
+    return run_breakfast_json([*pre, *args], code)
 
 
 def days_args(robot: str, seeds: str, workers: int, household: str | None) -> list[str]:
