@@ -3,7 +3,7 @@
 Other CPUs are emulated on this one, each only in a child process the test starts, and only with
 what this CPU supports: OpenBLAS told to run another kernel, numpy without its AVX2 and AVX-512
 loops, glibc's libm without its FMA and AVX2 code, a user's own BLAS thread count, OpenCV with the
-threads of a machine with more cores.  Under each, one
+threads of a machine with more cores, its own AVX2 loops and Intel IPP's AVX2 or AVX-512 code.  Under each, one
 realistic setup through the `breakfast` executable must print byte-identical JSON, timings aside.
 """
 
@@ -43,8 +43,11 @@ def emulated_cpus() -> dict[str, dict]:
         out["libm without FMA and AVX2"] = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}
     out["two BLAS threads"] = {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2"}
     out["OpenCV on a four-core machine"] = {"OPENCV_FOR_THREADS_NUM": "4"}
-    if {"avx2", "avx", "f16c", "sse4_1", "sse4_2", "popcnt"} <= FLAGS:  # not pinned: found not to matter
-        out["OpenCV without AVX and SSE4"] = {"OPENCV_CPU_DISABLE": "AVX2,FP16,AVX,SSE4.2,SSE4.1,POPCNT"}
+    if "avx2" in FLAGS:  # each of these alone gave other JSON before OpenCV was pinned
+        out["IPP's AVX2 code"] = {"OPENCV_IPP": "avx2"}
+        out["OpenCV's own AVX2 loops"] = {"OPENCV_CPU_DISABLE": ""}
+    if "avx512f" in FLAGS:
+        out["IPP's AVX-512 code"] = {"OPENCV_IPP": "avx512"}
     return out
 
 
@@ -74,14 +77,16 @@ def child_status(env: dict) -> dict:
 
 
 def test_the_program_pins_one_kernel_and_one_thread_whatever_the_environment_says():
+    mine = {"OPENCV_IPP": "avx2", "OPENCV_CPU_DISABLE": ""} if "avx2" in FLAGS else {}
     st = child_status(clean_env(OPENBLAS_CORETYPE="Haswell" if "avx2" in FLAGS else "Nehalem",
-                                OPENBLAS_NUM_THREADS="2"))
+                                OPENBLAS_NUM_THREADS="2", **mine))
     assert st["pinned"] and st["env"]["OPENBLAS_CORETYPE"] == numerics.CORETYPE
     assert {p["num_threads"] for p in st["pools"]} == {1}
     # OpenBLAS names its generic SSE3 kernel after the first CPU it stands for
     assert {p["kernel"] for p in st["pools"]} <= {"Prescott", "Katmai"}
     if numerics.is_x86_64_linux():
         assert st["libm_baseline"] is True
+        assert st["opencv"]["dispatch_on"] == [] and "SSE4.2" in st["opencv"]["ipp"]
 
 
 @pytest.mark.skipif(not ({"sse4_2"} <= FLAGS), reason="needs a CPU with SSE4.2 to pick another kernel")
