@@ -214,10 +214,11 @@ def test_a_lookalike_swap_is_caught_before_the_grasp(tmp_path):
 
 @pytest.mark.slow
 def test_an_object_walled_in_gets_the_robots_note_not_a_hang(tmp_path):
-    """Honey with bottles close round it on every side: no grasp is free from any view; the
-    robot says so and the setup ends inside its budget."""
+    """Honey with tins close round it on every side, lower than the jar so that its top is plainly
+    seen (taller ones hide it: then the robot says it never saw it): no grasp is free from any
+    view; the robot says so and the setup ends inside its budget."""
     at = (-0.15, 0.0)
-    ring = [_bottle(f"b{k}", (at[0] + 0.078 * math.cos(a), at[1] + 0.078 * math.sin(a)), height=0.22, radius=0.03)
+    ring = [_bottle(f"b{k}", (at[0] + 0.078 * math.cos(a), at[1] + 0.078 * math.sin(a)), height=0.10, radius=0.03)
             for k, a in enumerate(np.linspace(0, 2 * math.pi, 6, endpoint=False))]
     r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, ring, ["honey"], 0)
     o = r.to_json()["objects"][0]

@@ -37,6 +37,25 @@ def test_shipped_sites_are_the_surveys_of_the_households(household):
     assert (ROOT / "sim_scenes" / "sites" / "README.md").read_text().count("floor plan") >= 1
 
 
+def test_a_scene_files_marks_follow_its_contents_not_where_it_lies(tmp_path):
+    """The same household file in two directories (two tests' tmp dirs, two machines) is marked the
+    same, so a seed means the same setup there; another household is marked otherwise."""
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.household import households
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.world.survey import survey_site
+
+    text = households()["tidy"].read_text()
+    sites = []
+    for where, body in (("a", text), ("b/c", text), ("d", text.replace("honey:", "honey: ", 1) + "\n# moved\n")):
+        path = tmp_path / where / "mine.yaml"
+        path.parent.mkdir(parents=True)
+        path.write_text(body)
+        sites.append(survey_site(load_scene(path, catalog=load_catalog())))
+    assert sites[0].tables == sites[1].tables and sites[0].dock == sites[1].dock
+    assert sites[2].tables != sites[0].tables
+
+
 def test_marks_are_off_by_a_persons_error_and_hold_no_positions():
     from breakfast_cli.house.scene import load_scene
     from breakfast_cli.world.survey import CENTRE_SIGMA, site_error

@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import sys
 import zlib
+from pathlib import Path
 
 import numpy as np
 
@@ -46,7 +47,7 @@ def survey_site(scene, marker_seed: int | None = None) -> Site:
     occ, origin = floor_grid(scene, RESOLUTION, height=FETCH_LASER.mount_z)
     image = np.where(np.flipud(occ.T), OCCUPIED, FREE).astype(np.uint8)
     label = household_label(scene.source)
-    seed = zlib.crc32(label.encode()) if marker_seed is None else int(marker_seed)
+    seed = _marker_seed(scene.source, label) if marker_seed is None else int(marker_seed)
     rng = np.random.default_rng([seed, 0x517E])
     holds: dict[str, list[str]] = {}
     for item, place in scene.objects.items():
@@ -66,6 +67,18 @@ def survey_site(scene, marker_seed: int | None = None) -> Site:
     dock = (s[0] + float(dx), s[1] + float(dy), s[2] + float(dyaw))
     return Site(image, RESOLUTION, (origin[0], origin[1], 0.0), tables, dock, f"survey:{label}", MAP_SOURCE,
                 dict(MARKING_ERROR))
+
+
+def _marker_seed(source, label: str) -> int:
+    """The person's marking errors follow the household, not where its file lies: a shipped one's
+    name, another scene file's contents (its path differs between a test's temporary directories,
+    machines and users, and so did the marked tables and every setup after them)."""
+    if label != str(source):
+        return zlib.crc32(label.encode())
+    try:
+        return zlib.crc32(Path(source).read_bytes())
+    except (OSError, TypeError, ValueError):
+        return zlib.crc32(label.encode())
 
 
 def survey_files(scene) -> dict[str, bytes]:
