@@ -3,7 +3,8 @@
 Other CPUs are emulated on this one, each only in a child process the test starts, and only with
 what this CPU supports: OpenBLAS told to run another kernel, numpy without its AVX2 and AVX-512
 loops, glibc's libm without its FMA and AVX2 code, a user's own BLAS thread count, OpenCV with the
-threads of a machine with more cores, its own AVX2 loops and Intel IPP's AVX2 or AVX-512 code.  Under each, one
+threads of a machine with more cores, its own loops and Intel IPP's code without AVX2 or AVX-512.  The
+emulations are grouped into as few children as can hold them (`grouped`); under each, one
 realistic setup through the `breakfast` executable must print byte-identical JSON, timings aside.
 """
 
@@ -43,12 +44,29 @@ def emulated_cpus() -> dict[str, dict]:
         out["libm without FMA and AVX2"] = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}
     out["two BLAS threads"] = {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2"}
     out["OpenCV on a four-core machine"] = {"OPENCV_FOR_THREADS_NUM": "4"}
-    if "avx2" in FLAGS:  # each of these alone gave other JSON before OpenCV was pinned
-        out["IPP's AVX2 code"] = {"OPENCV_IPP": "avx2"}
-        out["OpenCV's own AVX2 loops"] = {"OPENCV_CPU_DISABLE": ""}
+    # an older CPU than this one, as OpenCV sees it (each gave other JSON before OpenCV was pinned);
+    # only features this CPU has are named, as OpenCV warns on stderr of any other
+    if {"avx2", "fma"} <= FLAGS:
+        out["OpenCV's loops without AVX2"] = {"OPENCV_CPU_DISABLE": "AVX2,FMA3"}
+        out["IPP without AVX2"] = {"OPENCV_IPP": "sse42"}
     if "avx512f" in FLAGS:
-        out["IPP's AVX-512 code"] = {"OPENCV_IPP": "avx512"}
+        out["IPP without AVX-512"] = {"OPENCV_IPP": "avx2"}
     return out
+
+
+def grouped(cpus: dict[str, dict]) -> dict[str, dict]:
+    """The emulations merged into as few children as can hold them: each sets other variables, so one
+    child can stand for several CPUs at once (a kernel each, the rest shared out among them); a
+    difference names its group, whose parts bench_numerics.py runs one by one."""
+    groups: list[tuple[list[str], dict]] = []
+    for name, extra in cpus.items():
+        home = next((g for g in sorted(groups, key=lambda g: len(g[0])) if not set(g[1]) & set(extra)), None)
+        if home is None:
+            groups.append(([name], dict(extra)))
+        else:
+            home[0].append(name)
+            home[1].update(extra)
+    return {" + ".join(names): extra for names, extra in groups}
 
 
 def clean_env(**extra) -> dict:
@@ -120,8 +138,8 @@ def test_the_same_seed_gives_the_same_json_under_every_emulated_cpu(tmp_path):
     taught = tmp_path / "taught"
     subprocess.run([sys.executable, "-m", "breakfast_cli", "--home", str(taught), "teach", "--from-file",
                     "paper-7"], env=clean_env(), check=True, capture_output=True, timeout=120)
-    runs = {"this CPU": {}, **emulated_cpus()}
-    assert len(runs) >= 3, f"too few CPUs to emulate here: {sorted(runs)}"
+    runs = {"this CPU": {}, **grouped(emulated_cpus())}
+    assert len(emulated_cpus()) >= 3, f"too few CPUs to emulate here: {sorted(runs)}"
     seen = {}
     for name, extra in runs.items():
         home = tmp_path / f"home-{len(seen)}"
