@@ -90,9 +90,8 @@ def test_the_observation_holds_the_robots_beliefs_not_the_truth():
         assert info["invalid"] and not info["ok"] and info["sim_time"] == 0.0 and reward == 0.0
     obs, _, _, _, info = env.step(lay.action("navigate", lay.tables.index(env.scene.table_of("cup").name)))
     assert info["ok"] and info["sim_time"] > 1.0
-    est, true = env.unwrapped.ex.robot.base_pose(), env.unwrapped._body.true_base_pose()
+    est = env.unwrapped.ex.robot.base_pose()  # the truth is in the world's process, not here
     np.testing.assert_allclose(obs["base"], est, atol=1e-5)
-    assert np.hypot(est[0] - true[0], est[1] - true[1]) > 1e-4  # the estimate, with its error
     assert not np.array_equal(obs["rgb"], t0)  # it drove: the head view changed
     obs, _, _, _, info = env.step(lay.action("look", lay.objects.index("cup")))
     assert info["ok"] and lay.objects.index("cup") in obs["det_label"]
@@ -100,6 +99,8 @@ def test_the_observation_holds_the_robots_beliefs_not_the_truth():
     assert n >= 1 and np.all(np.diff(obs["det_score"][:n]) <= 0)  # most confident first
     k = list(obs["det_label"]).index(lay.objects.index("cup"))  # the first cup: the one the look chose
     np.testing.assert_allclose(obs["det_xyz"][k], env.ex.last_view.chosen.position, atol=1e-6)
+    *_, info = env.step(lay.action("done"))
+    assert info["outcome"]["robot"]["localisation_error_m"]["max"] > 1e-4  # the estimate, with its error
     env.close()
 
 

@@ -13,6 +13,8 @@ from typer.testing import CliRunner
 from breakfast_cli.command_line.app import app
 from conftest import snapshot
 
+SHIPPED_SITE = __import__("pathlib").Path(__file__).resolve().parent.parent / "sim_scenes" / "sites" / "tidy"
+
 # command -> (a run that works on a taught store, or None when it is too long for a test;
 #             a run that fails; what to do first, on the taught store)
 # A new command must be added here (test_every_command_is_listed).
@@ -40,6 +42,8 @@ COMMANDS = {
     "perception eval": (None, ["perception", "eval", "--images", "0"], None),
     "perception export": (None, ["perception", "export", "--images", "1", "--format", "nope", "--out", "{tmp}/ds"], None),
     "household show": (["household", "show"], ["household", "show", "--nope"], None),
+    "site show": (["site", "show"], ["site", "show", "--nope"], None),
+    "site import": (["site", "import", str(SHIPPED_SITE)], ["site", "import", "{tmp}/no-site"], None),
     "household update": (["household", "update"], ["--catalog", "{tmp}/missing.yaml", "household", "update"], None),
     "ros-driver": (None, ["ros-driver", "--household", "nope"], None),
     "record info": (None, ["record", "info", "{tmp}/missing.mcap"], None),

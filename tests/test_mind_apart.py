@@ -22,6 +22,10 @@ import pytest
 pytest.importorskip("pybullet")
 
 WORLD_MODULES = "[m for m in sys.modules if m == 'breakfast_cli.world' or m.startswith('breakfast_cli.world.')]"
+# every house.scene.Scene alive in the process that was not made from a site (the mind's house
+# is a Scene built from its site's marks, source "site:..."; a scene file's is the world's truth)
+SCENES_HELD = ("[str(o.source) for o in __import__('gc').get_objects() if type(o).__name__ == 'Scene' "
+               "and type(o).__module__ == 'breakfast_cli.house.scene' and not str(o.source).startswith('site:')]")
 
 
 def _python(code: str, tmp_path, timeout: float = 600):
@@ -40,9 +44,9 @@ def test_run_setup_leaves_the_mind_without_the_world(tmp_path):
         import json, sys
         from breakfast_cli.sessions.episode import run_setup
         r = run_setup(["milk", "cup"], seed=3)
-        print(json.dumps({{"world": {WORLD_MODULES}, "outcome": r.to_json()}}))
+        print(json.dumps({{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "outcome": r.to_json()}}))
     """, tmp_path)
-    assert doc["world"] == []
+    assert doc["world"] == [] and doc["scenes"] == []
     out = doc["outcome"]
     assert [o["item"] for o in out["objects"]] == ["milk", "cup"]
     # scored world-side, and the two processes' CPU seconds both counted
@@ -73,6 +77,98 @@ def test_serve_sim_command_never_imports_the_world(tmp_path):
     assert doc["code"] in (0, None)
     assert doc["world"] == []
     assert doc["out"]["objects"][0]["item"] == "milk" and "world_cpu_seconds" in doc["out"]["timing"]
+
+
+@pytest.mark.slow
+def test_teaching_and_calibration_leave_the_mind_without_the_world(tmp_path):
+    """Table I's teaching look and `calibrate --sim`, each a real run with the world in its driver:
+    the mind's process never imported the world and holds no scene file's Scene."""
+    doc = _python(f"""
+        import json, sys
+        from breakfast_cli.house.catalog import load_catalog
+        from breakfast_cli.sessions.calibration import run_calibration
+        from breakfast_cli.sessions.teaching import see_sim_placement
+
+        catalog = load_catalog()
+        taught = see_sim_placement(None, catalog, ["milk", "cup"], seed=0)
+        after_teach = {{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}}}
+        report = run_calibration(None, catalog, robot_seed=0, seed=0, poses=4)
+        print(json.dumps({{"teach": after_teach, "placed": taught.placed, "seen": taught.seen,
+                          "world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "corners": report.result.corners_found,
+                          "before": report.before, "after": report.after}}))
+    """, tmp_path)
+    assert doc["teach"] == {"world": [], "scenes": []}
+    assert doc["world"] == [] and doc["scenes"] == []
+    assert doc["placed"] == ["milk", "cup"] and set(doc["seen"]) & {"milk", "cup"}  # it saw what was set out
+    # the world judged the calibration at the robot's stamps: its mount error, found and mostly gone
+    assert doc["corners"] >= 3 and doc["before"]["position_mm"] > 2.0
+    assert doc["after"]["position_mm"] < doc["before"]["position_mm"] / 2
+
+
+@pytest.mark.slow
+def test_the_pages_live_view_gets_the_worlds_room_feed_over_the_pipe(tmp_path):
+    """The GUI's live view with the world apart: the head frames, steps and progress come from
+    the mind's own port, the room view and the final table from the world's driver over a
+    second socket; the mind's process never imported the world, and the run is the same."""
+    doc = _python(f"""
+        import asyncio, json, sys, threading, time
+        from breakfast_cli.gui.live import Channel, LiveView
+        from breakfast_cli.sessions.episode import run_setup
+
+        loop = asyncio.new_event_loop()
+        channel = Channel()
+        channel.bind(loop)
+        kinds = []
+
+        async def page():
+            async for text in channel.subscribe():
+                kinds.append(text.split(chr(10), 1)[0])
+
+        threading.Thread(target=loop.run_forever, daemon=True).start()
+        reader = asyncio.run_coroutine_threadsafe(page(), loop)
+        plain = run_setup(["apple"], seed=3).to_json()
+        view = LiveView(channel, ["apple"], room_every=0.2)
+        watched = run_setup(["apple"], seed=3, observers=[view]).to_json()
+        for _ in range(100):
+            if "event: table" in kinds:
+                break
+            time.sleep(0.05)
+        for d in (plain, watched):
+            d.pop("timing"), d.pop("wall_seconds")
+        print(json.dumps({{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "kinds": sorted(set(kinds)),
+                          "same": plain == watched, "frames": view.frames, "rooms": view.room_views,
+                          "done": view.done}}))
+    """, tmp_path)
+    assert doc["world"] == [] and doc["scenes"] == []
+    assert doc["same"]
+    assert {"event: frame", "event: room", "event: table", "event: step", "event: progress"} <= set(doc["kinds"])
+    assert doc["frames"] >= 1 and doc["rooms"] >= 2 and doc["done"] == ["apple"]
+
+
+@pytest.mark.slow
+def test_the_gymnasium_env_leaves_the_mind_without_the_world(tmp_path):
+    pytest.importorskip("gymnasium")
+    doc = _python(f"""
+        import json, sys
+        from breakfast_cli.env import BreakfastEnv
+
+        env = BreakfastEnv(robot="realistic")
+        lay = env.layout
+        obs, info = env.reset(seed=2, options={{"breakfast": ["cup"]}})
+        table = lay.tables.index(env.scene.table_of("cup").name)
+        rewards = []
+        for action in (lay.action("navigate", table), lay.action("look", lay.objects.index("cup")),
+                       lay.action("done")):
+            obs, reward, terminated, truncated, info = env.step(action)
+            rewards.append(reward)
+        env.close()
+        print(json.dumps({{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "terminated": terminated,
+                          "outcome": info["outcome"], "rgb": list(obs["rgb"].shape), "rewards": rewards}}))
+    """, tmp_path)
+    assert doc["world"] == [] and doc["scenes"] == []
+    assert doc["terminated"] and doc["outcome"]["objects"][0]["item"] == "cup"
+    assert doc["outcome"]["objects"][0]["delivered"] is False and doc["rewards"] == [0.0, 0.0, 0.0]
+    assert doc["rgb"][2] == 3 and doc["outcome"]["timing"]["world_cpu_seconds"] > 0
 
 
 def _without_timings(doc: dict) -> dict:
@@ -246,3 +342,50 @@ def test_the_store_is_not_locked_while_the_robot_runs(tmp_path):
     served = serve_once(state, "quick", 0, execute=execute)
     assert seen == {"free": True}
     assert served.day == 1 and stm.load(state.store).days[-1].correct is True
+
+
+def test_the_gripper_state_is_the_fingers_joints_not_the_pads_contacts(monkeypatch):
+    """The audit's plant of a gripper state computed from the pads' contacts: a Fetch's gripper
+    action knows its fingers' gap, speed and effort, nothing of touch.  Here the fingers have
+    closed on nothing (at their goal, not stalled); then every contact query says both pads
+    press on the milk, while the physics goes on as it was.  The state the mind is sent must
+    still be the stall rule over the joints' readings (port.fetch.gripper_state_of), before and
+    after a few more steps: one that read the contacts (now or while stepping) would say
+    stalled."""
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.port.fetch import gripper_state_of
+    from breakfast_cli.world.body import RobotBody
+    from breakfast_cli.world.driver import serve_hardware
+    from breakfast_cli.world.rig import build_hardware
+    from breakfast_cli.world.world import open_world
+
+    catalog = load_catalog()
+    with open_world(load_scene(catalog=catalog), catalog, seed=0, settle=0.0) as world:
+        body, hw, _, _ = build_hardware(world, "ideal", 0, 0)
+        port = serve_hardware(hw)
+        try:
+            port.gripper_command(0.0, 40.0)
+            port.step(240)
+            honest = port.gripper_state()
+            assert honest["reached_goal"] and not honest["stalled"]
+            milk = world.bodies["milk"]
+            real = body.p.getContactPoints
+
+            def pressed(*args, **kw):
+                pts = list(real(*args, **kw))
+                if kw.get("bodyA") == body.body and kw.get("linkIndexA") in body.fingers:
+                    pts.append((0, body.body, milk, kw["linkIndexA"], -1, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                (0.0, 0.0, 1.0), -0.001, 25.0, 0.0, (1.0, 0.0, 0.0), 0.0, (0.0, 1.0, 0.0)))
+                return pts
+
+            monkeypatch.setattr(body.p, "getContactPoints", pressed)
+            monkeypatch.setattr(RobotBody, "finger_contacts", lambda self: (4, 4))
+            assert body.finger_contacts() == (4, 4)  # the lie is in place for anyone who asks
+            for _ in range(3):
+                state = port.gripper_state()
+                assert state == gripper_state_of(*body.gripper_reading(), 0.0), state
+                assert not state["stalled"] and state["reached_goal"]
+                port.step(24)
+        finally:
+            port.close()

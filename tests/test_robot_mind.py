@@ -92,19 +92,8 @@ def test_a_setup_never_touches_the_world_from_the_robot(monkeypatch):
     assert result.robot["kind"] == "realistic"
 
 
-def test_calibration_never_touches_the_world_from_the_robot(monkeypatch):
-    from breakfast_cli.house.catalog import load_catalog
-    from breakfast_cli.house.scene import load_scene
-    from breakfast_cli.sessions.calibration import run_calibration
-
-    catalog = load_catalog()
-    scene = load_scene(catalog=catalog)
-    report, world_clients, offending, n = _run_wrapped(
-        monkeypatch, job=lambda: run_calibration(scene, catalog, robot_seed=1, seed=2, poses=3))
-    assert world_clients, "the world's client was not seen being created"
-    assert n > 1000, "the wrapper saw no robot calls: the check would be vacuous"
-    assert not offending, offending[:5]
-    assert report.result.corners_found >= 1
+# calibrate --sim runs its world in a driver process of its own: no call of this process's
+# robot can reach it (tests/test_mind_apart.py: the mind's process never imports the world)
 
 
 def test_the_executor_is_never_handed_the_world():

@@ -165,12 +165,19 @@ def test_control_msgs_are_the_upstream_messages():
 
 @pytest.mark.slow  # a ROS graph with the simulated Fetch
 def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
+    import shutil
+
     _teach(graph)
+    # the owner's own site (here the shipped one, as if saved from gmapping): what the mind starts with
+    owner = graph.tmp / "owner-site"
+    shutil.copytree(Path(__file__).resolve().parents[1] / "sim_scenes" / "sites" / "tidy", owner)
+    (owner / "map.yaml").write_text((owner / "map.yaml").read_text().replace("source: floor plan", "source: gmapping"))
     driver = graph.driver("--household", "tidy")
-    rc, out, err = graph.run("serve", "milk-in-a-cup", "--ros", "--yes", "--json", "--seed", "0")
+    rc, out, err = graph.run("serve", "milk-in-a-cup", "--ros", "--yes", "--json", "--seed", "0", "--site", owner)
     assert rc == 0, err
     mind = json.loads(out)
     truth = graph.stop_driver(driver)
+    assert mind["robot"]["site"]["map_source"] == "gmapping" and mind["robot"]["site"]["source"] == str(owner)
     assert mind["robot"]["over"] == "ros" and mind["scored_by"] == "robot"
     assert truth["scored"] and truth["robot"]["household"] == "tidy"
     assert [o["item"] for o in mind["objects"]] == [o["item"] for o in truth["objects"]] == ["milk", "cup"]

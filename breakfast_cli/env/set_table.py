@@ -8,8 +8,12 @@
     obs, reward, terminated, truncated, info = env.step(action)
     env.unwrapped.plan   # the task planner's Steps for the request (what PlannerAgent replays)
 
-Like breakfast_cli.sessions.episode (whose executor_in it calls), the environment holds both sides:
-the World, and the robot's mind (the Executor) with only a port onto its Hardware.  Each action is one
+As in `serve --sim`, the world runs in a driver process of its own (breakfast_cli.sessions.
+world_process) and the environment's process is the mind's: the robot's mind (the Executor)
+works from its site (the household's, sim_scenes/sites/, as its owner made it) over a port onto
+its Hardware, and the scene file is loaded only in the world's process (unless the caller hands
+a Scene).  ``env.scene`` is the house as the mind knows it (the site's marked tables and what
+each holds).  Each action is one
 of the executor's own task-level methods (navigate, look, pick, place, ask_user), so the robot
 acts exactly as in `serve --sim`: same seed, same world, same sensor noise.  The observation
 is only what the robot's sensors and estimates give (breakfast_cli.env.layout); the head
@@ -67,7 +71,9 @@ class BreakfastEnv(gymnasium.Env):
                  robot_seed: int = 0, camera: str = "qvga", max_steps: int = 100, render_mode: str | None = None,
                  catalog=None, scene=None, detect=None, camera_correction: dict | None = None):
         from breakfast_cli.house.catalog import load_catalog
+        from breakfast_cli.house.resources import DEFAULT_SCENE
         from breakfast_cli.house.scene import load_scene
+        from breakfast_cli.house.site import shipped_site
         from breakfast_cli.sessions.app_state import check_robot_seed
         from breakfast_cli.sessions.episode import check_robot
 
@@ -82,14 +88,18 @@ class BreakfastEnv(gymnasium.Env):
         if household is not None and scene is not None:
             raise BreakfastError("give household or scene, not both")
         self.catalog = catalog or load_catalog()
-        if scene is None:
-            scene = load_scene(_household_path(household), catalog=self.catalog)
-        self.scene = scene
+        self._world_scene, self._scene_path, self.site = scene, None, None
+        if scene is None:  # a shipped household: the mind gets its site; only the world reads the scene
+            self._scene_path = _household_path(household) or DEFAULT_SCENE
+            self.site = shipped_site(self._scene_path)
+            if self.site is None:
+                self._world_scene = scene = load_scene(self._scene_path, catalog=self.catalog)
+        self.scene = self.site.mind_scene() if self.site is not None else scene
         self.robot, self.recovery, self.robot_seed = robot, bool(recovery), int(robot_seed)
         self.camera, self.max_steps, self.render_mode = camera, max_steps, render_mode
         self.camera_correction = camera_correction
         self._detect = detect
-        self.layout = Layout.of(self.catalog, scene, camera)
+        self.layout = Layout.of(self.catalog, self.scene, camera)
         self.action_space = self.layout.action_space()
         self.observation_space = self.layout.observation_space()
         self._stack: contextlib.ExitStack | None = None
@@ -99,9 +109,10 @@ class BreakfastEnv(gymnasium.Env):
     # -- episode ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         from breakfast_cli.planning.planner import plan
-        from breakfast_cli.robot.executor import object_tasks
-        from breakfast_cli.sessions.episode import close_executor, default_detector, executor_in
-        from breakfast_cli.world.world import open_world
+        from breakfast_cli.robot.estimator import make_localiser
+        from breakfast_cli.robot.executor import Executor, object_tasks
+        from breakfast_cli.sessions.episode import close_executor, default_detector, robot_info
+        from breakfast_cli.sessions.world_process import WorldProcess
 
         super().reset(seed=seed)
         options = dict(options or {})
@@ -121,10 +132,22 @@ class BreakfastEnv(gymnasium.Env):
         self.items, self.plan = items, steps
         w0, self._c0 = time.monotonic(), time.thread_time()
         self._stack = contextlib.ExitStack()
-        self.world = self._stack.enter_context(open_world(self.scene, self.catalog, seed=self.world_seed))
-        self.ex, self._body, self._log, self._robot_info = executor_in(
-            self.world, self._detect, seed=self.world_seed, robot=self.robot, recovery=self.recovery,
-            robot_seed=self.robot_seed, camera_correction=self.camera_correction)
+        self.world = wp = self._stack.enter_context(WorldProcess())  # the world's driver: the truth is there
+        correction = self.camera_correction if self.robot == "realistic" else None
+        info = robot_info(self._scene_path or self._world_scene.source, self.robot, self.robot_seed, self.recovery,
+                          correction is not None)
+        told, site = wp.setup(scene=self._world_scene, scene_path=None if self._scene_path is None else
+                              str(self._scene_path), catalog=self.catalog, seed=self.world_seed, robot=self.robot,
+                              robot_seed=self.robot_seed, start=None, captures=None, video=None, record=None,
+                              info=info, site=self.site)
+        house = site.mind_scene()
+        try:
+            self.ex = Executor(wp.port, house, self.catalog, self._detect,
+                               make_localiser(self.robot, house, told, self.world_seed, grid=site.occupancy()),
+                               seed=self.world_seed, recovery=self.recovery, camera_correction=correction)
+        except BaseException:
+            wp.port.close()
+            raise
         self._stack.callback(close_executor, self.ex)
         # the robot's own record of each requested object, with the slot and source table its
         # plan gives it (as Executor._run_object sets them), in the plan's order
@@ -365,13 +388,16 @@ class BreakfastEnv(gymnasium.Env):
         return self._extra[item]
 
     def _finish(self) -> None:
-        from breakfast_cli.world.scoring import score
-
         report = self.ex.finish(list(self._reports.values()), self._s0, self._w0)
-        self.result = score(report, self._log, self.world, self._robot_info)
+        wp = self.world
+        self.result = wp.score(report)  # scored in the world's process, against its truth
         self.result.wall_seconds = time.monotonic() - self._w0
-        # this thread's CPU since reset (the agent's own thinking included) and the hardware's
-        self.result.cpu_seconds = time.thread_time() - self._c0 + self.ex.hw.compute_seconds()
+        # this thread's CPU since reset (the agent's own thinking included) and the world's process
+        self.result.round_trips = wp.round_trips
+        self.result.port_cpu_seconds = (self.result.port_cpu_seconds or 0.0) + wp.port_cpu_seconds
+        self.result.mind_cpu_seconds = time.thread_time() - self._c0
+        self.result.hardware_cpu_seconds = self.result.world_cpu_seconds
+        self.result.cpu_seconds = self.result.mind_cpu_seconds + self.result.world_cpu_seconds
         self._over = True
 
     # -- scoring and sensing ---------------------------------------------------------------
@@ -386,20 +412,13 @@ class BreakfastEnv(gymnasium.Env):
         an agent gets it only in info["evaluation"] at the end)."""
         if self.result is not None:
             return [o.to_json() for o in self.result.objects]
-        from breakfast_cli.world.scoring import score_object
-
         believed = {c["tag"]: c["base"] for c in self.ex.checks}
-        return [score_object(a, self._log, self.world, believed).to_json() for a in self._reports.values()]
+        return self.world.score_objects(self._reports.values(), believed)
 
     def _head_view(self):
         """The head camera now, rendered apart from the robot's own frames (its own noise
         stream, not counted, not logged), so observing changes nothing the robot does."""
-        from breakfast_cli.body.camera import CAMERA_MODES, CameraPose
-        from breakfast_cli.world.camera import render_rgbd
-
-        pose = CameraPose.from_eye_forward_up(*self._body.true_camera_pose())
-        return render_rgbd(self._body.client, pose, seed=[self.world_seed, 0x0B5E, self._steps],
-                           intrinsics=CAMERA_MODES[self.camera])
+        return self.world.head_view([self.world_seed, 0x0B5E, self._steps], self.camera)
 
     def _observe(self) -> dict:
         from breakfast_cli.body.camera import MAX_RANGE

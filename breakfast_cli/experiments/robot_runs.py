@@ -127,7 +127,7 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
     memory = [episodic.make_breakfast(b["name"], b["items"], catalog) for b in config.breakfasts]
     model_dir = state.model_dir  # the store's own perception model, when it has one
     state.detector()  # a model that does not fit the catalog fails here, with the fix, not in a worker
-    world = World(catalog, scene, str(model_dir) if model_dir else None)
+    world = World(catalog, scene, str(model_dir) if model_dir else None, site=state.site())
     opts = dict(config.setup_options)
     days = {seed: schedule_days(state, memory, seed, config.days, config.stm_every, config.stm_days)
             for seed in config.seeds}

@@ -29,6 +29,7 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
 
     detect = detect or state.detector().detect  # the store's own model when it has one
     options = dict(state.setup_options if setup_options is None else setup_options)
+    site = state.site()  # the store's site for its household (sessions/app_state.py)
 
     def execute(items, steps):
         labels = {"items": ",".join(items), "seed": seed, "kind": kind, **options}
@@ -42,7 +43,7 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
         def run(where):
             return lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
                                           detect=detect, captures=where, video=video,
-                                          observers=[*observers, *more], **options)
+                                          observers=[*observers, *more], site=site, **options)
 
         if captures is None:
             doc = setup_outcome(run(None), record, labels, episode)

@@ -142,7 +142,8 @@ def teach(checked, show=None) -> dict:
     looked = LookedAt(state.detector(), show)
     opts = state.setup_options
     result = see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts["robot"],
-                               robot_seed=opts["robot_seed"], camera_correction=opts.get("camera_correction"))
+                               robot_seed=opts["robot_seed"], camera_correction=opts.get("camera_correction"),
+                               site=state.site())
     views = [{"jpeg": jpeg_b64(rgb), **boxes_doc(dets, rgb.shape[1], rgb.shape[0])} for rgb, dets in looked.views]
     doc = {"name": name, "placed": result.placed, "seen": result.seen, "learning_error": result.learning_error,
            "missed": result.missed, "extra": result.extra, "source": "sim", "views": views}
@@ -211,13 +212,14 @@ def sim_execute(settings: Settings, state, view_for, detect_tap, record=None):
     if detect_tap is not None:
         detect = detect_tap(detect)
     seed = settings.seed or 0
+    site = state.site()  # the store's site for its household
 
     def execute(items, steps):
         observers = [view_for(items)] if view_for is not None else []
         labels = {"items": ",".join(items), "seed": seed, **state.setup_options}
         return setup_outcome(lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
                                                     detect=detect, observers=[*observers, *more],
-                                                    **state.setup_options), record, labels)
+                                                    site=site, **state.setup_options), record, labels)
 
     return execute
 

@@ -4,8 +4,9 @@
     channel.publish("step", {"text": "pick milk"})       # from any thread
     async for text in channel.subscribe(): ...           # one SSE stream (server.py)
 
-    view = LiveView(channel, items)                      # an episode observer (world side):
-    run_setup(items, ..., observers=[view])              # frames, room view, step, progress
+    view = LiveView(channel, items)                      # an episode observer (mind side):
+    run_setup(items, ..., observers=[view])              # frames, step, progress; the room view
+                                                         # and the table from the world's feed
     detect = tap_detections(detect, channel)             # the boxes the robot's detector found
 
 Frames travel as JPEG, base64 in the event's JSON, stamped with the wall time the robot took
@@ -17,25 +18,15 @@ late gets the last event of each kind first.  Nothing here feeds back into the r
 from __future__ import annotations
 
 import asyncio
-import base64
 import json
 import time
 
-ROOM_EVERY_S = 0.5  # wall seconds between room views (each is a 320x240 render)
-ROOM_TICK_S = 0.1  # simulated seconds between looks at the wall clock (the body's timer)
-ROOM_CPU_SHARE = 0.05  # the room view waits while the page's work has cost more than this share of the run's CPU
+from breakfast_cli.recording.jpeg import jpeg_b64  # noqa: F401  (the page's pictures; gui/actions.py)
+
+ROOM_EVERY_S = 0.5  # wall seconds between room views (each is a 320x240 render, world side)
 QUEUE = 32  # events queued per page before old frames are dropped
 KEPT = ("job", "frame", "detections", "room", "step", "progress", "table", "done", "state")  # replayed to a late page
 STAYS = ("state",)  # replayed across jobs: the shared state is always current
-
-
-def jpeg_b64(rgb, quality: int = 75) -> str:
-    import cv2
-
-    ok, buf = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, quality])
-    if not ok:
-        raise RuntimeError("JPEG encoding failed")
-    return base64.b64encode(buf.tobytes()).decode("ascii")
 
 
 class Channel:
@@ -112,54 +103,45 @@ def item_in(text: str, items) -> str | None:
 
 
 class LiveView:
-    """An episode observer on the world's side: head frames, room view, step and progress.
+    """An episode observer on the mind's side: the head frames the robot takes, its step and
+    progress (from what it publishes), and the world's room feed handed on to the page.
 
-    The room view is rendered from the body's timer: every ROOM_TICK_S simulated seconds it
-    looks at the clocks, and renders at most once per ``room_every`` wall seconds and only
-    while everything this view has done so far cost under ROOM_CPU_SHARE of the process's CPU
-    since the run began.  On a loaded machine, where a run's wall time stretches, the room
-    view slows down with it instead of taking a larger share of the CPU."""
+    The room view and the dining table at the end are the world's to show (its room camera,
+    its table): the world's driver renders them (world/room_feed.py, at most one room view per
+    ``room_every`` wall seconds and within a small share of its CPU) and sends them over a
+    second socket (``live`` asks for it; ``on_world_event`` passes each one on).  Everything
+    here only watches: the run is the same with it or without it."""
 
     def __init__(self, channel: Channel, items, room_every: float = ROOM_EVERY_S):
         self.channel = channel
         self.items = list(items)
-        self.room_every = room_every
+        self.live = {"room_every": float(room_every)}
         self.done: list[str] = []  # objects whose place (or hand-over) step has begun
         self.frames = 0
-        self._world = None
-        self._body = None
-        self._camera = None
-        self._last_room = 0.0
-        self.cpu_spent = 0.0  # thread CPU seconds this view's own work took
-        self._cpu0 = 0.0
+        self.room_views = 0
+        self._sim_time = 0.0
+        self._started = False
+        self.cpu_spent = 0.0  # thread CPU seconds this view's own work took (the mind's side)
 
     # -- the observer interface (sessions/episode.py) -------------------------------------------------
-    def attach(self, world, body) -> None:
-        from breakfast_cli.world.room_camera import room_camera
+    def _start(self) -> None:
+        if not self._started:
+            self._started = True
+            self._progress(None, "starting")
 
-        self._cpu0 = time.process_time()
-        c0 = time.thread_time()
-        self._world, self._body = world, body
-        self._camera = room_camera(world.scene)
-        self._progress(None, "starting")
-        self._room(0.0)
-        body.every(ROOM_TICK_S, self._tick)  # the body's one timer: a GUI run records no video
-        self.cpu_spent += time.thread_time() - c0
-
-    def _tick(self, sim_time: float) -> None:
-        if time.monotonic() - self._last_room < self.room_every:
-            return
-        if self.cpu_spent > ROOM_CPU_SHARE * (time.process_time() - self._cpu0):
-            return
-        c0 = time.thread_time()
-        self._room(sim_time)
-        self.cpu_spent += time.thread_time() - c0
+    def on_world_event(self, kind: str, data: dict) -> None:
+        """An event from the world's room feed (the room view, the table), to every page."""
+        if kind == "room":
+            self.room_views += 1
+        self.channel.publish(kind, data)
 
     def on_frame(self, sim_time: float, frame) -> None:
         # every frame goes (the robot takes one per look, a few a second at most), so the
         # detections the tap sends next are always drawn over the frame they came from
         taken = time.time()
         c0 = time.thread_time()
+        self._start()
+        self._sim_time = float(sim_time)
         self.frames += 1
         h, w = frame.rgb.shape[:2]
         self.channel.publish("frame", {"jpeg": jpeg_b64(frame.rgb), "w": w, "h": h, "index": int(frame.index),
@@ -169,6 +151,8 @@ class LiveView:
     def on_publish(self, sim_time: float, topic: str, data) -> None:
         if topic != "narration":
             return
+        self._start()
+        self._sim_time = float(sim_time)
         text = str(data.get("text", "")) if isinstance(data, dict) else str(data)
         item = item_in(text, self.items)
         if item and item not in self.done and (text.startswith("place ") or text.startswith("ask the user")):
@@ -177,16 +161,11 @@ class LiveView:
         self._progress(item, text)
 
     def finish(self):
-        self._body.every(None, None)
-        self.channel.publish("step", {"text": "done", "sim_time": round(float(self._body.sim_time), 2)})
+        self.channel.publish("step", {"text": "done", "sim_time": round(self._sim_time, 2)})
         self._progress(None, "done", final=True)
-        self._room(None)
-        self.channel.publish("table", {"jpeg": jpeg_b64(dining_picture(self._world))})
         return None  # the run's JSON gets no key from the page
 
     def discard(self) -> None:
-        if self._body is not None:
-            self._body.every(None, None)
         self._progress(None, "stopped", final=True)
 
     # -- what the page is sent ----------------------------------------------------------------
@@ -194,26 +173,6 @@ class LiveView:
         n = len(self.items)
         self.channel.publish("progress", {"done": n if final else len(self.done), "of": n, "object": item,
                                           "step": text})
-
-    def _room(self, sim_time) -> None:
-        from breakfast_cli.world.room_camera import render_room
-
-        self._last_room = time.monotonic()
-        rgb = render_room(self._world.client, *self._camera)
-        self.channel.publish("room", {"jpeg": jpeg_b64(rgb, 70), "sim_time": sim_time})
-
-
-def dining_picture(world):
-    """The dining table as the robot left it (the world's own --captures view)."""
-    import tempfile
-    from pathlib import Path
-
-    import cv2
-
-    with tempfile.TemporaryDirectory(prefix="breakfast-gui-") as tmp:
-        path = Path(tmp) / "dining.bmp"  # uncompressed: the round trip through a file costs nothing
-        world.capture_dining(path)
-        return cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB)
 
 
 def boxes_doc(dets, width: int, height: int) -> dict:

@@ -29,6 +29,7 @@ from breakfast_cli.base.errors import BreakfastError
 FREE, OCCUPIED, UNKNOWN = 254, 0, 205
 MAX_CELLS = 4_000_000  # a 100 m x 100 m floor at 5 cm: far beyond a home
 MAX_TABLES = 32
+SITES_SUBDIR = "sites"  # <store>/sites/<household>/: the store's site for its household
 
 
 
@@ -212,10 +213,40 @@ def site_files(site: Site, note: str = "") -> dict[str, bytes]:
             "tables.yaml": (head + body).encode()}
 
 
+def shipped_site_dir(scene_source) -> Path:
+    """Where the shipped site of a household lives (sim_scenes/sites/<name>/), for a scene file's path."""
+    from breakfast_cli.house.resources import SCENES_DIR, household_label
+
+    return SCENES_DIR / "sites" / household_label(scene_source)
+
+
+def shipped_site(scene_source) -> Site | None:
+    """The shipped household's site, or None for a scene file that has none."""
+    root = shipped_site_dir(scene_source)
+    return load_site(root) if (root / "map.yaml").is_file() else None
+
+
 def write_site(site: Site, root: Path, note: str = "") -> None:
+    write_site_files(site_files(site, note), root)
+
+
+def read_site_files(root: Path) -> dict[str, bytes]:
+    """A site directory's files as they are (map.yaml, its image, tables.yaml), after load_site
+    has read them without a fault."""
+    from breakfast_cli.base.yamlio import read_bytes, read_yaml
+
+    root = Path(root)
+    load_site(root)
+    image = Path(str(read_yaml(root / "map.yaml")["image"])).name
+    return {name: read_bytes(root / name) for name in (image, "tables.yaml", "map.yaml")}
+
+
+def write_site_files(files: dict[str, bytes], root: Path, durable: bool = True) -> None:
+    """Each file atomically, map.yaml last: a directory without it is no site (a crash halfway
+    leaves the old site or none, never half of one)."""
     from breakfast_cli.base.outputs import write_file
 
     root = Path(root)
     root.mkdir(parents=True, exist_ok=True)
-    for name, data in site_files(site, note).items():
-        write_file(root / name, data)
+    for name in sorted(files, key=lambda n: n == "map.yaml"):
+        write_file(root / name, files[name], durable=durable)

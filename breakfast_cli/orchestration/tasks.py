@@ -32,6 +32,7 @@ class World:
     catalog: object
     scene: object
     model_dir: str | None = None
+    site: object = None  # what the robot's mind starts with (house.site.Site; None: the household's own)
 
 
 @dataclass(frozen=True)
@@ -106,7 +107,7 @@ def _setup(task: Task) -> dict:
     def run(captures):
         return lambda observers: run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog,
                                            scene=world.scene, detect=detect, captures=captures, video=video,
-                                           observers=observers, **task.setup_options)
+                                           observers=observers, site=world.site, **task.setup_options)
 
     if task.capture is None:
         return {"outcome": setup_outcome(run(None), record, labels, episode), "captures": {}}
@@ -123,7 +124,7 @@ def _teach(task: Task) -> dict:
     world = task.world
     robot = {k: v for k, v in task.setup_options.items() if k in ("robot", "robot_seed", "camera_correction")}
     seen = see_sim_placement(world.scene, world.catalog, list(task.items), seed=task.world_seed,
-                             detector=cached_detector(world.catalog, world.model_dir), **robot)
+                             detector=cached_detector(world.catalog, world.model_dir), site=world.site, **robot)
     return {"learning_error": bool(seen.learning_error), "seen": list(seen.seen)}
 
 

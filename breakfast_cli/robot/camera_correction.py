@@ -16,6 +16,9 @@ import math
 
 import numpy as np
 
+# the frames' own maths, shared with the world's judge of a calibration (body/frames.py)
+from breakfast_cli.body.frames import camera_matrix, optical_rotation, rotation_angle, transform  # noqa: F401
+
 
 def quat_to_matrix(q) -> np.ndarray:
     x, y, z, w = (float(v) for v in q)
@@ -56,32 +59,6 @@ def rotvec_to_matrix(v) -> np.ndarray:
     k = v / angle
     kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * kx @ kx
-
-
-def rotation_angle(r) -> float:
-    return math.acos(max(-1.0, min(1.0, (float(np.trace(r)) - 1.0) / 2.0)))
-
-
-def transform(r, t) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, :3] = r
-    m[:3, 3] = t
-    return m
-
-
-def optical_rotation(forward, up) -> np.ndarray:
-    """Optical-frame axes (x right, y down, z forward) in the map, from a camera's forward and up."""
-    z = np.asarray(forward, float)
-    z = z / np.linalg.norm(z)
-    y = -np.asarray(up, float)
-    y = y - z * (y @ z)
-    y = y / np.linalg.norm(y)
-    return np.column_stack([np.cross(y, z), y, z])
-
-
-def camera_matrix(eye, forward, up) -> np.ndarray:
-    """T_map_optical (4 x 4) of a camera given as (eye, forward, up)."""
-    return transform(optical_rotation(forward, up), np.asarray(eye, float))
 
 
 def correction_matrix(correction: dict) -> np.ndarray:

@@ -111,25 +111,40 @@ class AppState:
     def site(self, site_dir: Path | None = None, required: bool = False):
         """What the robot's mind starts with (breakfast_cli.house.site): ``site_dir`` when given
         (an owner's own: `serve --ros --site DIR`); else the store's site for its household,
-        ``<store>/sites/<household>/`` (an owner puts their own there); else the shipped one
-        (sim_scenes/sites/<household>/), which is what a new store starts with; else None (a --sim
-        run's world then surveys the household) or, when ``required``, a one-line error."""
-        from breakfast_cli.house.resources import SCENES_DIR, household_label
-        from breakfast_cli.house.site import load_site
+        ``<store>/sites/<household>/`` (copied there from the shipped one when the store records
+        its household, on its first write; `breakfast site import DIR` puts an owner's own there);
+        else the shipped one (sim_scenes/sites/<household>/: a store from before sites, or a
+        run without a store); else None (a --sim run's world then surveys the household) or,
+        when ``required``, a one-line error."""
+        return self.site_choice(site_dir, required)[0]
+
+    def site_choice(self, site_dir: Path | None = None, required: bool = False):
+        """(the Site or None, where it came from: "--site", "store", "shipped" or None, its directory)."""
+        from breakfast_cli.house.resources import household_label
+        from breakfast_cli.house.site import load_site, shipped_site_dir
 
         if site_dir is not None:
-            return load_site(Path(site_dir))
-        label = household_label(self.scene.source)
-        stored = self.store.path("sites") / label
-        if (stored / "map.yaml").is_file():
-            return load_site(stored)
-        shipped = SCENES_DIR / "sites" / label
+            return load_site(Path(site_dir)), "--site", Path(site_dir)
+        label = household_label(self.scene_choice.path)
+        if self.bound:
+            stored = self.store_site_dir()
+            if (stored / "map.yaml").is_file():
+                return load_site(stored), "store", stored
+        shipped = shipped_site_dir(self.scene_choice.path)
         if (shipped / "map.yaml").is_file():
-            return load_site(shipped)
+            return load_site(shipped), "shipped", shipped
         if required:
             raise BreakfastError(f"no site for the household '{label}': give the robot's map and marked tables "
-                                 "with --site DIR (sim_scenes/sites/README.md)")
-        return None
+                                 "with --site DIR, or `breakfast site import DIR` (sim_scenes/sites/README.md)")
+        return None, None, None
+
+    def store_site_dir(self) -> Path:
+        """Where the store keeps its household's site: <store>/sites/<household>/."""
+        from breakfast_cli.house.resources import household_label
+        from breakfast_cli.house.site import SITES_SUBDIR
+
+        label = household_label(self.scene_choice.path)
+        return self.store.path(SITES_SUBDIR) / Path(label).name.removesuffix(".yaml")
 
     def train_hint(self) -> str:
         return f"train one for this household with `breakfast --home {self.home} perception train`"
@@ -169,8 +184,19 @@ class AppState:
                 return
         catalog_choice = resolve_catalog_path(store if self.bound else None, self.record, self.catalog_path)
         record, copies = make_record(catalog_choice, scene_choice)
+        self._copy_shipped_site(store)
         write_record(store, record, copies)
         self._cache["record"] = record
+
+    def _copy_shipped_site(self, store) -> None:
+        """A new store's site: the household's shipped one, copied as it is (inside the lock,
+        before the record that says the store belongs to the household)."""
+        from breakfast_cli.house.site import read_site_files, shipped_site_dir, write_site_files
+
+        shipped = shipped_site_dir(self.scene_choice.path)
+        stored = self.store_site_dir()
+        if (shipped / "map.yaml").is_file() and not (stored / "map.yaml").exists():
+            write_site_files(read_site_files(shipped), stored, durable=store.durable)
 
     def remember_household(self) -> None:
         """Record the household now (a command that writes into the store other than through it)."""

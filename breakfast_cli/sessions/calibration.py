@@ -5,17 +5,19 @@
     report.before, report.after       # {"position_mm", "angle_deg", ...}: the believed camera's
                                       # error at TEST_HEAD_POSES without and with the correction
 
-Like breakfast_cli.sessions.episode this holds both sides.  The robot's procedure gets its Hardware
-and nothing else; only after it has finished does the world compare the camera the robot
-believes in (its model's, then corrected) with the true one (breakfast_cli.world.body) at a
-few head poses.  Both are taken relative to the base (believed camera in the believed base,
-true camera in the true base), so the figures are the mount's error alone, not the
-localiser's.  Nothing of this judgement goes back to the robot.
+The world runs in a driver process of its own (breakfast_cli.sessions.world_process); this
+process is the mind's and holds none of it.  The robot's procedure gets its port and nothing
+else; only after it has finished does it turn its head to a few test poses and stamp each
+moment, with the camera it believes in there (its model's, and corrected); the world judges
+those against the true camera at the stamps (breakfast_cli.world.calibration_judge: each
+relative to its base, believed in believed, true in true, so the figures are the mount's
+error alone, not the localiser's) and sends back only the judgement.  Nothing of it goes to
+the robot's procedure.  ``scene`` None: the world loads ``scene_path`` (None: the shipped
+household), and this process never holds the scene.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,57 +37,33 @@ class CalibrationReport:
     sim_seconds: float
 
 
-def _in_base(cam: np.ndarray, base) -> np.ndarray:
-    from breakfast_cli.robot.camera_correction import transform
-
-    c, s = math.cos(base[2]), math.sin(base[2])
-    b = transform(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), (base[0], base[1], 0.0))
-    return np.linalg.inv(b) @ cam
-
-
-def camera_error(believed, believed_base, true, true_base) -> tuple[float, float]:
-    """(position m, angle rad) between a believed and the true camera, each in its base's frame."""
-    from breakfast_cli.robot.camera_correction import camera_matrix, rotation_angle
-
-    b = _in_base(camera_matrix(*believed), believed_base)
-    t = _in_base(camera_matrix(*true), true_base)
-    return float(np.linalg.norm(b[:3, 3] - t[:3, 3])), rotation_angle(b[:3, :3].T @ t[:3, :3])
-
-
-def _summary(errors) -> dict:
-    pos = [e[0] * 1000 for e in errors]
-    ang = [math.degrees(e[1]) for e in errors]
-    return {"position_mm": round(float(np.mean(pos)), 3), "angle_deg": round(float(np.mean(ang)), 4),
-            "position_mm_max": round(float(max(pos)), 3), "angle_deg_max": round(float(max(ang)), 4)}
-
-
-def judge(body, mind, correction: dict) -> tuple[dict, dict]:
-    """World side, after the procedure: the believed camera's error before and after, at TEST_HEAD_POSES."""
+def judging_moments(mind, correction: dict):
+    """The mind's side of the judgement: at each of TEST_HEAD_POSES, a stamp and the camera it
+    believes in there (its model's and corrected), in its believed base."""
     from breakfast_cli.robot.camera_correction import apply_correction
 
-    before, after = [], []
-    for pan, tilt in TEST_HEAD_POSES:
+    moments = []
+    for k, (pan, tilt) in enumerate(TEST_HEAD_POSES):
         mind.point_head(pan, tilt)
         mind.step(SETTLE_S)
+        tag = f"calibration-test-{k}"
+        mind.hw.stamp(tag)
         nominal = mind.nominal_camera_pose()
-        believed_base, true_base = mind.base_pose(), body.true_base_pose()
-        true = body.true_camera_pose()
-        before.append(camera_error(nominal, believed_base, true, true_base))
-        after.append(camera_error(apply_correction(*nominal, correction), believed_base, true, true_base))
-    return _summary(before), _summary(after)
+        moments.append((tag, nominal, apply_correction(*nominal, correction), mind.base_pose()))
+    return moments
 
 
-def run_calibration(scene, catalog, robot_seed: int = 0, seed: int = 0, poses: int = 8) -> CalibrationReport:
-    """Build the household (seeded), let the realistic robot `robot_seed` calibrate, judge it."""
+def run_calibration(scene, catalog, robot_seed: int = 0, seed: int = 0, poses: int = 8,
+                    scene_path=None, site=None) -> CalibrationReport:
+    """Build the household (seeded) in its own process, let the realistic robot `robot_seed`
+    calibrate, have the world judge it."""
     from breakfast_cli.robot.calibration import calibrate
-    from breakfast_cli.sessions.episode import robot_in
-    from breakfast_cli.world.world import open_world
+    from breakfast_cli.sessions.world_process import robot_apart
 
-    with open_world(scene, catalog, seed=seed) as world:
-        world.keep_awake()
-        with robot_in(world, "realistic", seed=seed, robot_seed=robot_seed) as (body, _hw, _log, mind):
-            t0 = mind.sim_time
-            result = calibrate(mind, poses=poses, rng=np.random.default_rng([seed, 0xCA1]))
-            sim_seconds = mind.sim_time - t0
-            before, after = judge(body, mind, result.correction)
-    return CalibrationReport(robot_seed, result, before, after, sim_seconds)
+    with robot_apart("realistic", seed=seed, robot_seed=robot_seed, scene=scene, scene_path=scene_path,
+                     catalog=catalog, site=site, keep_awake=True) as (wp, _site, mind):
+        t0 = mind.sim_time
+        result = calibrate(mind, poses=poses, rng=np.random.default_rng([seed, 0xCA1]))
+        sim_seconds = mind.sim_time - t0
+        judged = wp.judge_camera(judging_moments(mind, result.correction))
+    return CalibrationReport(robot_seed, result, judged["before"], judged["after"], sim_seconds)

@@ -215,17 +215,19 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
 
 
 def _split_observers(observers):
-    """(mind-side watchers, world-side requests, in-process observers).  A watcher that only
-    takes what the mind publishes (a terminal's step line) stays with the mind; a RecordRequest
-    is made on the world's side; anything else wants the world itself (a GUI's live view with
-    its room camera) and keeps the run in one process."""
+    """(mind-side watchers, world-side requests, in-process observers).  A watcher of what the
+    mind publishes and sees (a terminal's step line, a page's live view: on_publish, on_frame)
+    stays with the mind, and one that asks for the world's room feed (``live``: a page's room
+    view) gets the world's events over a second socket; a RecordRequest is made on the world's
+    side; an observer that wants the world itself (``attach``, or the sensors' raw stream
+    ``on_sensor``: a video, a LeRobot episode) keeps the run in one process."""
     from breakfast_cli.recording.setup import RecordRequest
 
     mind, requests, world = [], [], []
     for obs in observers:
         if isinstance(obs, RecordRequest):
             requests.append(obs)
-        elif any(hasattr(obs, m) for m in ("attach", "on_frame", "on_sensor")):
+        elif any(hasattr(obs, m) for m in ("attach", "on_sensor")):
             world.append(obs)
         else:
             mind.append(obs)
@@ -242,17 +244,23 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     ``site`` (breakfast_cli.house.site.Site): what the mind starts with; default the
     household's, as its owner made it (breakfast_cli.world.survey)."""
     from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.house.resources import DEFAULT_SCENE
     from breakfast_cli.house.scene import load_scene
+    from breakfast_cli.house.site import shipped_site
 
     check_robot(robot)
     w0, cpu0 = time.monotonic(), time.thread_time()
     catalog = catalog or load_catalog()
-    scene = scene or load_scene(catalog=catalog)
     items = list(catalog.canonical(items))
-    steps = plan(items, catalog, scene)
-    detect = detect or default_detector(catalog)
     mind_watchers, requests, in_process = _split_observers(observers)
+    if scene is None and not in_process:  # the shipped household: only the world's process reads its scene
+        site = site or shipped_site(DEFAULT_SCENE)
+    if scene is None and (in_process or site is None):
+        scene = load_scene(catalog=catalog)
+    plan(items, catalog, scene if scene is not None else site.mind_scene())  # a bad request fails here
+    detect = detect or default_detector(catalog)
     if in_process:
+        steps = plan(items, catalog, scene)
         result = _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed,
                                  camera_correction, video, observers, requests)
         result.wall_seconds = time.monotonic() - w0
@@ -264,11 +272,12 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
                       video, mind_watchers, requests[0] if requests else None, site=site, clocks=(w0, cpu0))
 
 
-def robot_info(scene: Scene, robot: str, robot_seed: int, recovery: bool, calibrated: bool) -> dict:
-    """The run's facts in the outcome's "robot" block (the scorer adds its belief errors)."""
+def robot_info(scene, robot: str, robot_seed: int, recovery: bool, calibrated: bool) -> dict:
+    """The run's facts in the outcome's "robot" block (the scorer adds its belief errors);
+    ``scene``: the Scene or its file's path."""
     from breakfast_cli.house.resources import household_label
 
-    return {"kind": robot, "household": household_label(scene.source),
+    return {"kind": robot, "household": household_label(getattr(scene, "source", scene)),
             "robot_seed": robot_seed if robot == "realistic" else None, "recovery": recovery,
             "calibrated": calibrated}
 
@@ -282,13 +291,22 @@ def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, r
     from breakfast_cli.robot.executor import Executor
     from breakfast_cli.sessions.world_process import WorldProcess
 
+    from breakfast_cli.house.resources import DEFAULT_SCENE
+
     correction = camera_correction if robot == "realistic" else None
-    info = robot_info(scene, robot, robot_seed, recovery, correction is not None)
-    with WorldProcess() as wp:
+    info = robot_info(scene if scene is not None else DEFAULT_SCENE, robot, robot_seed, recovery,
+                      correction is not None)
+    live = [w for w in watchers if getattr(w, "live", None)]  # a page's room feed, from the world
+
+    def on_event(kind, data):
+        for w in live:
+            w.on_world_event(kind, data)
+
+    with WorldProcess(events=on_event if live else None) as wp:
         told, site = wp.setup(scene=scene, catalog=catalog, seed=seed, robot=robot, robot_seed=robot_seed,
                               start=None, captures=str(captures) if captures else None,
                               video=str(video) if video else None, record=record, info=info, watchers=watchers,
-                              site=site)
+                              site=site, live=live[0].live if live else None)
         port = wp.port
         try:
             house = site.mind_scene()
@@ -301,6 +319,11 @@ def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, r
             raise
         try:
             report = ex.execute(plan(items, catalog, house))  # the site's tables: the scene's names
+        except BaseException:
+            for obs in watchers:
+                if hasattr(obs, "discard"):
+                    obs.discard()
+            raise
         finally:
             close_executor(ex)
         for obs in watchers:

@@ -40,10 +40,11 @@ class TruthLog:
                 name = by_body.get(cp[2])
                 if name is not None and cp[9] > 0.0:
                     pads.setdefault(name, [False, False])[side] = True
-        eye, _, _ = self.body.true_camera_pose()
+        eye, forward, up = self.body.true_camera_pose()
         distractors = {name: tuple(p.getBasePositionAndOrientation(b, physicsClientId=c)[0])
                        for name, b in getattr(self.world, "distractors", {}).items()}
         self.entries[tag] = {"objects": objects, "base": self.body.true_base_pose(), "camera_eye": tuple(eye),
+                             "camera": (tuple(eye), tuple(forward), tuple(up)),
                              "pads": {n: tuple(v) for n, v in pads.items()}, "distractors": distractors}
 
     def __getitem__(self, tag: str) -> dict:

@@ -44,7 +44,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
 
         w0 = time.monotonic()
         try:
-            report = run_calibration(state.scene, state.catalog, robot_seed=robot_seed, seed=seed, poses=poses)
+            report = run_calibration(state.scene, state.catalog, robot_seed=robot_seed, seed=seed, poses=poses,
+                                     site=state.site())
         except CalibrationError as exc:
             raise BreakfastError(f"calibration failed: {exc}; nothing stored") from None
         res = report.result

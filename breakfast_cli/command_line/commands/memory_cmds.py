@@ -47,7 +47,7 @@ def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed
         det = state.detector(detector, label_map)
         # the realistic robot 0 (as `serve --sim`'s default), with its stored calibration if any
         result = see_sim_placement(state.scene, state.catalog, placed, seed, det,
-                                   camera_correction=load_correction(state.store, 0))
+                                   camera_correction=load_correction(state.store, 0), site=state.site())
         seen = result.seen
         doc = {"name": name, "placed": result.placed, "seen": seen, "learning_error": result.learning_error}
         note = (f"learning error: placed {', '.join(result.placed)}; missed {', '.join(result.missed) or 'nothing'}, "
