@@ -25,6 +25,7 @@ from pathlib import Path
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.experiments.sim_days import day_seed
 from breakfast_cli.orchestration.tasks import SETUP, SURPRISE, TEACH, Task, World
+from breakfast_cli.sessions.run_options import RunOptions
 
 REPORT_SETUP_PICTURES = 3  # reproduce all's report shows the final table of the first three setups
 # CPU seconds a task takes, for the run time a long command states up front: a setup (and a
@@ -128,7 +129,7 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
     model_dir = state.model_dir  # the store's own perception model, when it has one
     state.detector()  # a model that does not fit the catalog fails here, with the fix, not in a worker
     world = World(catalog, scene, str(model_dir) if model_dir else None, site=state.site())
-    opts = dict(config.setup_options)
+    opts = RunOptions.from_json(config.setup_options)  # the shard's JSON, made a value once
     days = {seed: schedule_days(state, memory, seed, config.days, config.stm_every, config.stm_days)
             for seed in config.seeds}
     tasks = []

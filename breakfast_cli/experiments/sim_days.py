@@ -11,16 +11,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from breakfast_cli.sessions.run_options import RunOptions
+
 
 def day_seed(seed: int, day: int) -> int:
     return seed * 1000 + day
 
 
-def sim_executor(state, seed: int, captures: Path | None = None, detect=None, setup_options: dict | None = None,
+def sim_executor(state, seed: int, captures: Path | None = None, detect=None, options: RunOptions | None = None,
                  video: Path | None = None, record: Path | None = None, observers=(), lerobot: Path | None = None,
                  kind: str = "serve"):
     """An ``execute(items, steps)`` for serving that runs the robot in the household (serve --sim;
-    ``setup_options``: run_setup's robot keywords, default the state's; ``video``: film it there;
+    ``options``: how the robot is set up (RunOptions), default the state's; ``video``: film it there;
     ``record``: an MCAP recording of it, breakfast_cli.recording; ``observers``: watch it, as a
     terminal's step line does); ``lerobot``: each setup stages a LeRobot episode in that directory,
     listed in ``execute.staged`` for the caller to append (recording/lerobot_dataset.py)."""
@@ -28,11 +30,11 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
     from breakfast_cli.sessions.episode import run_setup
 
     detect = detect or state.detector().detect  # the store's own model when it has one
-    options = dict(state.setup_options if setup_options is None else setup_options)
+    options = state.run_options if options is None else options
     site = state.site()  # the store's site for its household (sessions/app_state.py)
 
     def execute(items, steps):
-        labels = {"items": ",".join(items), "seed": seed, "kind": kind, **options}
+        labels = {"items": ",".join(items), "seed": seed, "kind": kind, **options.to_json()}
         episode = None
         if lerobot is not None:
             from breakfast_cli.world.lerobot_recorder import EpisodeRecorder
@@ -43,7 +45,7 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, se
         def run(where):
             return lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
                                           detect=detect, captures=where, video=video,
-                                          observers=[*observers, *more], site=site, **options)
+                                          observers=[*observers, *more], site=site, options=options)
 
         if captures is None:
             doc = setup_outcome(run(None), record, labels, episode)

@@ -140,10 +140,9 @@ def teach(checked, show=None) -> dict:
     from breakfast_cli.sessions.teaching import see_sim_placement
 
     looked = LookedAt(state.detector(), show)
-    opts = state.setup_options
-    result = see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts["robot"],
-                               robot_seed=opts["robot_seed"], camera_correction=opts.get("camera_correction"),
-                               site=state.site())
+    opts = state.run_options
+    result = see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts.robot,
+                               robot_seed=opts.robot_seed, camera_correction=opts.correction, site=state.site())
     views = [{"jpeg": jpeg_b64(rgb), **boxes_doc(dets, rgb.shape[1], rgb.shape[0])} for rgb, dets in looked.views]
     doc = {"name": name, "placed": result.placed, "seen": result.seen, "learning_error": result.learning_error,
            "missed": result.missed, "extra": result.extra, "source": "sim", "views": views}
@@ -219,7 +218,7 @@ def sim_execute(settings: Settings, state, view_for, detect_tap, record=None):
         labels = {"items": ",".join(items), "seed": seed, **state.setup_options}
         return setup_outcome(lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
                                                     detect=detect, observers=[*observers, *more],
-                                                    site=site, **state.setup_options), record, labels)
+                                                    site=site, options=state.run_options), record, labels)
 
     return execute
 

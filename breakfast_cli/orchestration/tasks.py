@@ -19,6 +19,7 @@ from pathlib import Path
 
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.orchestration.blas import pin_blas_threads
+from breakfast_cli.sessions.run_options import RunOptions
 
 SETUP, TEACH, SURPRISE = "setup", "teach", "surprise"
 KINDS = (SETUP, TEACH, SURPRISE)
@@ -43,8 +44,8 @@ class Task:
     items: tuple[str, ...]
     world_seed: int  # seeds the world's jitter, lighting and sensor noise
     world: World = field(compare=False, repr=False)
-    # passed unchanged to run_setup(items, seed=..., **setup_options): the robot's options
-    setup_options: dict = field(default_factory=dict)
+    # how the robot is set up (sessions/run_options.py), handed to run_setup whole
+    options: RunOptions = field(default_factory=RunOptions)
     capture: str | None = None  # None | "all" (every camera view) | "final" (the final table only)
     capture_dir: str | None = None  # where the caller writes the pictures, relative to its captures root
     # a video of the setup (.gif/.mp4), filmed and written by the worker that runs it: an absolute
@@ -102,12 +103,12 @@ def _setup(task: Task) -> dict:
 
         episode = EpisodeRecorder(Path(task.lerobot), task.items, task.world_seed)
     labels = {"items": ",".join(task.items), "seed": task.seed, "day": task.index, "kind": task.kind,
-              "world_seed": task.world_seed, **task.setup_options}
+              "world_seed": task.world_seed, **task.options.to_json()}
 
     def run(captures):
         return lambda observers: run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog,
                                            scene=world.scene, detect=detect, captures=captures, video=video,
-                                           observers=observers, site=world.site, **task.setup_options)
+                                           observers=observers, site=world.site, options=task.options)
 
     if task.capture is None:
         return {"outcome": setup_outcome(run(None), record, labels, episode), "captures": {}}
@@ -122,7 +123,8 @@ def _teach(task: Task) -> dict:
     from breakfast_cli.sessions.teaching import see_sim_placement
 
     world = task.world
-    robot = {k: v for k, v in task.setup_options.items() if k in ("robot", "robot_seed", "camera_correction")}
+    opts = task.options
+    robot = {"robot": opts.robot, "robot_seed": opts.robot_seed, "camera_correction": opts.correction}
     seen = see_sim_placement(world.scene, world.catalog, list(task.items), seed=task.world_seed,
                              detector=cached_detector(world.catalog, world.model_dir), site=world.site, **robot)
     return {"learning_error": bool(seen.learning_error), "seen": list(seen.seen)}

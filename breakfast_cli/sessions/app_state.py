@@ -13,8 +13,7 @@ from pathlib import Path
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.limits import MAX_SEED
 
-ROBOTS = ("realistic", "ideal")  # --robot: the simulated robot's kinds
-
+from breakfast_cli.sessions.run_options import ROBOTS, RunOptions  # noqa: F401  (ROBOTS: the commands' choices)
 
 DEFAULT_SETUP = {"robot": "realistic", "recovery": True, "robot_seed": 0}
 
@@ -36,8 +35,13 @@ class AppState:
     model_dir_override: Path | None = None  # a temporary store running for a bound one uses its model
     durable: bool = True  # False for temporary stores: no fsync (memory/store.py)
     _cache: dict = field(default_factory=dict)
-    # how --sim runs set up: run_setup's robot keywords (see apply_sim_options)
-    setup_options: dict = field(default_factory=lambda: dict(DEFAULT_SETUP))
+    # how --sim runs set up their robot, decided once (apply_sim_options)
+    run_options: RunOptions = field(default_factory=RunOptions)
+
+    @property
+    def setup_options(self) -> dict:
+        """The run options as JSON (a shard's setup_options, a recording's labels)."""
+        return self.run_options.to_json()
 
     @property
     def home(self) -> Path:
@@ -206,14 +210,14 @@ class AppState:
     def detached(self) -> "AppState":
         """The same options, not bound to the store's household."""
         return AppState(self.home_option, self.catalog_path, self.scene_path, self.household_option, bound=False,
-                        setup_options=dict(self.setup_options))
+                        run_options=self.run_options)
 
     def with_home(self, home: Path) -> "AppState":
         """The same household and robot options over another store (e.g. a temporary one)."""
         return AppState(home, Path(self.catalog.source), self.scene_choice.path, None, bound=False,
                         model_dir_override=self.model_dir, durable=False,
                         _cache={k: v for k, v in self._cache.items() if k in ("catalog", "scene")},
-                        setup_options=dict(self.setup_options))
+                        run_options=self.run_options)
 
 
 def check_robot_seed(value) -> int:
@@ -241,5 +245,4 @@ def apply_sim_options(state: AppState, robot: str, household: str | None, recove
         from breakfast_cli.memory.calibration_file import load_correction
 
         correction = load_correction(state.store, int(robot_seed))
-    state.setup_options = {"robot": robot, "recovery": bool(recovery), "robot_seed": int(robot_seed),
-                           "camera_correction": correction}
+    state.run_options = RunOptions(robot, bool(recovery), int(robot_seed), correction)

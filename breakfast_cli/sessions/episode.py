@@ -50,7 +50,7 @@ from pathlib import Path
 from breakfast_cli.house.catalog import Catalog
 from breakfast_cli.house.scene import Scene
 from breakfast_cli.planning.planner import plan
-from breakfast_cli.sessions.app_state import ROBOTS
+from breakfast_cli.sessions.run_options import ROBOTS, RunOptions
 
 
 
@@ -237,18 +237,22 @@ def _split_observers(observers):
 def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene | None = None, detect=None,
               captures: Path | None = None, robot: str = "realistic", recovery: bool = True,
               robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None,
-              observers=(), site=None):
-    """Plan, build the household (seeded), run the robot, score.  The world runs in a driver
-    process of its own (breakfast_cli.sessions.world_process) and this process is the mind's;
-    an observer that needs the world itself (a GUI's live view) keeps both in this process.
-    ``site`` (breakfast_cli.house.site.Site): what the mind starts with; default the
-    household's, as its owner made it (breakfast_cli.world.survey)."""
+              observers=(), site=None, options: RunOptions | None = None):
+    """Plan, build the household (seeded), run the robot, score: the one executor of a setup,
+    returning a typed SetupResult (its JSON is made by whoever prints or ships it).  The world
+    runs in a driver process of its own (breakfast_cli.sessions.world_process) and this process
+    is the mind's; an observer that attaches to the world itself (a video, a LeRobot episode)
+    keeps both in this process.  ``site`` (breakfast_cli.house.site.Site): what the mind starts
+    with; default the household's, as its owner made it.  ``options`` (RunOptions): how the
+    robot is set up, decided once; without it, from ``robot``, ``recovery``, ``robot_seed`` and
+    ``camera_correction``."""
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.resources import DEFAULT_SCENE
     from breakfast_cli.house.scene import load_scene
     from breakfast_cli.house.site import shipped_site
 
-    check_robot(robot)
+    if options is None:
+        options = RunOptions(robot, recovery, robot_seed, camera_correction)
     w0, cpu0 = time.monotonic(), time.thread_time()
     catalog = catalog or load_catalog()
     items = list(catalog.canonical(items))
@@ -261,15 +265,15 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     detect = detect or default_detector(catalog)
     if in_process:
         steps = plan(items, catalog, scene)
-        result = _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed,
-                                 camera_correction, video, observers, requests)
+        result = _run_in_process(items, steps, seed, catalog, scene, detect, captures, options, video, observers,
+                                 requests)
         result.wall_seconds = time.monotonic() - w0
         # this thread (world building, the mind) and the hardware's server thread: the setup's
         # compute however many other threads its process runs (a Dask worker's, a pool's)
         result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
         return result
-    return _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction,
-                      video, mind_watchers, requests[0] if requests else None, site=site, clocks=(w0, cpu0))
+    return _run_apart(items, seed, catalog, scene, detect, captures, options, video, mind_watchers,
+                      requests[0] if requests else None, site=site, clocks=(w0, cpu0))
 
 
 def robot_info(scene, robot: str, robot_seed: int, recovery: bool, calibrated: bool) -> dict:
@@ -282,8 +286,8 @@ def robot_info(scene, robot: str, robot_seed: int, recovery: bool, calibrated: b
             "calibrated": calibrated}
 
 
-def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, robot_seed, camera_correction, video,
-               watchers, record, site=None, clocks=None):
+def _run_apart(items, seed, catalog, scene, detect, captures, options: RunOptions, video, watchers, record,
+               site=None, clocks=None):
     """The mind here, the world in its driver process; the scored outcome comes back as data.
     The mind works from its site (``site``, or the household's as its owner made it), never
     the scene, which only the world's process builds from."""
@@ -293,9 +297,9 @@ def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, r
 
     from breakfast_cli.house.resources import DEFAULT_SCENE
 
-    correction = camera_correction if robot == "realistic" else None
-    info = robot_info(scene if scene is not None else DEFAULT_SCENE, robot, robot_seed, recovery,
-                      correction is not None)
+    robot, correction = options.robot, options.correction
+    info = robot_info(scene if scene is not None else DEFAULT_SCENE, robot, options.robot_seed, options.recovery,
+                      options.calibrated)
     live = [w for w in watchers if getattr(w, "live", None)]  # a page's room feed, from the world
 
     def on_event(kind, data):
@@ -303,7 +307,7 @@ def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, r
             w.on_world_event(kind, data)
 
     with WorldProcess(events=on_event if live else None) as wp:
-        told, site = wp.setup(scene=scene, catalog=catalog, seed=seed, robot=robot, robot_seed=robot_seed,
+        told, site = wp.setup(scene=scene, catalog=catalog, seed=seed, robot=robot, robot_seed=options.robot_seed,
                               start=None, captures=str(captures) if captures else None,
                               video=str(video) if video else None, record=record, info=info, watchers=watchers,
                               site=site, live=live[0].live if live else None)
@@ -312,7 +316,7 @@ def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, r
             house = site.mind_scene()
             ex = Executor(port, house, catalog, detect,
                           make_localiser(robot, house, told, seed, grid=site.occupancy()), seed=seed,
-                          recovery=recovery, captures=Path(captures) if captures else None,
+                          recovery=options.recovery, captures=Path(captures) if captures else None,
                           camera_correction=correction)
         except BaseException:
             port.close()
@@ -343,8 +347,8 @@ def _run_apart(items, seed, catalog, scene, detect, captures, robot, recovery, r
     return result
 
 
-def _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot, recovery, robot_seed,
-                    camera_correction, video, observers, requests):
+def _run_in_process(items, steps, seed, catalog, scene, detect, captures, options: RunOptions, video, observers,
+                    requests):
     """Both sides in this process, for an observer that needs the world's objects (a GUI's
     live view); a RecordRequest becomes a McapRecorder beside them, as the driver makes it."""
     from breakfast_cli.base.errors import BreakfastError
@@ -360,9 +364,9 @@ def _run_in_process(items, steps, seed, catalog, scene, detect, captures, robot,
         observers.append(rec)
     try:
         with open_world(scene, catalog, seed=seed) as world:
-            result = execute_in(world, steps, detect, seed=seed, robot=robot, recovery=recovery,
-                                robot_seed=robot_seed, captures=captures, camera_correction=camera_correction,
-                                video=video, observers=observers)
+            result = execute_in(world, steps, detect, seed=seed, robot=options.robot, recovery=options.recovery,
+                                robot_seed=options.robot_seed, captures=captures,
+                                camera_correction=options.correction, video=video, observers=observers)
         if rec is not None:
             try:
                 result.record = rec.close(result.to_json())

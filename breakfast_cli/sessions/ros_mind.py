@@ -104,12 +104,12 @@ def _mind(state, port, seed: int, site):
     from breakfast_cli.robot.estimator import make_localiser
     from breakfast_cli.robot.executor import Executor
 
-    options = state.setup_options
+    options = state.run_options
     house = site.mind_scene()
     localiser = make_localiser("realistic", house, site.dock, seed, grid=site.occupancy())
     detect = state.detector().detect
-    return Executor(port, house, state.catalog, detect, localiser, seed=seed, recovery=options.get("recovery", True),
-                    camera_correction=options.get("camera_correction"))
+    return Executor(port, house, state.catalog, detect, localiser, seed=seed, recovery=options.recovery,
+                    camera_correction=options.correction)
 
 
 def _dry_run(state, port, steps, seed: int, out, site) -> dict:
@@ -172,8 +172,7 @@ def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, jso
         from breakfast_cli.house.resources import household_label
 
         info = {"kind": "realistic", "household": household_label(state.scene.source), "robot_seed": None,
-                "recovery": state.setup_options.get("recovery", True),
-                "calibrated": state.setup_options.get("camera_correction") is not None,
+                "recovery": state.run_options.recovery, "calibrated": state.run_options.calibrated,
                 "over": "ros", "master": rosgraph.get_master_uri(),
                 "site": {"map_source": site.map_source, "resolution": site.resolution, "tables": len(site.tables),
                          "source": str(site.source)}}
