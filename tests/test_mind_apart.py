@@ -22,6 +22,10 @@ import pytest
 pytest.importorskip("pybullet")
 
 WORLD_MODULES = "[m for m in sys.modules if m == 'breakfast_cli.world' or m.startswith('breakfast_cli.world.')]"
+# every object alive in the process whose class is the world's (a Hardware, a World, a body): none
+# may exist in the mind's process, however it was imported or its module hidden after
+WORLD_OBJECTS = ("sorted({type(o).__module__ + '.' + type(o).__name__ for o in __import__('gc').get_objects() "
+                 "if str(getattr(type(o), '__module__', '')).startswith('breakfast_cli.world')})")
 # every house.scene.Scene alive in the process that was not made from a site (the mind's house
 # is a Scene built from its site's marks, source "site:..."; a scene file's is the world's truth)
 SCENES_HELD = ("[str(o.source) for o in __import__('gc').get_objects() if type(o).__name__ == 'Scene' "
@@ -44,9 +48,10 @@ def test_run_setup_leaves_the_mind_without_the_world(tmp_path):
         import json, sys
         from breakfast_cli.sessions.episode import run_setup
         r = run_setup(["milk", "cup"], seed=3)
-        print(json.dumps({{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "outcome": r.to_json()}}))
+        print(json.dumps({{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "objects": {WORLD_OBJECTS},
+                          "outcome": r.to_json()}}))
     """, tmp_path)
-    assert doc["world"] == [] and doc["scenes"] == []
+    assert doc["world"] == [] and doc["scenes"] == [] and doc["objects"] == []
     out = doc["outcome"]
     assert [o["item"] for o in out["objects"]] == ["milk", "cup"]
     # scored world-side, and the two processes' CPU seconds both counted
@@ -389,3 +394,34 @@ def test_the_gripper_state_is_the_fingers_joints_not_the_pads_contacts(monkeypat
                 port.step(24)
         finally:
             port.close()
+
+
+def test_the_drivers_requests_are_its_documented_list_and_answer_no_truth():
+    """The audit's plant of Gymnasium info with the base truth: with the world apart, the env's
+    process can learn the truth only through a request of the driver's.  Its requests are these
+    and no other (one more is a new door, to be argued for here), and none of the env's answers
+    carries a pose: the reward's per-object outcomes are the scorer's fields, the picture a Frame
+    without its camera pose."""
+    import ast
+    import inspect
+
+    from breakfast_cli.world import process
+
+    tree = ast.parse(inspect.getsource(process.serve))
+    kinds = {c.comparators[0].value for c in ast.walk(tree) if isinstance(c, ast.Compare)
+             and isinstance(c.left, ast.Name) and c.left.id == "kind" and isinstance(c.comparators[0], ast.Constant)}
+    assert kinds == {"port", "setup", "score", "score_objects", "head_view", "judge_camera", "record", "discard",
+                     "close"}
+    from breakfast_cli.house.catalog import load_catalog
+    from breakfast_cli.robot.executor import ObjectReport
+    from breakfast_cli.sessions.world_process import WorldProcess
+
+    catalog = load_catalog()
+    with WorldProcess() as wp:
+        wp.setup(scene=None, catalog=catalog, seed=0, robot="realistic", robot_seed=0, start=None, captures=None,
+                 video=None, record=None, info={})
+        frame = wp.head_view([0, 1, 2], "qvga")
+        assert frame.pose is None and frame.label_mask is None
+        [outcome] = wp.score_objects([ObjectReport("milk", graspable=True, attempts=1)], {})
+        assert not any(k in outcome for k in ("base", "true_base", "pose", "position"))
+        assert set(outcome) >= {"item", "delivered", "pe", "me", "ge"}

@@ -142,9 +142,12 @@ def _head_view(run: dict, body):
     from breakfast_cli.body.camera import CAMERA_MODES, CameraPose
     from breakfast_cli.world.camera import render_rgbd
 
+    import dataclasses
+
     b = run["body"]
     pose = CameraPose.from_eye_forward_up(*b.true_camera_pose())
-    return render_rgbd(b.client, pose, seed=list(body["seed"]), intrinsics=CAMERA_MODES[body["mode"]])
+    frame = render_rgbd(b.client, pose, seed=list(body["seed"]), intrinsics=CAMERA_MODES[body["mode"]])
+    return dataclasses.replace(frame, pose=None, label_mask=None)  # the picture, not where it was taken from
 
 
 def _close_record(run: dict, outcome: dict) -> dict:
