@@ -162,17 +162,14 @@ def cpu_added(items: list[str], setups: int, seed: int = 0, tabs: int = 2) -> di
             finally:
                 own["cpu"] += time.thread_time() - c0
 
-        def attach(self, world, body):
-            return self._timed(super().attach, world, body)
+        def on_world_event(self, kind, data):
+            return self._timed(super().on_world_event, kind, data)
 
         def on_frame(self, t, frame):
             return self._timed(super().on_frame, t, frame)
 
         def on_publish(self, t, topic, data):
             return self._timed(super().on_publish, t, topic, data)
-
-        def _tick(self, t):
-            return self._timed(super()._tick, t)
 
         def finish(self):
             return self._timed(super().finish)
@@ -200,7 +197,9 @@ def cpu_added(items: list[str], setups: int, seed: int = 0, tabs: int = 2) -> di
         kw = {"observers": [TimedView(channel, items)]} if with_gui else {}
         det = timed_tap(detect) if with_gui else detect
         result = run_setup(items, seed=seed, catalog=catalog, scene=scene, detect=det, **kw)
-        return time.process_time() - c0, time.monotonic() - w0, result.to_json()
+        # this process (the mind's, the page's) and the world's driver (its room feed renders there)
+        return (time.process_time() - c0 + (result.world_cpu_seconds or 0.0), time.monotonic() - w0,
+                result.to_json())
 
     one(False)  # warm-up: first-use costs (textures, imports) belong to neither
     loop0 = asyncio.run_coroutine_threadsafe(loop_cpu(), loop).result()
