@@ -5,7 +5,8 @@
 Each seed's setup (a seeded random four of the graspable objects, as bench_speed.py) runs twice
 in this process: with the world in its driver process (run_setup's default) and with both sides
 in one process (an observer that attaches to the world keeps them together), which give the
-same outcome (tests/test_mind_apart.py).  Printed per mode: the CPU seconds per setup as the
+same outcome (tests/test_mind_apart.py); one setup of each, not counted, warms up first.  Printed
+per mode: the CPU seconds per setup as the
 operating system counts them (this process's own, plus the driver child's, from getrusage),
 and for the apart runs the split the outcome's timing reports (mind, world, the port's share)
 and the round trips.  Run in a process of its own (the numerics are pinned when it starts).
@@ -50,6 +51,9 @@ def main(argv=None) -> int:
     scene = load_scene(households()[args.household], catalog=catalog)
     detect = default_detector(catalog)
     rows = {"apart": [], "one process": []}
+    warm = random_four(catalog, scene, 99)  # first-use costs (imports, the mind's model) belong to neither
+    run_setup(warm, seed=99, catalog=catalog, scene=scene, detect=detect)
+    run_setup(warm, seed=99, catalog=catalog, scene=scene, detect=detect, observers=[_InProcess()])
     for seed in seeds(args.seeds):
         items = random_four(catalog, scene, seed)
         for mode in ("apart", "one process"):  # same order each seed; the outcome is the same

@@ -168,7 +168,7 @@ def test_the_port_is_a_fetch_and_nothing_more():
             # the audit's mutation: the true pose behind a private attribute is not there
             for leak in ("_odometry", "_body", "_log", "_user", "_hw", "__dict__"):
                 assert not hasattr(port, leak)
-            assert set(FetchPort.__slots__) == {"_ch", "_queue", "_time", "_dt", "_odom", "_mocap"}
+            assert set(FetchPort.__slots__) == {"_ch", "_queue", "_time", "_dt", "_odom", "_mocap", "_enc"}
             assert not hasattr(port, "finger_contacts")  # a Fetch gripper has no tactile pads
             state = port.gripper_state()
             assert set(state) == {"position", "effort", "stalled", "reached_goal"}

@@ -66,16 +66,18 @@ _ERRORS = {"NoSuchSensor": NoSuchSensor, "ValueError": ValueError, "KeyError": K
 
 
 class FetchPort:
-    __slots__ = ("_ch", "_queue", "_time", "_dt", "_odom", "_mocap")
+    __slots__ = ("_ch", "_queue", "_time", "_dt", "_odom", "_mocap", "_enc")
 
     def __init__(self, channel_end):
         self._ch = channel_end
         self._queue: list = []
+        self._enc = None  # the encoders as the last step left them, until anything is sent after it
         self._time, self._dt, self._odom, self._mocap = self._call("hello")
 
     # -- the channel ---------------------------------------------------------------------
     def _call(self, op: str, *args):
         batch, self._queue = self._queue + [(op, args)], []
+        self._enc = None
         try:
             return self._ch.call(batch)
         except RemoteError as e:
@@ -83,6 +85,7 @@ class FetchPort:
 
     def _send(self, op: str, *args) -> None:
         self._queue.append((op, args))
+        self._enc = None  # a command (a head target moves the play's side) or a step: read anew
 
     def close(self) -> None:
         if self._queue:
@@ -102,7 +105,8 @@ class FetchPort:
         self._dt = self._call("set_time_step", float(dt))
 
     def step(self, steps: int = 1) -> None:
-        self._time, self._odom, self._mocap = self._call("step", int(steps))
+        self._time, self._odom, self._mocap, enc = self._call("step", int(steps))
+        self._enc = enc
 
     def step_later(self, steps: int = 1) -> None:
         """Step the world with the next request, after the commands queued before it (a stream
@@ -129,7 +133,10 @@ class FetchPort:
 
     # -- sensors -------------------------------------------------------------------------
     def encoders(self, names) -> dict:
-        return self._call("encoders", sensed_joints(names))
+        names = sensed_joints(names)
+        if self._enc is not None:  # nothing moved or was commanded since the step that read them
+            return {n: self._enc[n] for n in names}
+        return self._call("encoders", names)
 
     def gripper_state(self) -> dict:
         return self._call("gripper_state")

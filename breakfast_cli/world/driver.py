@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 
 from breakfast_cli.port.channel import open_channel
-from breakfast_cli.port.fetch import FetchPort
+from breakfast_cli.port.fetch import SENSED, FetchPort
 
 def _handler(hw):
     def odom():
@@ -34,7 +34,8 @@ def _handler(hw):
         # ideal robot's motion-capture pose) come back with every step: one round trip a stretch
         "hello": lambda: (hw.sim_time, hw.dt, odom(), mocap()),
         "set_time_step": lambda dt: (hw.set_time_step(dt), hw.dt)[1],
-        "step": lambda n: (hw.step(n), (hw.sim_time, odom(), mocap()))[1],
+        # ... and the joints' encoders as the step left them (a mind reads them next, mostly)
+        "step": lambda n: (hw.step(n), (hw.sim_time, odom(), mocap(), hw.encoders(SENSED)))[1],
         # this server thread's own CPU seconds (it is started for this hardware alone): physics,
         # rendering, the laser and the observers, however many other threads share the process
         "compute_seconds": time.thread_time,
