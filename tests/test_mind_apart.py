@@ -69,7 +69,29 @@ def test_serve_sim_command_never_imports_the_world(tmp_path):
                    capture_output=True)
     doc = _python(f"""
         import json, sys, io, contextlib
+        from pathlib import Path
+        from breakfast_cli.house import scene as scene_module
+        from breakfast_cli.house.resources import HOUSEHOLDS
         from breakfast_cli.command_line.entry import main
+
+        # every Scene made in this process and every open of a household's scene file, from now on:
+        # the command's planning check and labels must come from the store's site
+        made, opened = [], []
+        files = {{str(p.resolve()) for p in HOUSEHOLDS.values()}}
+        plain_init = scene_module.Scene.__init__
+
+        def counted_init(self, *a, **k):
+            plain_init(self, *a, **k)
+            if not str(self.source).startswith("site:"):
+                made.append(str(self.source))
+
+        scene_module.Scene.__init__ = counted_init
+
+        def on_open(event, args):
+            if event == "open" and isinstance(args[0], (str, Path)) and str(Path(args[0]).resolve()) in files:
+                opened.append(str(args[0]))
+
+        sys.addaudithook(on_open)
         sys.argv = ["breakfast", "serve", "quick", "--sim", "--json", "--seed", "1"]
         buf = io.StringIO()
         try:
@@ -77,11 +99,17 @@ def test_serve_sim_command_never_imports_the_world(tmp_path):
                 main()
         except SystemExit as e:
             code = e.code
-        print(json.dumps({{"world": {WORLD_MODULES}, "code": code, "out": json.loads(buf.getvalue())}}))
+        print(json.dumps({{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "made": made, "opened": opened,
+                          "code": code, "out": json.loads(buf.getvalue())}}))
     """, tmp_path)
     assert doc["code"] in (0, None)
     assert doc["world"] == []
-    assert doc["out"]["objects"][0]["item"] == "milk" and "world_cpu_seconds" in doc["out"]["timing"]
+    # the command's own process (its plan, its checks, its labels) never loaded the scene file
+    assert doc["made"] == [] and doc["opened"] == [] and doc["scenes"] == []
+    out = doc["out"]
+    assert out["objects"][0]["item"] == "milk" and "world_cpu_seconds" in out["timing"]
+    assert out["robot"]["household"] == "tidy" and out["correct"] is True
+    assert [s["action"] for s in out["plan"]] == ["navigate", "look", "pick", "navigate", "place"]
 
 
 @pytest.mark.slow

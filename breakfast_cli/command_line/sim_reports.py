@@ -11,11 +11,10 @@ from breakfast_cli.command_line.support import console, emit_json
 
 def robot_labels(state, config=None) -> dict:
     """The robot and household a run was made with (from its config when there is one: merged shards)."""
-    from breakfast_cli.house.resources import household_label
     from breakfast_cli.sessions.app_state import DEFAULT_SETUP
 
     options = {**DEFAULT_SETUP, **(config.setup_options if config is not None else state.setup_options)}
-    return {"robot": options["robot"], "household": household_label(state.scene.source), "recovery": options["recovery"]}
+    return {"robot": options["robot"], "household": state.household, "recovery": options["recovery"]}
 
 
 def timing_lines(timing) -> list[str]:

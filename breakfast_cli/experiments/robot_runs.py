@@ -124,11 +124,17 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
     from breakfast_cli.memory import episodic
     from breakfast_cli.perception.teaching import check_placement
 
-    catalog, scene = state.catalog, state.scene
+    from breakfast_cli.house.resources import HOUSEHOLDS
+
+    catalog, house = state.catalog, state.plan_house()  # the site's marked tables, when it has one
     memory = [episodic.make_breakfast(b["name"], b["items"], catalog) for b in config.breakfasts]
     model_dir = state.model_dir  # the store's own perception model, when it has one
     state.detector()  # a model that does not fit the catalog fails here, with the fix, not in a worker
-    world = World(catalog, scene, str(model_dir) if model_dir else None, site=state.site())
+    site = state.site()
+    # a shipped household with a site goes by name: only the world's driver reads its scene file
+    by_name = site is not None and state.household in HOUSEHOLDS
+    world = World(catalog, None if by_name else state.scene, str(model_dir) if model_dir else None, site=site,
+                  household=state.household if by_name else None)
     opts = RunOptions.from_json(config.setup_options)  # the shard's JSON, made a value once
     days = {seed: schedule_days(state, memory, seed, config.days, config.stm_every, config.stm_days)
             for seed in config.seeds}
@@ -150,7 +156,7 @@ def build_plan(config: RunConfig, state, captures: str | None = None, videos: Pa
         _mark_lerobot(tasks, Path(lerobot), [SETUP])
     for seed in config.teach_seeds:
         for i, b in enumerate(memory):
-            check_placement(list(b.items), scene, catalog)  # before any work, not in a worker
+            check_placement(list(b.items), house, catalog)  # before any work, not in a worker
             tasks.append(Task(TEACH, seed, i, tuple(b.items), day_seed(seed, 100 + i), world, opts))
     surprises = {}
     for seed in config.surprise_seeds:

@@ -32,6 +32,8 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, op
     detect = detect or state.detector().detect  # the store's own model when it has one
     options = state.run_options if options is None else options
     site = state.site()  # the store's site for its household (sessions/app_state.py)
+    # with a site, the scene file is read by the world's process alone (a household without one: here)
+    scene, scene_path = state.world_household()
 
     def execute(items, steps):
         labels = {"items": ",".join(items), "seed": seed, "kind": kind, **options.to_json()}
@@ -43,8 +45,8 @@ def sim_executor(state, seed: int, captures: Path | None = None, detect=None, op
             episode = EpisodeRecorder(stage, items, seed)
 
         def run(where):
-            return lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
-                                          detect=detect, captures=where, video=video,
+            return lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=scene,
+                                          scene_path=scene_path, detect=detect, captures=where, video=video,
                                           observers=[*observers, *more], site=site, options=options)
 
         if captures is None:

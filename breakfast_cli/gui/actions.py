@@ -120,7 +120,7 @@ def check_teach(settings: Settings, inputs: dict):
     if settings.sim:
         from breakfast_cli.perception import teaching
 
-        placed = list(teaching.check_placement(items, state.scene, state.catalog))
+        placed = list(teaching.check_placement(items, state.plan_house(), state.catalog))
         if any(b.name == name for b in state.memory()):
             raise BreakfastError(f"'{name}' is already taught; forget it first to teach it again")
         return state, name, placed
@@ -141,8 +141,10 @@ def teach(checked, show=None) -> dict:
 
     looked = LookedAt(state.detector(), show)
     opts = state.run_options
-    result = see_sim_placement(state.scene, state.catalog, what, 0, looked, robot=opts.robot,
-                               robot_seed=opts.robot_seed, camera_correction=opts.correction, site=state.site())
+    scene, scene_path = state.world_household()  # the scene file: the world's process reads it
+    result = see_sim_placement(scene, state.catalog, what, 0, looked, robot=opts.robot,
+                               robot_seed=opts.robot_seed, camera_correction=opts.correction, site=state.site(),
+                               scene_path=scene_path)
     views = [{"jpeg": jpeg_b64(rgb), **boxes_doc(dets, rgb.shape[1], rgb.shape[0])} for rgb, dets in looked.views]
     doc = {"name": name, "placed": result.placed, "seen": result.seen, "learning_error": result.learning_error,
            "missed": result.missed, "extra": result.extra, "source": "sim", "views": views}
@@ -212,12 +214,13 @@ def sim_execute(settings: Settings, state, view_for, detect_tap, record=None):
         detect = detect_tap(detect)
     seed = settings.seed or 0
     site = state.site()  # the store's site for its household
+    scene, scene_path = state.world_household()  # the scene file: the world's process reads it
 
     def execute(items, steps):
         observers = [view_for(items)] if view_for is not None else []
         labels = {"items": ",".join(items), "seed": seed, **state.setup_options}
-        return setup_outcome(lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=state.scene,
-                                                    detect=detect, observers=[*observers, *more],
+        return setup_outcome(lambda more: run_setup(items, seed=seed, catalog=state.catalog, scene=scene,
+                                                    scene_path=scene_path, detect=detect, observers=[*observers, *more],
                                                     site=site, options=state.run_options), record, labels)
 
     return execute

@@ -209,10 +209,16 @@ def model_dir_of(store) -> Path | None:
 
 def load_scene_for(choice: Choice, catalog):
     """The chosen scene, checked against the catalog with an error that says what to do."""
-    scene = load_scene(choice.path)
-    foreign = [n for n in scene.objects if n not in catalog]
+    check_fits(choice, load_scene(choice.path).objects, catalog)
+    return load_scene(choice.path, catalog)
+
+
+def check_fits(choice: Choice, objects, catalog) -> None:
+    """The household's objects (its scene's, or what its site's tables hold) are the catalog's,
+    else an error that says what to do."""
+    foreign = [n for n in objects if n not in catalog]
     if foreign:
-        lacks = [n for n in catalog.names if n not in scene.objects]
+        lacks = [n for n in catalog.names if n not in objects]
         shipped = choice.path.absolute().parent == SCENES_DIR
         what = "the shipped scene" if shipped else f"the scene ({choice.how})"
         has_no = f"has no {', '.join(lacks[:5])}{' and more' if len(lacks) > 5 else ''} of the catalog " \
@@ -221,7 +227,6 @@ def load_scene_for(choice: Choice, catalog):
             f"{what} {choice.path} is another household's: it {has_no}places {', '.join(foreign[:5])}"
             f"{' and more' if len(foreign) > 5 else ''}, which the catalog does not have; "
             f"give yours with --scene FILE or ${ENV_SCENE} ({FIX_DOC})")
-    return load_scene(choice.path, catalog)
 
 
 def household_scene_path(name: str) -> Path:

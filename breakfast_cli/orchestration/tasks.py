@@ -27,13 +27,22 @@ KINDS = (SETUP, TEACH, SURPRISE)
 
 @dataclass(frozen=True)
 class World:
-    """The household a task builds: the catalog and the scene (shipped by value, a few kB), and
-    the perception model's directory when the store has its own (house/household.py; None: shipped)."""
+    """The household a task builds: the catalog and the scene (shipped by value, a few kB; or,
+    for a shipped household with a site, None and its name, ``household``: the worker finds its
+    scene file, which only the world's driver process reads), and the perception model's directory when the store has its own
+    (house/household.py; None: shipped)."""
 
     catalog: object
     scene: object
     model_dir: str | None = None
     site: object = None  # what the robot's mind starts with (house.site.Site; None: the household's own)
+    household: str | None = None  # scene None: a shipped household ('tidy', 'cluttered'), found on the worker
+
+    @property
+    def scene_path(self):
+        from breakfast_cli.house.resources import HOUSEHOLDS
+
+        return HOUSEHOLDS[self.household] if self.scene is None and self.household else None
 
 
 @dataclass(frozen=True)
@@ -107,8 +116,9 @@ def _setup(task: Task) -> dict:
 
     def run(captures):
         return lambda observers: run_setup(list(task.items), seed=task.world_seed, catalog=world.catalog,
-                                           scene=world.scene, detect=detect, captures=captures, video=video,
-                                           observers=observers, site=world.site, options=task.options)
+                                           scene=world.scene, scene_path=world.scene_path, detect=detect,
+                                           captures=captures, video=video, observers=observers, site=world.site,
+                                           options=task.options)
 
     if task.capture is None:
         return {"outcome": setup_outcome(run(None), record, labels, episode), "captures": {}}
@@ -126,7 +136,8 @@ def _teach(task: Task) -> dict:
     opts = task.options
     robot = {"robot": opts.robot, "robot_seed": opts.robot_seed, "camera_correction": opts.correction}
     seen = see_sim_placement(world.scene, world.catalog, list(task.items), seed=task.world_seed,
-                             detector=cached_detector(world.catalog, world.model_dir), site=world.site, **robot)
+                             detector=cached_detector(world.catalog, world.model_dir), site=world.site,
+                             scene_path=world.scene_path, **robot)
     return {"learning_error": bool(seen.learning_error), "seen": list(seen.seen)}
 
 

@@ -44,6 +44,11 @@ def plan(items, catalog: Catalog, scene: Scene) -> list[Step]:
     if len(items) > len(dining.slots):
         raise BreakfastError(f"{len(items)} objects do not fit the {len(dining.slots)} slots of {dining.name}")
     missing = [i for i in items if i not in scene.objects]
+    if missing and str(scene.source).startswith("site:"):  # the owner's marks: what each table holds
+        raise BreakfastError(
+            f"the site {str(scene.source)[5:]} marks no table holding {', '.join(missing)}: add "
+            f"{'them' if len(missing) > 1 else 'it'} to a table's holds in its tables.yaml "
+            "(sim_scenes/sites/README.md)")
     if missing:
         raise BreakfastError(
             f"the scene {scene.source} has no {', '.join(missing)} on any table: give a scene that places "

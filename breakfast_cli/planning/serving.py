@@ -39,7 +39,7 @@ Announce = Callable[[str, tuple, str], None]
 
 def serve_once(
     state, name: str | None, seed: int | None, k: int | None = None, execute: Execute | None = None,
-    announce: Announce | None = None,
+    announce: Announce | None = None, house=None,
 ) -> Served:
     """Serve ``name`` (or the least-eaten option), execute it if asked, and log it as the next day.
 
@@ -49,7 +49,9 @@ def serve_once(
     run: other commands on the store go on meanwhile, days still never collide (a day's number
     is taken when it is logged), and two serves choosing the least-eaten at the same moment
     may choose alike, as two people asking at once would be told the same.  A failed
-    execution (bad input) logs nothing: STM records only what was served.
+    execution (bad input) logs nothing: STM records only what was served.  ``house``: the
+    house to plan in (a site's mind_scene, `serve --ros --site DIR`), default the state's
+    (AppState.plan_house: the store's site, never the scene file when there is one).
     """
     if k is not None:
         stm.check_k(k)
@@ -68,24 +70,24 @@ def serve_once(
             chosen = episodic.find(memory, stm.least_eaten(counts, seed, short.next_day))
             reason = "least-eaten"
         if execute is None:
-            return _carry_out(state, chosen.name, chosen.items, reason, counts, k, None, announce)
+            return _carry_out(state, chosen.name, chosen.items, reason, counts, k, None, announce, house)
     # the run outside the lock
-    return _carry_out(state, chosen.name, chosen.items, reason, counts, k, execute, announce)
+    return _carry_out(state, chosen.name, chosen.items, reason, counts, k, execute, announce, house)
 
 
 def serve_items(state, name: str, items, k: int | None = None, execute: Execute | None = None,
-                announce: Announce | None = None) -> Served:
+                announce: Announce | None = None, house=None) -> Served:
     """Serve a set that is not in memory (a surprise), logged under ``name``."""
     with state.store.locked():
         short = stm.load(state.store)
         counts = short.counts([b.name for b in episodic.load(state.store, state.catalog)])
         if execute is None:
-            return _carry_out(state, name, tuple(items), "surprise", counts, k, None, announce)
-    return _carry_out(state, name, tuple(items), "surprise", counts, k, execute, announce)  # the run outside the lock
+            return _carry_out(state, name, tuple(items), "surprise", counts, k, None, announce, house)
+    return _carry_out(state, name, tuple(items), "surprise", counts, k, execute, announce, house)  # the run outside the lock
 
 
-def _carry_out(state, name, items, reason, counts, k, execute, announce=None) -> Served:
-    steps = plan(items, state.catalog, state.scene)
+def _carry_out(state, name, items, reason, counts, k, execute, announce=None, house=None) -> Served:
+    steps = plan(items, state.catalog, house if house is not None else state.plan_house())
     if announce is not None:
         announce(name, tuple(items), reason)
     outcome = execute(items, steps) if execute is not None else None

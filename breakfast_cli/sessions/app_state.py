@@ -103,6 +103,45 @@ class AppState:
             self._cache["scene"] = load_scene_for(self.scene_choice, self.catalog)
         return self._cache["scene"]
 
+    def plan_house(self, site=None):
+        """The house the commands plan in and check requests against (is every item on some
+        table, do they fit the dining slots): the site's marked tables and what each holds, no
+        positions (house/site.py); ``site`` when given (`serve --ros --site DIR`), else the
+        store's.  Only a household that has no site (a scene file of your own, never imported
+        with `breakfast site import`) is planned in its scene file; the world surveys it."""
+        if site is not None:
+            return site.mind_scene()
+        if "plan_house" not in self._cache:
+            stored = self._store_site()
+            if stored is None:
+                self._cache["plan_house"] = self.scene
+            else:
+                from breakfast_cli.house.household import check_fits
+
+                house = stored.mind_scene()
+                check_fits(self.scene_choice, house.objects, self.catalog)  # as the scene's check says it
+                self._cache["plan_house"] = house
+        return self._cache["plan_house"]
+
+    def _store_site(self):
+        if "plan_site" not in self._cache:
+            self._cache["plan_site"] = self.site()
+        return self._cache["plan_site"]
+
+    def world_household(self):
+        """(scene, scene_path) to hand a run whose world is built in its driver process: with a
+        site, (None, the scene file's path), which only the world's process reads; a household
+        without one, (the Scene, None), planned in here as well."""
+        return (None, self.scene_choice.path) if self._store_site() is not None else (self.scene, None)
+
+    @property
+    def household(self) -> str:
+        """The household's label ('tidy', 'cluttered' or the scene file's path), read off the
+        resolved scene's path: no scene file is loaded for it."""
+        from breakfast_cli.house.resources import household_label
+
+        return household_label(self.scene_choice.path)
+
     @property
     def model_dir(self) -> Path | None:
         """The perception model to use: the store's own when it has one (None: the shipped model)."""
@@ -239,6 +278,8 @@ def apply_sim_options(state: AppState, robot: str, household: str | None, recove
         resolve_scene_path(None, None, state.scene_path, household)  # the one place --household is checked
         state.household_option = household
         state._cache.pop("scene", None)
+        state._cache.pop("plan_house", None)
+        state._cache.pop("plan_site", None)
     check_robot_seed(robot_seed)
     correction = None
     if sim and robot == "realistic":

@@ -237,7 +237,7 @@ def _split_observers(observers):
 def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene | None = None, detect=None,
               captures: Path | None = None, robot: str = "realistic", recovery: bool = True,
               robot_seed: int = 0, camera_correction: dict | None = None, video: Path | None = None,
-              observers=(), site=None, options: RunOptions | None = None):
+              observers=(), site=None, options: RunOptions | None = None, scene_path: Path | None = None):
     """Plan, build the household (seeded), run the robot, score: the one executor of a setup,
     returning a typed SetupResult (its JSON is made by whoever prints or ships it).  The world
     runs in a driver process of its own (breakfast_cli.sessions.world_process) and this process
@@ -245,7 +245,8 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     keeps both in this process.  ``site`` (breakfast_cli.house.site.Site): what the mind starts
     with; default the household's, as its owner made it.  ``options`` (RunOptions): how the
     robot is set up, decided once; without it, from ``robot``, ``recovery``, ``robot_seed`` and
-    ``camera_correction``."""
+    ``camera_correction``.  ``scene`` None: the household is the file ``scene_path`` (None: the
+    shipped one), read only by the world's process when the mind has a site."""
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.resources import DEFAULT_SCENE
     from breakfast_cli.house.scene import load_scene
@@ -257,10 +258,10 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     catalog = catalog or load_catalog()
     items = list(catalog.canonical(items))
     mind_watchers, requests, in_process = _split_observers(observers)
-    if scene is None and not in_process:  # the shipped household: only the world's process reads its scene
-        site = site or shipped_site(DEFAULT_SCENE)
-    if scene is None and (in_process or site is None):
-        scene = load_scene(catalog=catalog)
+    if scene is None and not in_process:  # a household by its file: only the world's process reads it
+        site = site or shipped_site(scene_path or DEFAULT_SCENE)
+    if scene is None and (in_process or site is None):  # no site to plan in: the scene file, here too
+        scene = load_scene(scene_path, catalog=catalog)
     plan(items, catalog, scene if scene is not None else site.mind_scene())  # a bad request fails here
     detect = detect or default_detector(catalog)
     if in_process:
@@ -273,7 +274,7 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
         result.cpu_seconds = time.thread_time() - cpu0 + result.hardware_cpu_seconds
         return result
     return _run_apart(items, seed, catalog, scene, detect, captures, options, video, mind_watchers,
-                      requests[0] if requests else None, site=site, clocks=(w0, cpu0))
+                      requests[0] if requests else None, site=site, clocks=(w0, cpu0), scene_path=scene_path)
 
 
 def robot_info(scene, robot: str, robot_seed: int, recovery: bool, calibrated: bool) -> dict:
@@ -287,7 +288,7 @@ def robot_info(scene, robot: str, robot_seed: int, recovery: bool, calibrated: b
 
 
 def _run_apart(items, seed, catalog, scene, detect, captures, options: RunOptions, video, watchers, record,
-               site=None, clocks=None):
+               site=None, clocks=None, scene_path=None):
     """The mind here, the world in its driver process; the scored outcome comes back as data.
     The mind works from its site (``site``, or the household's as its owner made it), never
     the scene, which only the world's process builds from."""
@@ -298,8 +299,8 @@ def _run_apart(items, seed, catalog, scene, detect, captures, options: RunOption
     from breakfast_cli.house.resources import DEFAULT_SCENE
 
     robot, correction = options.robot, options.correction
-    info = robot_info(scene if scene is not None else DEFAULT_SCENE, robot, options.robot_seed, options.recovery,
-                      options.calibrated)
+    info = robot_info(scene if scene is not None else scene_path or DEFAULT_SCENE, robot, options.robot_seed,
+                      options.recovery, options.calibrated)
     live = [w for w in watchers if getattr(w, "live", None)]  # a page's room feed, from the world
 
     def on_event(kind, data):
@@ -307,7 +308,8 @@ def _run_apart(items, seed, catalog, scene, detect, captures, options: RunOption
             w.on_world_event(kind, data)
 
     with WorldProcess(events=on_event if live else None) as wp:
-        told, site = wp.setup(scene=scene, catalog=catalog, seed=seed, robot=robot, robot_seed=options.robot_seed,
+        told, site = wp.setup(scene=scene, scene_path=None if scene is not None or scene_path is None else
+                              str(scene_path), catalog=catalog, seed=seed, robot=robot, robot_seed=options.robot_seed,
                               start=None, captures=str(captures) if captures else None,
                               video=str(video) if video else None, record=record, info=info, watchers=watchers,
                               site=site, live=live[0].live if live else None)

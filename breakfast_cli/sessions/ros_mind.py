@@ -158,7 +158,9 @@ def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, jso
     """An ``execute(items, steps)`` for serving: the mind on the robot at $ROS_MASTER_URI (a dry
     run's lines go to stdout, or to stderr beside --json's document).  The mind works from the
     site (``site_dir``: an owner's map and marked tables; else the store's or the household's,
-    AppState.site), told it starts at the site's dock."""
+    AppState.site), told it starts at the site's dock.  ``execute.house``: the site's house,
+    which serving plans in (serve_once's ``house``), so the plan the robot follows is the
+    site's and no scene file is read on this side."""
     site = state.site(site_dir, required=True)  # before ROS: a bad site is one line
     check_ros_options(yes, dry_run)
 
@@ -169,9 +171,7 @@ def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, jso
 
         w0, c0 = time.monotonic(), time.process_time()
         out = sys.stderr if json_out else sys.stdout
-        from breakfast_cli.house.resources import household_label
-
-        info = {"kind": "realistic", "household": household_label(state.scene.source), "robot_seed": None,
+        info = {"kind": "realistic", "household": state.household, "robot_seed": None,
                 "recovery": state.run_options.recovery, "calibrated": state.run_options.calibrated,
                 "over": "ros", "master": rosgraph.get_master_uri(),
                 "site": {"map_source": site.map_source, "resolution": site.resolution, "tables": len(site.tables),
@@ -201,6 +201,7 @@ def ros_executor(state, seed: int, dry_run: bool = False, yes: bool = False, jso
         finally:
             port.close()
 
+    execute.house = state.plan_house(site)
     return execute
 
 

@@ -38,18 +38,18 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         # robot seed and household checked; the old calibration is not read: this replaces it
         apply_sim_options(state, "realistic", household, True, robot_seed, sim=False)
         check_writable(state.store)
-        from breakfast_cli.house.resources import household_label
         from breakfast_cli.robot.calibration import CalibrationError
         from breakfast_cli.sessions.calibration import run_calibration
 
         w0 = time.monotonic()
         try:
-            report = run_calibration(state.scene, state.catalog, robot_seed=robot_seed, seed=seed, poses=poses,
-                                     site=state.site())
+            scene, scene_path = state.world_household()  # with a site, only the world's process reads the scene
+            report = run_calibration(scene, state.catalog, robot_seed=robot_seed, seed=seed, poses=poses,
+                                     site=state.site(), scene_path=scene_path)
         except CalibrationError as exc:
             raise BreakfastError(f"calibration failed: {exc}; nothing stored") from None
         res = report.result
-        label = household_label(state.scene.source)
+        label = state.household
         procedure = {"poses": poses, "corners_found": res.corners_found, "household": label, "seed": seed}
         stored = save_calibration(state.store, robot_seed, res.correction, procedure, res.residuals)
         doc = {"robot_seed": robot_seed, "poses": poses, "corners_found": res.corners_found,

@@ -215,7 +215,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
                 from breakfast_cli.planning.serving import serve_items
                 from breakfast_cli.sessions.ros_mind import serve_dry
 
-                done, dry = serve_dry(lambda: serve_items(state, "surprise", found[0].items, execute=ros_execute))
+                done, dry = serve_dry(lambda: serve_items(state, "surprise", found[0].items, execute=ros_execute,
+                                                          house=ros_execute.house))
                 if dry is not None:  # nothing served, nothing proposed
                     emit_json({**docs[0], **dry}) if json_out else _print_surprise(console(), 0, found[0], explain, seed)
                     return

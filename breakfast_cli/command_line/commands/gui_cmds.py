@@ -148,7 +148,7 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         settings = Settings(state.home_option, state.catalog_path, state.scene_path, household, sim, robot, robot_seed, seed)
         first = settings.state()  # every option and the store checked now, not at the first click
         first.memory()
-        first.scene
+        first.plan_house()  # the household's site (its scene file only when it has none)
         if sim:
             first.detector()
         if settings.home is None:

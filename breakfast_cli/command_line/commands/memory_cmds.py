@@ -40,13 +40,14 @@ def _seen_breakfast(state, name, sim_place, image, depth, camera, detector, seed
 
     episodic.check_name(name)
     if sim_place is not None:
-        placed = teaching.check_placement(split_items(sim_place), state.scene, state.catalog)
+        placed = teaching.check_placement(split_items(sim_place), state.plan_house(), state.catalog)
         from breakfast_cli.memory.calibration_file import load_correction
         from breakfast_cli.sessions.teaching import see_sim_placement
 
         det = state.detector(detector, label_map)
         # the realistic robot 0 (as `serve --sim`'s default), with its stored calibration if any
-        result = see_sim_placement(state.scene, state.catalog, placed, seed, det,
+        scene, scene_path = state.world_household()  # with a site, only the world's process reads the scene
+        result = see_sim_placement(scene, state.catalog, placed, seed, det, scene_path=scene_path,
                                    camera_correction=load_correction(state.store, 0), site=state.site())
         seen = result.seen
         doc = {"name": name, "placed": result.placed, "seen": seen, "learning_error": result.learning_error}

@@ -424,7 +424,6 @@ def _minutes(m: float) -> str:
 
 def robot_combinations(state, robot, household, recovery, robot_seed):
     """[(label, state)] for each robot x household to run: all four unless narrowed."""
-    from breakfast_cli.house.resources import household_label
 
     robots = [robot] if robot is not None else ["realistic", "ideal"]
     told = household is not None or state.detached().scene_choice.explicit  # --household, --scene or $BREAKFAST_SCENE
@@ -434,7 +433,7 @@ def robot_combinations(state, robot, household, recovery, robot_seed):
         for r in robots:
             run_state = state.detached()  # the same options, a scene of its own
             apply_sim_options(run_state, r, h, recovery, robot_seed)
-            combos.append((f"{r}-{h or household_label(run_state.scene.source)}".replace("/", "_"), run_state))
+            combos.append((f"{r}-{h or run_state.household}".replace("/", "_"), run_state))
     return combos
 
 

@@ -217,7 +217,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             from breakfast_cli.sessions.ros_mind import ros_executor, serve_dry
 
             execute = ros_executor(state, seed or 0, dry_run=dry_run, yes=yes, json_out=json_out, site_dir=site)
-            served, dry = serve_dry(lambda: serve_once(state, name, seed, stm_days, execute=execute))
+            served, dry = serve_dry(lambda: serve_once(state, name, seed, stm_days, execute=execute,
+                                                       house=execute.house))
             if dry is not None:
                 emit_json(dry) if json_out else None
                 return
