@@ -172,6 +172,11 @@ def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
     owner = graph.tmp / "owner-site"
     shutil.copytree(Path(__file__).resolve().parents[1] / "sim_scenes" / "sites" / "tidy", owner)
     (owner / "map.yaml").write_text((owner / "map.yaml").read_text().replace("source: floor plan", "source: gmapping"))
+    # the owner calls the table with the milk and the cup the worktop: the plan the robot follows is
+    # made from the owner's marks (the scene file names that table kitchen-1)
+    marks = (owner / "tables.yaml").read_text()
+    assert marks.count("name: kitchen-1") == 1
+    (owner / "tables.yaml").write_text(marks.replace("name: kitchen-1", "name: worktop"))
     driver = graph.driver("--household", "tidy")
     rc, out, err = graph.run("serve", "milk-in-a-cup", "--ros", "--yes", "--json", "--seed", "0", "--site", owner)
     assert rc == 0, err
@@ -179,6 +184,7 @@ def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
     truth = graph.stop_driver(driver)
     assert mind["robot"]["site"]["map_source"] == "gmapping" and mind["robot"]["site"]["source"] == str(owner)
     assert mind["robot"]["over"] == "ros" and mind["scored_by"] == "robot"
+    assert {s["table"] for s in mind["plan"] if s["action"] == "pick"} == {"worktop"}
     assert truth["scored"] and truth["robot"]["household"] == "tidy"
     assert [o["item"] for o in mind["objects"]] == [o["item"] for o in truth["objects"]] == ["milk", "cup"]
     assert mind["correct"] and truth["correct"]
