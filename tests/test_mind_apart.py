@@ -62,54 +62,78 @@ def test_run_setup_leaves_the_mind_without_the_world(tmp_path):
     assert "localisation_error_m" in out["robot"]
 
 
+# run a command in this process (the command's own), counting every Scene made and every open of
+# a household's scene file from then on: its plan, checks and labels must come from the store's site
+COUNTED_COMMAND = """
+import json, sys, io, contextlib
+from pathlib import Path
+from breakfast_cli.house import scene as scene_module
+from breakfast_cli.house.resources import HOUSEHOLDS
+from breakfast_cli.command_line.entry import main
+
+made, opened = [], []
+files = {str(p.resolve()) for p in HOUSEHOLDS.values()}
+plain_init = scene_module.Scene.__init__
+
+def counted_init(self, *a, **k):
+    plain_init(self, *a, **k)
+    if not str(self.source).startswith("site:"):
+        made.append(str(self.source))
+
+scene_module.Scene.__init__ = counted_init
+
+def on_open(event, args):
+    if event == "open" and isinstance(args[0], (str, Path)) and str(Path(args[0]).resolve()) in files:
+        opened.append(str(args[0]))
+
+sys.addaudithook(on_open)
+sys.argv = ["breakfast", *ARGS]
+buf = io.StringIO()
+code = 0
+try:
+    with contextlib.redirect_stdout(buf):
+        main()
+except SystemExit as e:
+    code = e.code
+print(json.dumps({"world": WORLD, "scenes": SCENES, "made": made, "opened": opened, "code": code,
+                  "out": json.loads(buf.getvalue())}))
+"""
+
+
+def _counted_command(args, tmp_path, digests_only: bool = False):
+    code = (COUNTED_COMMAND.replace("ARGS", json.dumps(args)).replace("WORLD", WORLD_MODULES)
+            .replace("SCENES", SCENES_HELD))
+    doc = _python(code, tmp_path)
+    assert doc["code"] in (0, None)
+    assert doc["world"] == []
+    # the command's own process (its plan, its checks, its labels) never loaded the scene file;
+    # with ``digests_only`` it may open it to hash its bytes (a run's provenance), never to parse it
+    assert doc["made"] == [] and doc["scenes"] == []
+    assert digests_only or doc["opened"] == []
+    return doc["out"]
+
+
 @pytest.mark.slow
 def test_serve_sim_command_never_imports_the_world(tmp_path):
     env = {**os.environ, "BREAKFAST_HOME": str(tmp_path / "home")}
     subprocess.run([sys.executable, "-m", "breakfast_cli", "teach", "quick", "--items", "milk"], check=True, env=env,
                    capture_output=True)
-    doc = _python(f"""
-        import json, sys, io, contextlib
-        from pathlib import Path
-        from breakfast_cli.house import scene as scene_module
-        from breakfast_cli.house.resources import HOUSEHOLDS
-        from breakfast_cli.command_line.entry import main
-
-        # every Scene made in this process and every open of a household's scene file, from now on:
-        # the command's planning check and labels must come from the store's site
-        made, opened = [], []
-        files = {{str(p.resolve()) for p in HOUSEHOLDS.values()}}
-        plain_init = scene_module.Scene.__init__
-
-        def counted_init(self, *a, **k):
-            plain_init(self, *a, **k)
-            if not str(self.source).startswith("site:"):
-                made.append(str(self.source))
-
-        scene_module.Scene.__init__ = counted_init
-
-        def on_open(event, args):
-            if event == "open" and isinstance(args[0], (str, Path)) and str(Path(args[0]).resolve()) in files:
-                opened.append(str(args[0]))
-
-        sys.addaudithook(on_open)
-        sys.argv = ["breakfast", "serve", "quick", "--sim", "--json", "--seed", "1"]
-        buf = io.StringIO()
-        try:
-            with contextlib.redirect_stdout(buf):
-                main()
-        except SystemExit as e:
-            code = e.code
-        print(json.dumps({{"world": {WORLD_MODULES}, "scenes": {SCENES_HELD}, "made": made, "opened": opened,
-                          "code": code, "out": json.loads(buf.getvalue())}}))
-    """, tmp_path)
-    assert doc["code"] in (0, None)
-    assert doc["world"] == []
-    # the command's own process (its plan, its checks, its labels) never loaded the scene file
-    assert doc["made"] == [] and doc["opened"] == [] and doc["scenes"] == []
-    out = doc["out"]
+    out = _counted_command(["serve", "quick", "--sim", "--json", "--seed", "1"], tmp_path)
     assert out["objects"][0]["item"] == "milk" and "world_cpu_seconds" in out["timing"]
     assert out["robot"]["household"] == "tidy" and out["correct"] is True
     assert [s["action"] for s in out["plan"]] == ["navigate", "look", "pick", "navigate", "place"]
+
+
+@pytest.mark.slow
+def test_simulate_days_parent_never_loads_the_scene(tmp_path):
+    """simulate-days --sim's parent schedules and checks the days from the site (it hashes the
+    scene file for the run's environment and the store's record, and parses nothing of it); its
+    one setup has its world in the driver process."""
+    out = _counted_command(["simulate-days", "--sim", "--days", "1", "--seeds", "0..0", "--workers", "1",
+                            "--json"], tmp_path, digests_only=True)
+    assert out["household"] == "tidy" and len(out["days"]) == 1
+    day = out["days"][0]
+    assert [o["item"] for o in day["objects"]] == list(day["items"]) and "world_cpu_seconds" in day["timing"]
 
 
 @pytest.mark.slow

@@ -35,7 +35,7 @@ def sim_protocol_doc(plan, results, state) -> dict:
     from breakfast_cli.experiments import paper_tables as pt
     from breakfast_cli.experiments.days import summary
     from breakfast_cli.experiments.robot_runs import protocol_runs
-    from breakfast_cli.world.contacts import sum_contacts
+    from breakfast_cli.port.outcome import sum_contacts
 
     seeds = plan.config.seeds
     runs = protocol_runs(plan, results)

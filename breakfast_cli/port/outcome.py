@@ -12,6 +12,19 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
+# an outcome's "contacts" block (breakfast_cli.world.contacts counts them in the world's process)
+CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved")
+
+
+def sum_contacts(docs) -> dict:
+    """The sum of contacts documents (setups without one count nothing): plain JSON arithmetic,
+    so a report summed in the mind's process imports nothing of the world."""
+    out = dict.fromkeys(CONTACT_KEYS, 0)
+    for d in docs:
+        for k in CONTACT_KEYS:
+            out[k] += int((d or {}).get(k, 0))
+    return out
+
 
 @dataclass
 class ObjectOutcome:

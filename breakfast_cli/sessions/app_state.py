@@ -211,15 +211,15 @@ class AppState:
 
     def _record_household(self, store) -> None:
         """Before a store's first write: remember its catalog and scene (house/household.py)."""
-        from breakfast_cli.house.household import FILE, load_scene_for, make_record, resolve_catalog_path, write_record
+        from breakfast_cli.house.household import FILE, make_record, resolve_catalog_path, write_record
         from breakfast_cli.memory import episodic
 
         if store.path(FILE).exists():
             return
         catalog = self.catalog
         scene_choice = self.scene_choice
-        if scene_choice.explicit:
-            load_scene_for(scene_choice, catalog)  # a scene given for this store must fit its catalog
+        if scene_choice.explicit:  # a household given for this store must fit its catalog: its site's
+            self.plan_house()  # marks when it has one (the scene file is the world's), else its scene
         if store.path(episodic.FILE).exists():  # a store from before records: only a catalog that reads it
             try:
                 episodic.load(store, catalog)

@@ -28,7 +28,7 @@ import numpy as np
 
 MOVED_TOL = 0.02  # m
 UPRIGHT_TOL = math.radians(15)
-KEYS = ("distractors", "other_objects", "knocked_over", "moved")
+from breakfast_cli.port.outcome import CONTACT_KEYS as KEYS, sum_contacts  # noqa: F401  (the JSON's, below both sides)
 
 
 class ContactWatch:
@@ -74,12 +74,3 @@ class ContactWatch:
         if name in self.world.distractors:
             return self.world.scene.distractors[name].shape == "sphere"
         return self.world.catalog.get(name).shape == "sphere"
-
-
-def sum_contacts(docs) -> dict:
-    """The sum of contacts documents (setups without one count nothing)."""
-    out = dict.fromkeys(KEYS, 0)
-    for d in docs:
-        for k in KEYS:
-            out[k] += int((d or {}).get(k, 0))
-    return out
