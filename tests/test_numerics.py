@@ -124,6 +124,32 @@ def test_pinned_env_keeps_a_users_other_tunables_and_native_changes_nothing():
     assert numerics.pinned_env(mine) == mine
 
 
+# The OpenCV calls whose results were seen to depend on the CPU's code here: a float image's linear
+# resize and Sobel (IPP's AVX2 code against its SSE4.2 code) and a float image's HSV (OpenCV's own
+# AVX2 loops against its SSE4.2 ones).  A realistic setup did not show them; a walled-in object did.
+_OPENCV_PROBE = """
+from breakfast_cli.base import numerics; numerics.reexec_pinned()
+import hashlib, numpy as np, cv2
+rng = np.random.default_rng(0)
+img = rng.random((120, 160, 3)).astype(np.float32)
+outs = [cv2.resize(img, (97, 71), interpolation=cv2.INTER_LINEAR), cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=3),
+        cv2.cvtColor(img, cv2.COLOR_RGB2HSV)]
+print(hashlib.sha256(b"".join(np.ascontiguousarray(o).tobytes() for o in outs)).hexdigest())
+"""
+
+
+def test_opencv_computes_the_same_under_every_emulated_cpu():
+    cpus = {"this CPU": {}, **{k: v for k, v in emulated_cpus().items() if "OpenCV" in k or "IPP" in k}}
+    seen = {}
+    for name, extra in cpus.items():
+        done = subprocess.run([sys.executable, "-c", _OPENCV_PROBE], env=clean_env(**extra), capture_output=True,
+                              text=True, timeout=120)
+        assert done.returncode == 0 and not done.stderr.strip(), done.stderr  # OpenCV warned of nothing
+        seen[name] = done.stdout.strip()
+    differ = [name for name, digest in seen.items() if digest != seen["this CPU"]]
+    assert not differ, f"OpenCV computed otherwise under: {differ}"
+
+
 def _setup_json(env: dict, home: Path) -> str:
     done = subprocess.run([sys.executable, "-m", "breakfast_cli", "--home", str(home), "serve", "milk-in-a-cup",
                            "--sim", "--seed", "0", "--json"], env=env, capture_output=True, text=True, timeout=900)
