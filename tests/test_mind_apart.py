@@ -87,12 +87,11 @@ def on_open(event, args):
         opened.append(str(args[0]))
 
 sys.addaudithook(on_open)
-sys.argv = ["breakfast", *ARGS]
 buf = io.StringIO()
 code = 0
 try:
     with contextlib.redirect_stdout(buf):
-        main()
+        RUN
 except SystemExit as e:
     code = e.code
 print(json.dumps({"world": WORLD, "scenes": SCENES, "made": made, "opened": opened, "code": code,
@@ -100,9 +99,10 @@ print(json.dumps({"world": WORLD, "scenes": SCENES, "made": made, "opened": open
 """
 
 
-def _counted_command(args, tmp_path, digests_only: bool = False):
-    code = (COUNTED_COMMAND.replace("ARGS", json.dumps(args)).replace("WORLD", WORLD_MODULES)
-            .replace("SCENES", SCENES_HELD))
+def _counted_command(args, tmp_path, digests_only: bool = False, run: str | None = None):
+    """``args`` to the command line in this process (or ``run``, a line of Python that prints a JSON document)."""
+    run = run or f"sys.argv = ['breakfast', *{json.dumps(args)}]; main()"
+    code = COUNTED_COMMAND.replace("RUN", run).replace("WORLD", WORLD_MODULES).replace("SCENES", SCENES_HELD)
     doc = _python(code, tmp_path)
     assert doc["code"] in (0, None)
     assert doc["world"] == []
@@ -122,6 +122,18 @@ def test_serve_sim_command_never_imports_the_world(tmp_path):
     assert out["objects"][0]["item"] == "milk" and "world_cpu_seconds" in out["timing"]
     assert out["robot"]["household"] == "tidy" and out["correct"] is True
     assert [s["action"] for s in out["plan"]] == ["navigate", "look", "pick", "navigate", "place"]
+
+
+@pytest.mark.slow
+def test_the_gui_servers_bring_never_loads_the_scene(tmp_path):
+    """The page's "bring" button with --sim, as the GUI server runs it (gui/actions.py), in this process."""
+    env = {**os.environ, "BREAKFAST_HOME": str(tmp_path / "home")}
+    subprocess.run([sys.executable, "-m", "breakfast_cli", "teach", "quick", "--items", "milk"], check=True, env=env,
+                   capture_output=True)
+    run = ("from breakfast_cli.gui import actions as A; s = A.Settings(None, sim=True, seed=1); "
+           "print(json.dumps(A.bring(s, A.check_bring(s, {'name': 'quick'}))))")
+    out = _counted_command([], tmp_path, run=run)
+    assert out["breakfast"] == "quick" and out["objects"][0]["item"] == "milk" and out["robot"]["household"] == "tidy"
 
 
 @pytest.mark.slow
