@@ -24,6 +24,7 @@ COMMANDS = {
     "graph": (["graph", "--format", "json"], ["graph", "--format", "nope"], None),
     "capture": (None, ["capture", "--look", "nowhere", "--out", "{tmp}/cap"], None),
     "calibrate": (None, ["calibrate", "--sim", "--poses", "0"], None),
+    "map": (None, ["map", "--sim", "--household", "attic"], None),
     "gui": (None, ["gui", "--port", "70000"], None),
     "memory list": (["memory", "list"], ["memory", "list", "--nope"], None),
     "memory show": (["memory", "show", "honey-milk"], ["memory", "show", "nope"], None),

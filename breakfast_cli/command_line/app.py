@@ -21,7 +21,7 @@ from breakfast_cli.command_line.support import fail
 from breakfast_cli.sessions.app_state import AppState
 
 COMMAND_MODULES = ["memory_cmds", "serve_cmds", "creativity_cmds", "perception_cmds", "reproduce_cmds", "household_cmds",
-                   "stm_sweep_cmds", "feedback_cmds", "merge_cmds", "calibrate_cmds", "gui_cmds", "record_cmds", "ros_cmds",
+                   "stm_sweep_cmds", "feedback_cmds", "merge_cmds", "calibrate_cmds", "gui_cmds", "record_cmds", "ros_cmds", "map_cmds",
                    "study_cmds"]
 
 _PLAIN = dict(rich_markup_mode=None, pretty_exceptions_enable=False, no_args_is_help=True)

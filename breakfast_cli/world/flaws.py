@@ -17,6 +17,12 @@ of one robot):
 - head pan/tilt encoder offsets: 0.2 deg (about two counts of a 12-bit absolute encoder,
   0.088 deg per count, ROBOTIS Dynamixel MX-64 e-Manual) and gear backlash of 0.33 deg full
   play per joint (the same datasheet: "Backlash 20 arcmin (0.33 deg)").
+- base laser's systematic range error: SICK's TiM571 data sheet gives "systematic error
+  +-60 mm" beside its 20 mm statistical error (the TiM571-2050101 online data sheet,
+  Performance).  Only the bound is stated, so each unit's offset is drawn uniformly within it
+  (the GUM's rectangular distribution for a bound and nothing more, JCGM 100:2008 4.3.7) and
+  added to every range it returns; the statistical part is the laser's own noise
+  (world/laser.py).
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ CAMERA_XYZ_SIGMA = 0.003  # m
 CAMERA_RPY_SIGMA = math.radians(0.3)
 HEAD_OFFSET_SIGMA = math.radians(0.2)
 HEAD_BACKLASH = math.radians(0.33)
+LASER_SYSTEMATIC = 0.060  # m, the bound of the TiM571's systematic range error
 
 
 @dataclass(frozen=True)
@@ -41,6 +48,7 @@ class RobotFlaws:
     tilt_offset: float = 0.0
     pan_backlash: float = 0.0  # full play (rad)
     tilt_backlash: float = 0.0
+    laser_range_bias: float = 0.0  # m added to every range the base laser returns
 
     @classmethod
     def none(cls) -> "RobotFlaws":
@@ -53,8 +61,9 @@ class RobotFlaws:
         xyz = rng.normal(0.0, CAMERA_XYZ_SIGMA, 3)
         rpy = rng.normal(0.0, CAMERA_RPY_SIGMA, 3)
         pan, tilt = rng.normal(0.0, HEAD_OFFSET_SIGMA, 2)
+        bias = rng.uniform(-LASER_SYSTEMATIC, LASER_SYSTEMATIC)  # drawn last: the draws above stay as they were
         return cls(int(robot_seed), tuple(float(v) for v in xyz), tuple(float(v) for v in rpy),
-                   float(pan), float(tilt), HEAD_BACKLASH, HEAD_BACKLASH)
+                   float(pan), float(tilt), HEAD_BACKLASH, HEAD_BACKLASH, float(bias))
 
     @property
     def ideal(self) -> bool:
@@ -74,4 +83,5 @@ class RobotFlaws:
                 "camera_rpy_deg": [round(math.degrees(v), 4) for v in self.camera_rpy],
                 "head_offsets_deg": [round(math.degrees(self.pan_offset), 4), round(math.degrees(self.tilt_offset), 4)],
                 "head_backlash_deg": [round(math.degrees(self.pan_backlash), 4),
-                                      round(math.degrees(self.tilt_backlash), 4)]}
+                                      round(math.degrees(self.tilt_backlash), 4)],
+                "laser_range_bias_m": round(self.laser_range_bias, 5)}

@@ -13,7 +13,8 @@ whatever else lies on the floor).  The robot's own body is looked through: a ray
 `ignore_body` is cast on from just beyond that point (on Fetch the laser looks out of a slot
 in its base shell).  Each range gets seeded Gaussian noise with the datasheet's statistical
 error; the noise is drawn for every beam, hit or not, so the random stream does not depend on
-the scene.
+the scene.  `range_bias` is this unit's systematic range error (world/flaws.py), added to
+every return.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ _EPS, _MAX_STEP = 1e-3, 0.02
 
 
 def scan(client: int, base_pose, spec: LaserSpec, rng: np.random.Generator, ignore_body: int | None = None,
-         beams=None) -> np.ndarray:
+         beams=None, range_bias: float = 0.0) -> np.ndarray:
     import pybullet as p
 
     x, y, yaw = base_pose
@@ -80,7 +81,7 @@ def scan(client: int, base_pose, spec: LaserSpec, rng: np.random.Generator, igno
     if beams is not None:
         noise = noise[beams]
     returned = ranges < spec.max_range
-    ranges[returned] = np.clip(ranges[returned] + noise[returned], spec.min_range,
+    ranges[returned] = np.clip(ranges[returned] + noise[returned] + range_bias, spec.min_range,
                                np.nextafter(spec.max_range, 0.0))
     if beams is None:
         return ranges
