@@ -13,7 +13,8 @@ scans per simulated second and CPU seconds per route beside the ideal robot's on
 route (process time, so other work on the machine does not inflate it), the CPU seconds of the
 filter's own updates (prediction, correction, resampling: the thread's clock around each
 scan's update), its particles per update and the tempering search's evaluations per scan.
-`--tree DIR` measures another checkout (a git worktree of an earlier commit) with this script.
+`--tree DIR` measures another checkout (a git worktree of an earlier commit) with this script;
+`--site DIR` hands the mind that site (its map and marked tables) instead of the floor-plan survey.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def _stats(values) -> dict:
     return {"mean": float(v.mean()), "p95": float(np.percentile(v, 95)), "max": float(v.max())}
 
 
-def run_one(seed: int, items):
+def run_one(seed: int, items, site_dir=None):
     from breakfast_cli.robot.estimator import OdometryLocaliser
     from breakfast_cli.robot.navigation import Navigator
     from breakfast_cli.robot.routes import drive_route, setup_route
@@ -50,7 +51,13 @@ def run_one(seed: int, items):
     def err(a, b):
         return math.hypot(a[0] - b[0], a[1] - b[1]), abs((a[2] - b[2] + math.pi) % (2 * math.pi) - math.pi)
 
-    with open_world(seed=seed, settle=0.0) as w, robot_in(w, "realistic", seed) as (body, hw, _, robot):
+    site = None
+    if site_dir is not None:  # the mind on this site's map (a shipped site: the robot's own mapping run)
+        from breakfast_cli.house.site import load_site
+
+        site = load_site(Path(site_dir))
+    with open_world(seed=seed, settle=0.0) as w, robot_in(w, "realistic", seed, **({"site": site} if site else {})) \
+            as (body, hw, _, robot):
         robot.set_time_step(1 / 120)  # the executor's physics step
         dead = OdometryLocaliser(w.scene.robot_start)  # dead reckoning on the same odometry, for comparison
         step = robot.step
@@ -102,6 +109,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0, help="the first seed")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--tree", default=None, help="measure this checkout instead of the bench's own")
+    ap.add_argument("--site", default=None, help="the mind's site directory (default: the household's floor-plan "
+                    "survey), e.g. sim_scenes/sites/tidy")
     args = ap.parse_args(argv)
     if args.seeds < 1:
         print("error: --seeds must be at least 1", file=sys.stderr)
@@ -109,7 +118,7 @@ def main(argv=None) -> int:
 
     import numpy as np
 
-    runs = [run_one(args.seed + k, BREAKFASTS[k % len(BREAKFASTS)]) for k in range(args.seeds)]
+    runs = [run_one(args.seed + k, BREAKFASTS[k % len(BREAKFASTS)], args.site) for k in range(args.seeds)]
     samples = [s for r in runs for s in r["samples"]]
     stops = [s for r in runs for s in r["stops"]]
     sim_s = sum(r["sim_seconds"] for r in runs)
@@ -127,7 +136,7 @@ def main(argv=None) -> int:
         "particles_per_update": float(np.mean([r["particles_mean"] for r in runs])),
         "tempering_evaluations_per_scan": (None if any(r["ess_evaluations"] is None for r in runs) else
                                            sum(r["ess_evaluations"] for r in runs) / sum(r["scans"] for r in runs)),
-        "tree": str(TREE),
+        "tree": str(TREE), "site": args.site,
     }
     if args.json:
         print(json.dumps(out, indent=2))

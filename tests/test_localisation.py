@@ -342,7 +342,11 @@ def test_tracking_along_a_driven_route_beats_odometry():
     odo_err = np.array([s[2] for s in stops])
     assert err.max() < 0.05
     waited = [s[1] for s in stops if s[0] == "wait"]
-    assert max(waited) < 0.02  # standing at a table, the no-motion updates refine the belief
+    # standing at a table, the no-motion updates refine the belief, down to what this robot's
+    # laser can tell: its systematic range error moves every wall it sees by the same amount
+    from breakfast_cli.world.flaws import RobotFlaws
+
+    assert max(waited) < 0.02 + abs(RobotFlaws.from_seed(0).laser_range_bias)
     assert odo_err.max() > 2 * err.max()  # odometry alone drifts further
 
 

@@ -22,19 +22,32 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("household", ["tidy", "cluttered"])
-def test_shipped_sites_are_the_surveys_of_the_households(household):
+def test_shipped_sites_are_the_robots_maps_with_the_surveys_tables(household):
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.household import households
     from breakfast_cli.house.scene import load_scene
-    from breakfast_cli.world.survey import survey_files
+    from breakfast_cli.world.survey import as_on_map, survey_files, survey_site
 
     scene = load_scene(households()[household], catalog=load_catalog())
     shipped = load_site(ROOT / "sim_scenes" / "sites" / household)
-    surveyed = parse_site(survey_files(scene), "survey")
-    assert shipped.tables == surveyed.tables and shipped.dock == surveyed.dock
-    assert np.array_equal(shipped.image, surveyed.image)
-    assert shipped.resolution == 0.05 and shipped.map_source == "floor plan"
-    assert (ROOT / "sim_scenes" / "sites" / "README.md").read_text().count("floor plan") >= 1
+    # the person's marks on the robot's map: the survey's, of the house as that map draws it
+    marked = parse_site(site_files(survey_site(as_on_map(scene, shipped))), "marked")
+    assert shipped.tables == marked.tables and shipped.dock == marked.dock
+    surveyed = parse_site(survey_files(scene), "survey")  # ... which is not quite where the world has them
+    assert shipped.tables["kitchen-1"].center != surveyed.tables["kitchen-1"].center
+    assert shipped.resolution == 0.05 and shipped.map_source == "mapping run"
+    made_by = f"breakfast map --sim --household {household} --seed 0 --robot-seed 0 --out sim_scenes/sites/{household}"
+    assert made_by in (ROOT / "sim_scenes" / "sites" / household / "map.yaml").read_text()
+    assert made_by in (ROOT / "sim_scenes" / "sites" / "README.md").read_text()
+
+
+@pytest.mark.slow
+def test_the_shipped_tidy_map_is_what_its_command_makes(run, tmp_path):
+    """The map in sim_scenes/sites/tidy is what `breakfast map` makes again (so it cannot go stale)."""
+    pytest.importorskip("gtsam")
+    run("map", "--sim", "--household", "tidy", "--seed", "0", "--robot-seed", "0", "--out", tmp_path / "tidy")
+    shipped = ROOT / "sim_scenes" / "sites" / "tidy"
+    assert (tmp_path / "tidy" / "map.pgm").read_bytes() == (shipped / "map.pgm").read_bytes()
 
 
 def test_marks_are_off_by_a_persons_error_and_hold_no_positions():
@@ -49,9 +62,9 @@ def test_marks_are_off_by_a_persons_error_and_hold_no_positions():
     house = site.mind_scene()
     assert set(house.tables) == set(scene.tables) and set(house.objects) == set(scene.objects)
     assert all(p.at == (0.0, 0.0) for p in house.objects.values())  # where things are is the robot's to find
-    assert house.room == pytest.approx(scene.room, abs=0.051)
+    assert house.room == pytest.approx(scene.room, abs=0.11)  # the robot's own map: within two cells
     occ, origin, res = site.occupancy()
-    assert occ.shape == (int(round((origin[0] * -2) / res)), int(round((origin[1] * -2) / res)))
+    assert occ.shape == site.image.shape[::-1] and res == 0.05
 
 
 def test_a_site_round_trips_through_its_directory(tmp_path):
@@ -91,7 +104,9 @@ def test_a_missing_site_directory_is_one_line(tmp_path):
 @pytest.mark.slow
 def test_the_robot_measures_a_badly_marked_table():
     """The kitchen table marked 5 cm too near the robot and 3 cm too high: one look and the
-    robot has its top within 5 mm and its near edge within 1.5 cm of the truth."""
+    robot has its top within 5 mm and its near edge within 1.5 cm of the truth, as seen from
+    where it stands (where it believes it stands is its localiser's business: this robot's
+    laser reads 2.4 cm long, and its belief is off by about that)."""
     from breakfast_cli.house.catalog import load_catalog
     from breakfast_cli.house.scene import load_scene
     from breakfast_cli.robot.table_survey import measure_table
@@ -102,15 +117,16 @@ def test_the_robot_measures_a_badly_marked_table():
     scene = load_scene(catalog=catalog)
     true = scene.tables["kitchen-1"]
     with open_world(scene, catalog, seed=0) as world, robot_in(world, "realistic", seed=0,
-                                                                start=true.approach) as (_, _, _, mind):
+                                                                start=true.approach) as (body, _, _, mind):
         mind.step(0.5)
+        believed, real = mind.base_pose(), body.true_base_pose()
         marked = dataclasses.replace(true, center=(true.center[0] - 0.05, true.center[1]),
                                      size=(true.size[0], true.size[1], true.size[2] + 0.03))
         mind.look_at((marked.center[0], marked.center[1], marked.size[2]))
         table, facts = measure_table(mind.frame("qvga"), marked, mind.base_pose()[:2])
     assert table is not None, facts
     assert abs(table.size[2] - true.size[2]) < 0.005
-    near_true = true.center[0] - true.size[0] / 2
-    near_measured = table.center[0] - table.size[0] / 2
+    near_true = true.center[0] - true.size[0] / 2 - real[0]  # ahead of the base, facing +x
+    near_measured = table.center[0] - table.size[0] / 2 - believed[0]
     assert abs(near_measured - near_true) < 0.015, facts
     assert abs(math.degrees(table.yaw - true.yaw)) < 1.5

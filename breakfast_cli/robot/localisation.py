@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from breakfast_cli.body.sensors import LaserSpec, beam_angles
+from breakfast_cli.body.sensors import FETCH_LASER, LaserSpec, beam_angles
 from breakfast_cli.house.floor_map import floor_grid
 from breakfast_cli.house.scene import Scene
 
@@ -41,12 +41,13 @@ FETCH_ODOM_ALPHAS = (0.15, 0.5, 0.5, 0.15)
 # laser_likelihood_max_dist 2.0 m, laser_max_beams 30.
 Z_HIT, Z_RAND, LIKELIHOOD_MAX_DIST, MAX_BEAMS = 0.95, 0.05, 2.0, 30
 # sigma_hit: Fetch's file says 0.2 m, a belief wide enough for a SLAM map of a real building.
-# Our map is the household's exact floor plan, so the laser's own error bounds the fit: the
-# TiM571's 20 mm statistical plus up to +-60 mm systematic error (sensors_spec.FETCH_LASER),
-# 0.05 m.  Both place the robot within about a centimetre at rest, but with 0.2 m the belief's
-# spread stays at 2-3 cm, wider than its actual error, so it never knows it has settled and
-# keeps asking for no-motion scans (bench/bench_localisation.py --sigma-hit 0.2 compares).
-SIGMA_HIT = 0.05
+# Ours is the laser's own error as its datasheet bounds it (body/sensors.py, SICK TiM571): the
+# 20 mm statistical error and the +-60 mm systematic bound taken as a rectangular spread
+# (60 / sqrt 3 = 35 mm, the GUM's 4.3.7), together 40 mm.  The map the robot localises on is
+# its own mapping run's (sim_scenes/sites), whose errors are the same laser's.  With 0.2 m the
+# belief's spread stays at 2-3 cm, wider than its actual error, so it never knows it has
+# settled and keeps asking for no-motion scans (bench/bench_localisation.py --sigma-hit 0.2).
+SIGMA_HIT = math.sqrt(FETCH_LASER.range_sigma ** 2 + (FETCH_LASER.range_systematic / math.sqrt(3.0)) ** 2)
 # Filter updates (same file): after 0.1 m or 0.25 rad of odometry; 500 particles (its min_particles).
 UPDATE_MIN_D, UPDATE_MIN_A, PARTICLES = 0.1, 0.25, 500
 # Initial spread when the start pose is given by hand: the ROS amcl defaults

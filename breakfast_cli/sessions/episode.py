@@ -104,9 +104,10 @@ def mind_localiser(world, robot: str, seed: int, start=None, site=None):
 
 @contextlib.contextmanager
 def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0, start=None,
-             camera_correction: dict | None = None):
+             camera_correction: dict | None = None, site=None):
     """(body, hardware, truth log, the robot's mind) in a built world, the body at `start`
-    (default: the scene's dock): the mind (a Robot) gets only a port onto the hardware; the
+    (default: the scene's dock), its mind on `site` (default the household's survey): the mind
+    (a Robot) gets only a port onto the hardware; the
     world side (tests, benches) keeps the Hardware.  The mind's model and the port are closed
     after."""
     from breakfast_cli.robot.robot import Robot
@@ -116,7 +117,7 @@ def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0
     body, hw, log, _ = build_hardware(world, robot, seed, robot_seed, start=start)
     port = serve_hardware(hw)
     try:
-        site = surveyed_site(world.scene)
+        site = site or surveyed_site(world.scene)
         mind = Robot(port, site.mind_scene(), mind_localiser(world, robot, seed, start, site=site),
                      camera_correction if robot == "realistic" else None)
     except BaseException:

@@ -56,7 +56,7 @@ class Hardware:
         self._log = truth_log  # world-side recorder of ground truth at the robot's moments
         self._scene = scene
         self._seed = int(seed)
-        self._laser = laser  # (spec, rng) or None
+        self._laser = laser  # (spec, rng[, range bias]) or None
         self._odometry = odometry  # world-side model: update(true_pose) -> odom pose
         self._mocap = mocap
         self._renders = 0
@@ -149,11 +149,11 @@ class Hardware:
             raise NoSuchSensor("this robot has no laser scanner")
         from breakfast_cli.world.laser import scan
 
-        spec, rng = self._laser
+        spec, rng, *bias = self._laser  # (spec, rng) or (spec, rng, this unit's systematic range error)
         self._scans += 1
         full = beams is None or self._sensor_watchers
         ranges = scan(self._body.client, self._body.true_base_pose(), spec, rng, ignore_body=self._body.body,
-                      beams=None if full else beams)
+                      beams=None if full else beams, range_bias=bias[0] if bias else 0.0)
         if self._sensor_watchers:
             self._tell("on_sensor", "scan", {"ranges": ranges.copy(), "spec": spec})
             if beams is not None:  # the robot gets what it asked for, as without observers

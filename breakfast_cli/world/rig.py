@@ -31,7 +31,8 @@ def build_hardware(world, robot: str, seed: int, robot_seed: int, observers=(), 
         from breakfast_cli.world.laser import FETCH_LASER
         from breakfast_cli.world.odometry import FETCH_SLIP, WheelOdometry
 
-        laser = (FETCH_LASER, np.random.default_rng([seed, 0x1A5E]))
+        # the noise belongs to this run; the systematic range error to this robot (its flaws)
+        laser = (FETCH_LASER, np.random.default_rng([seed, 0x1A5E]), flaws.laser_range_bias)
         # the wheels' systematic errors belong to the robot (its seed); the slip to this run
         odometry = WheelOdometry(body.true_base_pose(), FETCH_SLIP, np.random.default_rng([robot_seed, 0x0D0]),
                                  slip_rng=np.random.default_rng([seed, 0x0D0]))

@@ -4,10 +4,11 @@
     site_error(site, scene)              # {"map_source", "resolution", "tables": {...}} for the JSON
     python -m breakfast_cli.world.survey --household tidy OUT   # the shipped sites (sim_scenes/sites)
 
-The map: until the robot has its own mapping run (a later issue), it is the household's floor
-plan as the base laser's plane cuts it (walls and table legs, house.floor_map.floor_grid at the
-laser's height), rasterised at 5 cm, the resolution of Fetch's navigation maps; it says so
-(`source: floor plan`).
+The map: the household's floor plan as the base laser's plane cuts it (walls and table legs,
+house.floor_map.floor_grid at the laser's height), rasterised at 5 cm, the resolution of
+Fetch's navigation maps; it says so (`source: floor plan`).  This is the map of a run that has
+no site of its own; the shipped sites carry the robot's own map instead (`breakfast map --sim`,
+sessions/mapping.py), with these tables marked on it (`--tables-only`).
 
 The tables: a person marks each one on that map as a rectangle (RViz-style clicks on a 5 cm
 map), reads the height of its top off a tape measure, and clicks where the robot should stand.
@@ -68,6 +69,40 @@ def survey_site(scene, marker_seed: int | None = None) -> Site:
                 dict(MARKING_ERROR))
 
 
+def as_on_map(scene, site: Site):
+    """The household as it lies on a map the robot made (its own mapping run, which started at
+    the dock): where a person marking on that map sees each table and the dock.  The map's
+    frame is the dock's pose, and the map sits on the truth only up to the rigid misfit its
+    error report finds (world/map_error.py's alignment); the tables are moved by both, so the
+    person's marks land where the map draws the tables, not where the world has them."""
+    import dataclasses
+
+    from breakfast_cli.world.map_error import map_error
+
+    a = map_error(site.image, site.origin, site.resolution, scene, map_in_world=scene.robot_start)["alignment"]
+    fit = (a["dx_m"], a["dy_m"], math.radians(a["rotation_deg"]))  # map (in the world) -> truth
+
+    def inv(p):
+        c, s = math.cos(p[2]), math.sin(p[2])
+        return (-(c * p[0] + s * p[1]), s * p[0] - c * p[1], -p[2])
+
+    def compose(a, b):
+        c, s = math.cos(a[2]), math.sin(a[2])
+        return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])
+
+    to_map = compose(inv(scene.robot_start), inv(fit))  # a world pose -> the map's frame
+
+    def moved(pose):
+        x, y, t = compose(to_map, pose)
+        return (x, y, t)
+
+    tables = {}
+    for name, t in scene.tables.items():
+        cx, cy, yaw = moved((t.center[0], t.center[1], t.yaw))
+        tables[name] = dataclasses.replace(t, center=(cx, cy), yaw=yaw, approach=moved(t.approach))
+    return dataclasses.replace(scene, tables=tables, robot_start=moved(scene.robot_start))
+
+
 def survey_files(scene) -> dict[str, bytes]:
     """The surveyed site as its files' bytes (what a mind is handed when it has no site of its
     own: it reads them as it would read a directory, breakfast_cli.house.site.parse_site)."""
@@ -105,14 +140,36 @@ def main(argv=None) -> int:
 
     ap = argparse.ArgumentParser(description="write a shipped household's site (map and marked tables)")
     ap.add_argument("--household", default="tidy")
+    ap.add_argument("--tables-only", action="store_true",
+                    help="write tables.yaml alone (the map beside it is the robot's own: breakfast map --sim)")
     ap.add_argument("out", type=Path)
     a = ap.parse_args(argv)
     scene = load_scene(households()[a.household], catalog=load_catalog())
     site = survey_site(scene)
-    note = (f"The {a.household} household's site, made by: python -m breakfast_cli.world.survey "
-            f"--household {a.household} OUT\nThe map is the floor plan at 5 cm (no mapping run yet); the tables "
-            "are marked by a person with the\nerror stated under marking_error (breakfast_cli/world/survey.py).")
-    write_site(site, a.out, note)
+    if a.tables_only:
+        from breakfast_cli.base.outputs import write_file
+        from breakfast_cli.house.site import parse_site, site_files
+
+        # the person marks on the robot's own map: where it draws the tables (as_on_map)
+        if not (a.out / "map.yaml").is_file():
+            raise SystemExit(f"{a.out}: --tables-only marks a map made first (breakfast map --sim --out {a.out})")
+        files = {"map.yaml": (a.out / "map.yaml").read_bytes(), "map.pgm": (a.out / "map.pgm").read_bytes(),
+                 "tables.yaml": site_files(site)["tables.yaml"]}
+        on_map = parse_site(files, a.out)
+        if on_map.map_source == MAP_SOURCE:
+            raise SystemExit(f"{a.out}: its map is the floor plan; --tables-only marks the robot's own map")
+        site = survey_site(as_on_map(scene, on_map))
+        note = (f"The {a.household} household's tables, marked by: python -m breakfast_cli.world.survey "
+                f"--household {a.household} --tables-only OUT\non the robot's own map (breakfast map --sim), where "
+                "that map draws them; the person's error is\nstated under marking_error "
+                "(breakfast_cli/world/survey.py).")
+        a.out.mkdir(parents=True, exist_ok=True)
+        write_file(a.out / "tables.yaml", site_files(site, note)["tables.yaml"])
+    else:
+        note = (f"The {a.household} household's site, made by: python -m breakfast_cli.world.survey "
+                f"--household {a.household} OUT\nThe map is the floor plan at 5 cm; the tables "
+                "are marked by a person with the\nerror stated under marking_error (breakfast_cli/world/survey.py).")
+        write_site(site, a.out, note)
     print(site_error(site, scene))
     return 0
 

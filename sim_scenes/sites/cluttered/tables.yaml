@@ -1,6 +1,6 @@
-# The cluttered household's site, made by: python -m breakfast_cli.world.survey --household cluttered OUT
-# The map is the floor plan at 5 cm (no mapping run yet); the tables are marked by a person with the
-# error stated under marking_error (breakfast_cli/world/survey.py).
+# The cluttered household's tables, marked by: python -m breakfast_cli.world.survey --household cluttered --tables-only OUT
+# on the robot's own map (breakfast map --sim), where that map draws them; the person's error is
+# stated under marking_error (breakfast_cli/world/survey.py).
 marking_error:
   centre_sigma_m: 0.03
   size_sigma_m: 0.03
@@ -11,24 +11,24 @@ marking_error:
   - 0.05
   - 3.0
 dock:
-- -0.0296
-- 0.0095
-- 0.0334
+- -0.0307
+- -0.0005
+- 0.0414
 tables:
 - name: kitchen-1
   role: kitchen
   center:
-  - 3.0272
-  - -1.8166
+  - 3.0404
+  - -1.8026
   size:
   - 0.5871
   - 1.2017
   - 0.7693
-  yaw: 0.03997
+  yaw: 0.04793
   approach:
-  - 2.0873
-  - -1.7541
-  - 0.0821
+  - 2.1005
+  - -1.7478
+  - 0.0901
   holds:
   - milk
   - juice
@@ -42,17 +42,17 @@ tables:
 - name: kitchen-2
   role: kitchen
   center:
-  - 3.0192
-  - 0.0158
+  - 3.0181
+  - 0.0297
   size:
   - 0.6196
   - 1.1931
   - 0.7587
-  yaw: 0.06221
+  yaw: 0.07017
   approach:
-  - 1.9952
-  - -0.0452
-  - -0.102
+  - 1.9941
+  - -0.0389
+  - -0.094
   holds:
   - cereal
   - apple
@@ -66,17 +66,17 @@ tables:
 - name: kitchen-3
   role: kitchen
   center:
-  - 2.9822
-  - 1.8174
+  - 2.9668
+  - 1.8312
   size:
   - 0.5999
   - 1.2246
   - 0.7431
-  yaw: -0.03865
+  yaw: -0.03068
   approach:
-  - 2.0759
-  - 1.7406
-  - -0.069
+  - 2.0604
+  - 1.7469
+  - -0.0611
   holds:
   - bread
   - butter
@@ -88,17 +88,17 @@ tables:
 - name: dining
   role: dining
   center:
-  - -2.5381
-  - -0.0422
+  - -2.539
+  - -0.0722
   size:
   - 0.7807
   - 1.4213
   - 0.7588
-  yaw: -0.02177
+  yaw: -0.0138
   approach:
-  - -1.6387
-  - -0.004
-  - 3.1247
+  - -1.6397
+  - -0.0264
+  - 3.1326
   slots:
   - - 0.18
     - -0.5

@@ -1,6 +1,6 @@
-# The tidy household's site, made by: python -m breakfast_cli.world.survey --household tidy OUT
-# The map is the floor plan at 5 cm (no mapping run yet); the tables are marked by a person with the
-# error stated under marking_error (breakfast_cli/world/survey.py).
+# The tidy household's tables, marked by: python -m breakfast_cli.world.survey --household tidy --tables-only OUT
+# on the robot's own map (breakfast map --sim), where that map draws them; the person's error is
+# stated under marking_error (breakfast_cli/world/survey.py).
 marking_error:
   centre_sigma_m: 0.03
   size_sigma_m: 0.03
@@ -11,24 +11,24 @@ marking_error:
   - 0.05
   - 3.0
 dock:
-- 0.0121
-- 0.0293
-- 0.0024
+- 0.011
+- 0.0192
+- 0.0103
 tables:
 - name: kitchen-1
   role: kitchen
   center:
-  - 3.0125
-  - -1.7837
+  - 3.0258
+  - -1.7698
   size:
   - 0.5628
   - 1.2599
   - 0.7483
-  yaw: 0.02622
+  yaw: 0.03418
   approach:
-  - 2.0895
-  - -1.844
-  - 0.0505
+  - 2.1027
+  - -1.8377
+  - 0.0585
   holds:
   - milk
   - cup
@@ -41,17 +41,17 @@ tables:
 - name: kitchen-2
   role: kitchen
   center:
-  - 3.0486
-  - -0.0027
+  - 3.0475
+  - 0.0112
   size:
   - 0.5949
   - 1.1831
   - 0.7602
-  yaw: -0.00855
+  yaw: -0.00059
   approach:
-  - 2.0577
-  - 0.0349
-  - 0.1207
+  - 2.0566
+  - 0.0412
+  - 0.1287
   holds:
   - cereal
   - apple
@@ -65,17 +65,17 @@ tables:
 - name: kitchen-3
   role: kitchen
   center:
-  - 2.9447
-  - 1.7912
+  - 2.9292
+  - 1.805
   size:
   - 0.5951
   - 1.2556
   - 0.7679
-  yaw: -0.02487
+  yaw: -0.0169
   approach:
-  - 1.9588
-  - 1.844
-  - 0.0493
+  - 1.9434
+  - 1.8503
+  - 0.0573
   holds:
   - bread
   - butter
@@ -88,17 +88,17 @@ tables:
 - name: dining
   role: dining
   center:
-  - -2.4694
-  - 0.011
+  - -2.4704
+  - -0.0189
   size:
   - 0.777
   - 1.4034
   - 0.7551
-  yaw: 0.03543
+  yaw: 0.0434
   approach:
-  - -1.5629
-  - 0.0051
-  - 3.1781
+  - -1.5638
+  - -0.0172
+  - 3.1861
   slots:
   - - 0.18
     - -0.5
