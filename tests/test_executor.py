@@ -169,7 +169,7 @@ def test_json_contract_and_user_fetch(scene, catalog):
     result, _, tables = _run(["honey", "banana"], scene, catalog, seed=1)
     doc = result.to_json()
     assert set(doc) == {"correct", "objects", "sim_seconds", "wall_seconds", "timing", "robot", "contacts"}
-    assert set(doc["contacts"]) == {"distractors", "other_objects", "knocked_over", "moved"}
+    assert set(doc["contacts"]) == {"distractors", "other_objects", "knocked_over", "moved", "obstacles_touched"}
     assert doc["timing"]["cpu_seconds"] > 0 and doc["timing"]["wall_seconds"] == doc["wall_seconds"]
     assert set(doc["robot"]) >= {"kind", "household", "localisation_error_m", "camera_error_m"}
     assert doc["robot"]["kind"] == "ideal" and doc["robot"]["household"] == "tidy"

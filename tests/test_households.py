@@ -131,7 +131,7 @@ def test_scene_faults_are_named(tmp_path, objects, distractors, fault):
 def test_unknown_top_level_key_is_refused(tmp_path):
     path = _scene(tmp_path)
     path.write_text(path.read_text() + "furniture: []\n")
-    with pytest.raises(BreakfastError, match="an unknown field; it may hold only distractors, objects") as err:
+    with pytest.raises(BreakfastError, match="an unknown field; it may hold only distractors, floor_obstacles, objects") as err:
         load_scene(path, CATALOG)
     assert "furniture" not in str(err.value)  # a file's own keys are never printed (issue 35)
 

@@ -9,7 +9,8 @@ Besides the catalog objects (`objects:`, each on a kitchen table at `at` with an
 shape, size, colour, optional mass and optional printed label.  The robot never fetches
 them; its perception must tell them from what it looks for.  With a catalog, nothing may
 start inside anything else or over a table's edge, and no distractor may stand on a place
-slot.
+slot.  `floor_obstacles:` (house/floor_obstacles.py) are things left on the floor after the
+robot's map was made: a bag, a chair.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from breakfast_cli.house.catalog import SHAPES, Catalog, CatalogObject, Label, p
 from breakfast_cli.house.footprint import footprint, overhang, separation
 
 ROLES = ("kitchen", "dining")
-TOP_LEVEL = {"schema_version", "room", "robot", "tables", "objects", "distractors"}
+TOP_LEVEL = {"schema_version", "room", "robot", "tables", "objects", "distractors", "floor_obstacles"}
 PLACEMENT_FIELDS = {"table", "at", "yaw"}
 DISTRACTOR_FIELDS = {"name", "table", "at", "yaw", "shape", "size", "colour", "mass", "label"}
 DISTRACTOR_DENSITY = 400.0  # kg/m^3 of the bounding box when no mass is given (a half-full packet)
@@ -85,6 +86,8 @@ class Scene:
     objects: dict[str, Placement]
     source: str
     distractors: dict[str, Distractor] = field(default_factory=dict)
+    # things on the floor the robot's map lacks (house/floor_obstacles.py); the world only
+    floor_obstacles: dict = field(default_factory=dict)
 
     @property
     def dining(self) -> Table:
@@ -290,7 +293,11 @@ def load_scene(path: Path | str | None = None, catalog: Catalog | None = None) -
         if d.name in distractors or d.name in objects or (catalog is not None and d.name in catalog):
             raise BreakfastError(f"{src}: distractor '{d.name}' has the name of another object")
         distractors[d.name] = d
-    scene = Scene((room[0], room[1]), (start[0], start[1], start[2]), tables, objects, src, distractors)
+    from breakfast_cli.house.floor_obstacles import check_floor_obstacles, parse_floor_obstacles
+
+    floor = parse_floor_obstacles(doc.get("floor_obstacles"), src, {*objects, *distractors, *tables})
+    scene = Scene((room[0], room[1]), (start[0], start[1], start[2]), tables, objects, src, distractors, floor)
+    check_floor_obstacles(scene)
     if catalog is not None:
         _check_layout(scene, catalog)
     return scene

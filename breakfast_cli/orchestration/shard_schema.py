@@ -240,7 +240,7 @@ def _object(o, where) -> None:
 
 
 ROBOT_NUMBERS = ("camera_error_m", "camera_mount_error_m")
-CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved")  # world/contacts.py
+CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved", "obstacles_touched")  # world/contacts.py
 
 
 def _robot(r, where) -> None:

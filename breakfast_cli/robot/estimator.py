@@ -76,15 +76,28 @@ class LaserLocaliser:
         self._period = 1.0 / FETCH_LASER.rate_hz  # a scan is there to use at the laser's rate only
         self._next_scan = 0.0
         self.scans = 0
+        # The whole scan, for the local costmap (robot/costmap.py): every beam is cast, though the
+        # filter reads its 30.  Each beam reads what it would alone and the laser's noise moves on
+        # as far, so the filter sees exactly what it saw when only its beams were cast.
+        self.last_scan = None  # (pose believed after it, ranges, sim time)
 
     def on_motion(self, hw) -> None:
         self._loc.on_odometry(hw.odometry())
         if hw.sim_time + 1e-9 >= self._next_scan:
             self._next_scan = hw.sim_time + self._period
             if self._loc.wants_scan():
-                self._loc.on_scan(hw.laser_scan(self._loc.scan_beams()))
+                ranges = hw.laser_scan()
+                self._loc.on_scan(ranges)
                 self.scans += 1
+                self.last_scan = (self._loc.pose(), ranges, hw.sim_time)
                 hw.publish("localisation", self._loc.snapshot())
+
+    def look_now(self, hw):
+        """A scan now, for the costmap alone (standing, waiting for the way to clear)."""
+        self._loc.on_odometry(hw.odometry())
+        ranges = hw.laser_scan()
+        self.last_scan = (self._loc.pose(), ranges, hw.sim_time)
+        return self.last_scan
 
     def correct_now(self, hw) -> None:
         """Before a look or a place: one more scan if the filter wants it and the laser has one."""

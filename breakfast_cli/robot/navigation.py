@@ -42,6 +42,10 @@ NAV_TIMEOUT = 60.0  # simulated seconds for one go_to
 TURN_TOL = 0.004  # rad: a turn ends this close to its heading (as the robot believes it)
 DRIVE_TOL = 0.003  # m: a straight drive ends this close to its goal along the heading
 STEER_GAIN = 2.0  # rad/s of turn per rad of bearing error while driving
+# Something the map lacks (robot/costmap.py): stop this far short of it; wait this long and look
+# again when no way is left, so many times, then give up; plan again at most this often per goal.
+STOP_GAP = 0.15  # m
+BLOCKED_WAIT, BLOCKED_WAITS, MAX_REPLANS = 3.0, 3, 12
 
 
 def _wrap(a: float) -> float:
@@ -223,29 +227,86 @@ class Navigator:
 
     # -- driving ----------------------------------------------------------------------
     def go_to(self, robot, goal, timeout: float = NAV_TIMEOUT) -> NavResult:
-        """Plan on the map and drive there; (x, y, yaw) goal."""
+        """Plan on the map and drive there; (x, y, yaw) goal.  What the laser shows on the way
+        that the map lacks (robot/costmap.py) is driven round: the robot slows for it, stops
+        short of it, plans again around it; when no way is left it waits and looks again, and
+        after BLOCKED_WAITS looks it gives up with a note of its own."""
         t0 = robot.sim_time
-        x, y, _ = robot.base_pose()
-        if math.hypot(goal[0] - x, goal[1] - y) < 0.02:
-            ok = self._turn_to(robot, goal[2], t0 + timeout)
-            return NavResult(ok, "" if ok else "timed out turning", 0.0, robot.sim_time - t0, [(x, y)])
-        path = self.grid.plan((x, y), (goal[0], goal[1]))
-        if path is None:
-            return NavResult(False, f"no collision-free base path to ({goal[0]:.2f}, {goal[1]:.2f})",
-                             0.0, 0.0, None)
-        dist = 0.0
         deadline = t0 + timeout
-        for a, b in zip(path, path[1:]):
-            if math.dist(a, b) < 1e-3:
+        layer = self._layer(robot)
+        dist, waits, replans = 0.0, 0, 0
+        while True:
+            x, y, _ = robot.base_pose()
+            if math.hypot(goal[0] - x, goal[1] - y) < 0.02:
+                ok = self._turn_to(robot, goal[2], deadline)
+                return NavResult(ok, "" if ok else "timed out turning", dist, robot.sim_time - t0, [(x, y)])
+            grid = self.grid if layer is None else layer.grid(self.grid)
+            path = grid.plan((x, y), (goal[0], goal[1]))
+            if path is None and layer is not None and layer.cells:
+                if waits >= BLOCKED_WAITS or robot.sim_time + BLOCKED_WAIT > deadline:
+                    return NavResult(False, f"something not on my map blocks the way to ({goal[0]:.2f}, "
+                                     f"{goal[1]:.2f}): I waited {waits * BLOCKED_WAIT:.0f} s and found no way "
+                                     "round it", dist, robot.sim_time - t0, None)
+                waits += 1  # stand, wait, and look again (a person's feet move on)
+                self._stop(robot)
+                robot.step(BLOCKED_WAIT)
+                layer.clear()
+                self._look(robot, layer, now=True)
                 continue
-            heading = math.atan2(b[1] - a[1], b[0] - a[0])
-            if not self._turn_to(robot, heading, deadline):
-                return NavResult(False, "timed out turning", dist, robot.sim_time - t0, path)
-            if not self._drive_straight(robot, b, deadline, self.grid):
-                return NavResult(False, "timed out or blocked driving", dist, robot.sim_time - t0, path)
-            dist += math.dist(a, b)
-        ok = self._turn_to(robot, goal[2], deadline)
-        return NavResult(ok, "" if ok else "timed out turning", dist, robot.sim_time - t0, path)
+            if path is None:
+                return NavResult(False, f"no collision-free base path to ({goal[0]:.2f}, {goal[1]:.2f})",
+                                 dist, robot.sim_time - t0, None)
+            blocked = False
+            for a, b in zip(path, path[1:]):
+                if math.dist(a, b) < 1e-3:
+                    continue
+                heading = math.atan2(b[1] - a[1], b[0] - a[0])
+                if not self._turn_to(robot, heading, deadline):
+                    return NavResult(False, "timed out turning", dist, robot.sim_time - t0, path)
+                if layer is not None:
+                    self._look(robot, layer)
+                    here = robot.base_pose()
+                    gap = layer.ahead(here, heading, math.dist(here[:2], b))
+                    if gap is not None:  # something new on this stretch: plan again from here
+                        blocked = True
+                        break
+                done = self._drive_straight(robot, b, deadline, self.grid, layer=layer)
+                if done == "blocked":
+                    blocked = True
+                    break
+                if not done:
+                    return NavResult(False, "timed out or blocked driving", dist, robot.sim_time - t0, path)
+                dist += math.dist(a, b)
+            if not blocked:
+                ok = self._turn_to(robot, goal[2], deadline)
+                return NavResult(ok, "" if ok else "timed out turning", dist, robot.sim_time - t0, path)
+            replans += 1
+            self._look(robot, layer, now=True)  # standing short of it: a fresh look before planning again
+            if replans > MAX_REPLANS:
+                return NavResult(False, f"something not on my map keeps blocking the way to ({goal[0]:.2f}, "
+                                 f"{goal[1]:.2f}): I planned again {MAX_REPLANS} times", dist, robot.sim_time - t0,
+                                 path)
+
+    def _layer(self, robot):
+        """The local costmap, for a robot whose localiser keeps its laser's whole scans."""
+        loc = getattr(robot, "localiser", None)
+        if loc is None or not hasattr(loc, "last_scan"):
+            return None
+        if getattr(self, "_obstacles", None) is None:
+            from breakfast_cli.body.sensors import FETCH_LASER
+            from breakfast_cli.robot.costmap import ObstacleLayer
+
+            self._obstacles = ObstacleLayer(self.scene, FETCH_LASER, OccupancyGrid.clearance_at)
+        return self._obstacles
+
+    def _look(self, robot, layer, now: bool = False) -> None:
+        """The newest whole scan into the layer; with `now`, one taken now (waiting, standing:
+        the filter's scans come with motion).  A run that meets nothing unexpected takes no scan
+        beyond the filter's, so it goes exactly as it did before the costmap."""
+        scan = robot.localiser.look_now(robot.hw) if now else robot.localiser.last_scan
+        if scan is not None and getattr(self, "_seen", None) is not scan:
+            layer.add_scan(scan[0], scan[1])
+            self._seen = scan
 
     def dock(self, robot, target_xy, timeout: float = 15.0) -> NavResult:
         """Drive straight (forward or back, no turning) to target_xy near a table edge."""
@@ -284,7 +345,9 @@ class Navigator:
         self._stop(robot)
         return True
 
-    def _drive_straight(self, robot, goal_xy, deadline, grid, allow_reverse=False) -> bool:
+    def _drive_straight(self, robot, goal_xy, deadline, grid, allow_reverse=False, layer=None):
+        """True there, False timed out; "blocked" when the costmap shows something in the way:
+        the base slows so it can stop STOP_GAP short of it, and stops."""
         dt = CONTROL_STEPS * robot.dt
         vmax = MAX_SPEED if grid is not None else DOCK_SPEED
         x0, y0, yaw0 = robot.base_pose()
@@ -302,6 +365,18 @@ class Navigator:
                 return False
             speed = max(min(abs(v) + MAX_ACCEL * dt, vmax, math.sqrt(2 * MAX_ACCEL * left)), 0.03)
             speed = min(speed, left / dt)
+            if layer is not None:
+                scan = robot.localiser.last_scan
+                if scan is not None and scan is not getattr(self, "_seen", None):
+                    layer.add_scan(scan[0], scan[1])
+                    self._seen = scan
+                gap = layer.ahead((x, y, yaw), yaw, left)
+                if gap is not None:
+                    room = gap - STOP_GAP
+                    if room <= abs(v) * dt + 1e-3:  # as near as it goes: stop short
+                        self._stop(robot)
+                        return "blocked"
+                    speed = min(speed, math.sqrt(2 * MAX_ACCEL * room))  # slow down for it
             v = sign * speed
             # steer back onto the line to the goal (pure pursuit of the goal while far from it)
             w = 0.0

@@ -44,7 +44,16 @@ class MappingRun:
                 "timing": {"cpu_seconds": self.cpu_seconds}}
 
 
-def run_mapping(scene, catalog, seed: int = 0, robot_seed: int = 0, progress=None) -> MappingRun:
+def route_legs(scene) -> list:
+    """The person's covering route (world/mapping_drive.py), for a progress bar's length."""
+    from breakfast_cli.world.mapping_drive import covering_route, empty_house
+
+    return covering_route(empty_house(scene))
+
+
+def run_mapping(scene, catalog, seed: int = 0, robot_seed: int = 0, route=None, tick=None) -> MappingRun:
+    """`route`: route_legs(scene) (default); `tick(description)` after each leg driven and after
+    the mapping (a progress bar: len(route) calls in all)."""
     from breakfast_cli.house.resources import household_label
     from breakfast_cli.robot.slam import _libraries, build_map
     from breakfast_cli.body.sensors import FETCH_LASER
@@ -53,9 +62,12 @@ def run_mapping(scene, catalog, seed: int = 0, robot_seed: int = 0, progress=Non
 
     _libraries()  # the extra's absence is said before the drive, not after it
     c0 = time.process_time()
-    bag = drive_mapping_run(scene, catalog, seed=seed, robot_seed=robot_seed, progress=progress)
+    legs = (lambda k, n: tick(f"driving, leg {k} of {n}")) if tick is not None else None
+    bag = drive_mapping_run(scene, catalog, seed=seed, robot_seed=robot_seed, route=route, progress=legs)
     c1 = time.process_time()
     result = build_map(bag.odometry, bag.scans, FETCH_LASER)  # the robot's side: its own record only
+    if tick is not None:
+        tick("mapped")
     c2 = time.process_time()
     start = scene.robot_start  # where the map frame truly is: the dock the run started from
     error = map_error(result.image, result.origin, result.resolution, scene, map_in_world=start)

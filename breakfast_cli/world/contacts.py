@@ -7,14 +7,16 @@ every object's and distractor's pose at the start.  After the setup:
     watch = ContactWatch(world, robot_body)       # at the start, before the robot moves
     watch.after_step()                            # from the hardware's step (world side)
     contacts = watch.summary(items)               # {"distractors", "other_objects",
-                                                  #  "knocked_over", "moved"}
+                                                  #  "knocked_over", "moved", "obstacles_touched"}
     total = sum_contacts([day["contacts"], ...])  # a seed's or a run's sum
 
 - distractors: distinct distractors (the scene's clutter) a robot link touched;
 - other_objects: distinct catalog objects touched that the setup did not ask for;
 - knocked_over: of those two kinds, how many ended tilted more than UPRIGHT_TOL from how
   they stood at the start (spheres excepted), touched or not;
-- moved: how many ended more than MOVED_TOL (2 cm) from where they stood, touched or not.
+- moved: how many ended more than MOVED_TOL (2 cm) from where they stood, touched or not;
+- obstacles_touched: distinct floor obstacles (house/floor_obstacles.py: a bag, a chair) a
+  robot link touched.
 
 Contacts are sampled at every hardware step (every 2-6 physics steps of 1/120 s); a graze
 shorter than that can go unseen.
@@ -28,7 +30,7 @@ import numpy as np
 
 MOVED_TOL = 0.02  # m
 UPRIGHT_TOL = math.radians(15)
-KEYS = ("distractors", "other_objects", "knocked_over", "moved")
+KEYS = ("distractors", "other_objects", "knocked_over", "moved", "obstacles_touched")
 
 
 class ContactWatch:
@@ -37,6 +39,8 @@ class ContactWatch:
         self.robot = body.body
         self.names = {b: n for n, b in world.bodies.items()}
         self.names.update({b: n for n, b in world.distractors.items()})
+        self.obstacles = set(getattr(world, "obstacles", {}))
+        self.names.update({b: n for n, b in getattr(world, "obstacles", {}).items()})
         self.start = {n: world.object_pose(n) for n in list(world.bodies) + list(world.distractors)}
         self.touched: set[str] = set()
 
@@ -56,7 +60,9 @@ class ContactWatch:
         distractors = set(self.world.distractors)
         out = dict.fromkeys(KEYS, 0)
         out["distractors"] = len(self.touched & distractors)
-        out["other_objects"] = len({n for n in self.touched if n not in distractors and n not in wanted})
+        out["other_objects"] = len({n for n in self.touched
+                                    if n not in distractors and n not in wanted and n not in self.obstacles})
+        out["obstacles_touched"] = len(self.touched & self.obstacles)
         for name, (pos0, q0) in self.start.items():
             if name in wanted or (name not in distractors and self.world.is_parked(name)):
                 continue

@@ -178,7 +178,7 @@ def drive_mapping_run(scene, catalog, seed: int = 0, robot_seed: int = 0, route=
     from breakfast_cli.world.world import open_world
 
     house = empty_house(scene)
-    route = covering_route(house) if route is None else route
+    route = covering_route(house) if route is None else list(route)
     flaws = RobotFlaws.from_seed(robot_seed)
     with open_world(house, catalog, seed=seed) as world:
         body = RobotBody(world.client, start=house.robot_start, flaws=flaws)
@@ -210,8 +210,6 @@ def drive_mapping_run(scene, catalog, seed: int = 0, robot_seed: int = 0, route=
 
         record()
         for k, goal in enumerate(route[1:], 1):
-            if progress is not None:
-                progress(k, len(route) - 1)
             while True:  # turn on the spot towards the next point
                 x, y, th = body.true_base_pose()
                 if math.hypot(goal[0] - x, goal[1] - y) < 0.02:
@@ -228,6 +226,8 @@ def drive_mapping_run(scene, catalog, seed: int = 0, robot_seed: int = 0, route=
                     break
                 err = _wrap(math.atan2(dy, dx) - th)
                 control(min(DRIVE_SPEED, 0.3 + 0.5 * ahead), max(-TURN_SPEED, min(TURN_SPEED, 1.5 * err)))
+            if progress is not None:
+                progress(k, len(route) - 1)
         while True:  # back on the dock as it started: facing the way it faced (the loop to close)
             err = _wrap(house.robot_start[2] - body.true_base_pose()[2])
             if abs(err) < 0.02:

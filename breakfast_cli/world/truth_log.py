@@ -7,7 +7,7 @@ place).  Nothing flows back: the robot gets no return value and never sees this 
     log = TruthLog(world, body)
     log.snapshot("frame:3")
     log.after_step()       # each hardware step: which bodies the robot's links touch (contacts.py)
-    log.contacts.summary(items) -> {"distractors", "other_objects", "knocked_over", "moved"}
+    log.contacts.summary(items) -> {"distractors", "other_objects", "knocked_over", "moved", "obstacles_touched"}
     log["frame:3"] -> {"objects": {name: ((x, y, z), quat)}, "base": (x, y, yaw),
                        "camera_eye": (x, y, z), "pads": {name: (left touches, right touches)},
                        "distractors": {name: (x, y, z)}}   # what is no catalog object

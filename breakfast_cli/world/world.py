@@ -52,6 +52,7 @@ PARK_Z = -20.0  # far below the floor: out of the house and out of every view
 TABLE_RGBA = (0.62, 0.47, 0.32, 1.0)
 FLOOR_RGBA = (0.55, 0.55, 0.57, 1.0)
 WALL_RGBA = (0.88, 0.87, 0.84, 1.0)
+OBSTACLE_RGBA = (0.25, 0.28, 0.45, 1.0)
 
 
 @dataclass
@@ -64,6 +65,7 @@ class World:
     floor: int = -1
     walls: list[int] = field(default_factory=list)
     distractors: dict[str, int] = field(default_factory=dict)
+    obstacles: dict[str, int] = field(default_factory=dict)  # the scene's floor obstacles (bag, chair)
 
     # -- queries -------------------------------------------------------------------------
     def table(self, name: str) -> Table:
@@ -141,7 +143,7 @@ class World:
         (breakfast_cli.world.sleep); returns the Sleeper for the robot's body to call."""
         from breakfast_cli.world.sleep import Sleeper
 
-        return Sleeper(self.client, {**self.bodies, **self.distractors}, robot)
+        return Sleeper(self.client, {**self.bodies, **self.distractors, **self.obstacles}, robot)
 
     def capture_dining(self, path, seed: int = 0) -> None:
         """A picture of the dining table from the far side, above it (for --captures): the
@@ -236,6 +238,11 @@ def build_world(scene: Scene, catalog: Catalog, seed: int, client_id: int, settl
         pos, wyaw = world.rest_pose(obj.name, place.table, at, yaw)
         world.bodies[obj.name] = create_object_body(obj, client_id, (pos[0], pos[1], pos[2] + 0.001), wyaw)
     add_distractors(world, jitter, seed, JITTER_XY, JITTER_YAW)
+    for o in scene.floor_obstacles.values():  # on the floor, free to be pushed (never by the robot, we hope)
+        sx, sy, sz = o.size
+        part = Part("box", (sx / 2, sy / 2, sz / 2)) if o.shape == "box" else Part("cylinder", (sx / 2, sz))
+        world.obstacles[o.name] = create_parts_body([part], client_id, o.mass, OBSTACLE_RGBA,
+                                                    (o.at[0], o.at[1], sz / 2 + 0.001), o.at[2])
     if settle:
         world.step(settle)
     return world

@@ -32,11 +32,14 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             raise BreakfastError("map needs --sim (a real Fetch maps with its own slam_karto or gmapping)")
         state = get_state(ctx)
         apply_sim_options(state, "realistic", household, True, robot_seed, sim=False)
+        from breakfast_cli.base.progress import progress_bar
         from breakfast_cli.house.resources import household_label
-        from breakfast_cli.sessions.mapping import map_files, run_mapping
+        from breakfast_cli.sessions.mapping import map_files, route_legs, run_mapping
 
         label = household_label(state.scene.source)
-        run = run_mapping(state.scene, state.catalog, seed=seed, robot_seed=robot_seed)
+        route = route_legs(state.scene)
+        with progress_bar(len(route), "mapping run", json_out) as tick:
+            run = run_mapping(state.scene, state.catalog, seed=seed, robot_seed=robot_seed, route=route, tick=tick)
         doc = run.to_json()
         if out is not None:
             from breakfast_cli.base.outputs import staged_dir, write_file
