@@ -13,8 +13,7 @@ from pathlib import Path
 from breakfast_cli.base.errors import BreakfastError
 from breakfast_cli.base.limits import MAX_SEED
 
-ROBOTS = ("realistic", "ideal")  # --robot: the simulated robot's kinds
-
+from breakfast_cli.sessions.run_options import ROBOTS, RunOptions  # noqa: F401  (ROBOTS: the commands' choices)
 
 DEFAULT_SETUP = {"robot": "realistic", "recovery": True, "robot_seed": 0}
 
@@ -36,8 +35,13 @@ class AppState:
     model_dir_override: Path | None = None  # a temporary store running for a bound one uses its model
     durable: bool = True  # False for temporary stores: no fsync (memory/store.py)
     _cache: dict = field(default_factory=dict)
-    # how --sim runs set up: run_setup's robot keywords (see apply_sim_options)
-    setup_options: dict = field(default_factory=lambda: dict(DEFAULT_SETUP))
+    # how --sim runs set up their robot, decided once (apply_sim_options)
+    run_options: RunOptions = field(default_factory=RunOptions)
+
+    @property
+    def setup_options(self) -> dict:
+        """The run options as JSON (a shard's setup_options, a recording's labels)."""
+        return self.run_options.to_json()
 
     @property
     def home(self) -> Path:
@@ -111,25 +115,40 @@ class AppState:
     def site(self, site_dir: Path | None = None, required: bool = False):
         """What the robot's mind starts with (breakfast_cli.house.site): ``site_dir`` when given
         (an owner's own: `serve --ros --site DIR`); else the store's site for its household,
-        ``<store>/sites/<household>/`` (an owner puts their own there); else the shipped one
-        (sim_scenes/sites/<household>/), which is what a new store starts with; else None (a --sim
-        run's world then surveys the household) or, when ``required``, a one-line error."""
-        from breakfast_cli.house.resources import SCENES_DIR, household_label
-        from breakfast_cli.house.site import load_site
+        ``<store>/sites/<household>/`` (copied there from the shipped one when the store records
+        its household, on its first write; `breakfast site import DIR` puts an owner's own there);
+        else the shipped one (sim_scenes/sites/<household>/: a store from before sites, or a
+        run without a store); else None (a --sim run's world then surveys the household) or,
+        when ``required``, a one-line error."""
+        return self.site_choice(site_dir, required)[0]
+
+    def site_choice(self, site_dir: Path | None = None, required: bool = False):
+        """(the Site or None, where it came from: "--site", "store", "shipped" or None, its directory)."""
+        from breakfast_cli.house.resources import household_label
+        from breakfast_cli.house.site import load_site, shipped_site_dir
 
         if site_dir is not None:
-            return load_site(Path(site_dir))
-        label = household_label(self.scene.source)
-        stored = self.store.path("sites") / label
-        if (stored / "map.yaml").is_file():
-            return load_site(stored)
-        shipped = SCENES_DIR / "sites" / label
+            return load_site(Path(site_dir)), "--site", Path(site_dir)
+        label = household_label(self.scene_choice.path)
+        if self.bound:
+            stored = self.store_site_dir()
+            if (stored / "map.yaml").is_file():
+                return load_site(stored), "store", stored
+        shipped = shipped_site_dir(self.scene_choice.path)
         if (shipped / "map.yaml").is_file():
-            return load_site(shipped)
+            return load_site(shipped), "shipped", shipped
         if required:
             raise BreakfastError(f"no site for the household '{label}': give the robot's map and marked tables "
-                                 "with --site DIR (sim_scenes/sites/README.md)")
-        return None
+                                 "with --site DIR, or `breakfast site import DIR` (sim_scenes/sites/README.md)")
+        return None, None, None
+
+    def store_site_dir(self) -> Path:
+        """Where the store keeps its household's site: <store>/sites/<household>/."""
+        from breakfast_cli.house.resources import household_label
+        from breakfast_cli.house.site import SITES_SUBDIR
+
+        label = household_label(self.scene_choice.path)
+        return self.store.path(SITES_SUBDIR) / Path(label).name.removesuffix(".yaml")
 
     def train_hint(self) -> str:
         return f"train one for this household with `breakfast --home {self.home} perception train`"
@@ -169,8 +188,19 @@ class AppState:
                 return
         catalog_choice = resolve_catalog_path(store if self.bound else None, self.record, self.catalog_path)
         record, copies = make_record(catalog_choice, scene_choice)
+        self._copy_shipped_site(store)
         write_record(store, record, copies)
         self._cache["record"] = record
+
+    def _copy_shipped_site(self, store) -> None:
+        """A new store's site: the household's shipped one, copied as it is (inside the lock,
+        before the record that says the store belongs to the household)."""
+        from breakfast_cli.house.site import read_site_files, shipped_site_dir, write_site_files
+
+        shipped = shipped_site_dir(self.scene_choice.path)
+        stored = self.store_site_dir()
+        if (shipped / "map.yaml").is_file() and not (stored / "map.yaml").exists():
+            write_site_files(read_site_files(shipped), stored, durable=store.durable)
 
     def remember_household(self) -> None:
         """Record the household now (a command that writes into the store other than through it)."""
@@ -180,14 +210,14 @@ class AppState:
     def detached(self) -> "AppState":
         """The same options, not bound to the store's household."""
         return AppState(self.home_option, self.catalog_path, self.scene_path, self.household_option, bound=False,
-                        setup_options=dict(self.setup_options))
+                        run_options=self.run_options)
 
     def with_home(self, home: Path) -> "AppState":
         """The same household and robot options over another store (e.g. a temporary one)."""
         return AppState(home, Path(self.catalog.source), self.scene_choice.path, None, bound=False,
                         model_dir_override=self.model_dir, durable=False,
                         _cache={k: v for k, v in self._cache.items() if k in ("catalog", "scene")},
-                        setup_options=dict(self.setup_options))
+                        run_options=self.run_options)
 
 
 def check_robot_seed(value) -> int:
@@ -215,5 +245,4 @@ def apply_sim_options(state: AppState, robot: str, household: str | None, recove
         from breakfast_cli.memory.calibration_file import load_correction
 
         correction = load_correction(state.store, int(robot_seed))
-    state.setup_options = {"robot": robot, "recovery": bool(recovery), "robot_seed": int(robot_seed),
-                           "camera_correction": correction}
+    state.run_options = RunOptions(robot, bool(recovery), int(robot_seed), correction)

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import sys
 import zlib
+from pathlib import Path
 
 import numpy as np
 
@@ -47,7 +48,7 @@ def survey_site(scene, marker_seed: int | None = None) -> Site:
     occ, origin = floor_grid(scene, RESOLUTION, height=FETCH_LASER.mount_z)
     image = np.where(np.flipud(occ.T), OCCUPIED, FREE).astype(np.uint8)
     label = household_label(scene.source)
-    seed = zlib.crc32(label.encode()) if marker_seed is None else int(marker_seed)
+    seed = _marker_seed(scene.source, label) if marker_seed is None else int(marker_seed)
     rng = np.random.default_rng([seed, 0x517E])
     holds: dict[str, list[str]] = {}
     for item, place in scene.objects.items():
@@ -101,6 +102,18 @@ def as_on_map(scene, site: Site):
         cx, cy, yaw = moved((t.center[0], t.center[1], t.yaw))
         tables[name] = dataclasses.replace(t, center=(cx, cy), yaw=yaw, approach=moved(t.approach))
     return dataclasses.replace(scene, tables=tables, robot_start=moved(scene.robot_start))
+
+
+def _marker_seed(source, label: str) -> int:
+    """The person's marking errors follow the household, not where its file lies: a shipped one's
+    name, another scene file's contents (its path differs between a test's temporary directories,
+    machines and users, and so did the marked tables and every setup after them)."""
+    if label != str(source):
+        return zlib.crc32(label.encode())
+    try:
+        return zlib.crc32(Path(source).read_bytes())
+    except (OSError, TypeError, ValueError):
+        return zlib.crc32(label.encode())
 
 
 def survey_files(scene) -> dict[str, bytes]:
