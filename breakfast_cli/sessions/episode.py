@@ -153,9 +153,12 @@ def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery
             obs.attach(world, body)
     port = serve_hardware(hw)
     try:
+        from breakfast_cli.house.site import shipped_site
         from breakfast_cli.world.survey import site_error
 
-        site = surveyed_site(scene)
+        # the same site as the run apart starts from: a shipped household's own (its robot's map),
+        # else the survey of the scene
+        site = shipped_site(scene.source) or surveyed_site(scene)
         info["site"] = site_error(site, scene)
         ex = Executor(port, site.mind_scene(), world.catalog, detect, mind_localiser(world, robot, seed, site=site),
                       seed=seed, recovery=recovery, captures=Path(captures) if captures else None,
