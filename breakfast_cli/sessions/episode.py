@@ -132,9 +132,9 @@ def robot_in(world, robot: str = "realistic", seed: int = 0, robot_seed: int = 0
 
 def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
                 robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None,
-                observers=()):
+                observers=(), site=None):
     """The robot's mind on a port onto its Hardware in a built world: (executor, body, truth
-    log, robot info for the scorer).  `observers` (world/recorder.py, a GUI, a recording) are
+    log, robot info for the scorer); the mind on `site` (default the world's scene surveyed).  `observers` (world/recorder.py, a GUI, a recording) are
     attached here and fed the robot's frames, sensor readings and what the mind publishes.
     The caller closes the executor with `close_executor`."""
     from breakfast_cli.house.resources import household_label
@@ -153,12 +153,9 @@ def executor_in(world, detect, seed: int = 0, robot: str = "realistic", recovery
             obs.attach(world, body)
     port = serve_hardware(hw)
     try:
-        from breakfast_cli.house.site import shipped_site
         from breakfast_cli.world.survey import site_error
 
-        # the same site as the run apart starts from: a shipped household's own (its robot's map),
-        # else the survey of the scene
-        site = shipped_site(scene.source) or surveyed_site(scene)
+        site = site or surveyed_site(scene)
         info["site"] = site_error(site, scene)
         ex = Executor(port, site.mind_scene(), world.catalog, detect, mind_localiser(world, robot, seed, site=site),
                       seed=seed, recovery=recovery, captures=Path(captures) if captures else None,
@@ -179,7 +176,7 @@ def close_executor(ex) -> None:
 
 def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", recovery: bool = True,
                robot_seed: int = 0, captures: Path | None = None, camera_correction: dict | None = None,
-               video: Path | None = None, observers=()):
+               video: Path | None = None, observers=(), site=None):
     """Run the robot on `steps` in a built world and score it (the world stays open); with
     `video`, a recorder films it into that file; `observers` watch (executor_in)."""
     from breakfast_cli.world.scoring import score
@@ -194,7 +191,8 @@ def execute_in(world, steps, detect, seed: int = 0, robot: str = "realistic", re
         recorder = Recorder(open_video(Path(video)))
         observers.append(recorder)
     ex, _, log, info = executor_in(world, detect, seed=seed, robot=robot, recovery=recovery, robot_seed=robot_seed,
-                                   captures=captures, camera_correction=camera_correction, observers=observers)
+                                   captures=captures, camera_correction=camera_correction, observers=observers,
+                                   site=site)
     try:
         report = ex.execute(steps)
         hardware_cpu = ex.hw.compute_seconds()
@@ -261,7 +259,7 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     catalog = catalog or load_catalog()
     items = list(catalog.canonical(items))
     mind_watchers, requests, in_process = _split_observers(observers)
-    if scene is None and not in_process:  # the shipped household: only the world's process reads its scene
+    if scene is None:  # the shipped household: its own site (only the world's process reads its scene apart)
         site = site or shipped_site(DEFAULT_SCENE)
     if scene is None and (in_process or site is None):
         scene = load_scene(catalog=catalog)
@@ -270,7 +268,7 @@ def run_setup(items, seed: int = 0, catalog: Catalog | None = None, scene: Scene
     if in_process:
         steps = plan(items, catalog, scene)
         result = _run_in_process(items, steps, seed, catalog, scene, detect, captures, options, video, observers,
-                                 requests)
+                                 requests, site=site)
         result.wall_seconds = time.monotonic() - w0
         # this thread (world building, the mind) and the hardware's server thread: the setup's
         # compute however many other threads its process runs (a Dask worker's, a pool's)
@@ -352,7 +350,7 @@ def _run_apart(items, seed, catalog, scene, detect, captures, options: RunOption
 
 
 def _run_in_process(items, steps, seed, catalog, scene, detect, captures, options: RunOptions, video, observers,
-                    requests):
+                    requests, site=None):
     """Both sides in this process, for an observer that needs the world's objects (a GUI's
     live view); a RecordRequest becomes a McapRecorder beside them, as the driver makes it."""
     from breakfast_cli.base.errors import BreakfastError
@@ -370,7 +368,8 @@ def _run_in_process(items, steps, seed, catalog, scene, detect, captures, option
         with open_world(scene, catalog, seed=seed) as world:
             result = execute_in(world, steps, detect, seed=seed, robot=options.robot, recovery=options.recovery,
                                 robot_seed=options.robot_seed, captures=captures,
-                                camera_correction=options.correction, video=video, observers=observers)
+                                camera_correction=options.correction, video=video, observers=observers,
+                                site=site)
         if rec is not None:
             try:
                 result.record = rec.close(result.to_json())
