@@ -171,7 +171,7 @@ def test_two_object_breakfast_over_ros_scored_by_the_driver(graph):
     # the owner's own site (here the shipped one, as if saved from gmapping): what the mind starts with
     owner = graph.tmp / "owner-site"
     shutil.copytree(Path(__file__).resolve().parents[1] / "sim_scenes" / "sites" / "tidy", owner)
-    (owner / "map.yaml").write_text((owner / "map.yaml").read_text().replace("source: floor plan", "source: gmapping"))
+    (owner / "map.yaml").write_text((owner / "map.yaml").read_text().replace("source: mapping run", "source: gmapping"))
     # the owner calls the table with the milk and the cup the worktop: the plan the robot follows is
     # made from the owner's marks (the scene file names that table kitchen-1)
     marks = (owner / "tables.yaml").read_text()

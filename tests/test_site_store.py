@@ -23,7 +23,7 @@ def test_a_new_store_gets_the_households_shipped_site_on_its_first_write(run, ho
         assert (home / "sites" / "tidy" / name).read_bytes() == (SHIPPED / "tidy" / name).read_bytes()
     doc = run.json("site", "show")
     assert doc["from"] == "store" and Path(doc["site"]) == home / "sites" / "tidy"
-    assert doc["map"]["source"] == "floor plan" and doc["map"]["resolution_m"] == 0.05
+    assert doc["map"]["source"] == "mapping run" and doc["map"]["resolution_m"] == 0.05  # the robot's own (breakfast map)
     assert [t["role"] for t in doc["tables"]].count("dining") == 1
 
 
@@ -31,7 +31,7 @@ def test_site_import_takes_an_owners_site_and_the_robot_starts_from_it(run, home
     run("teach", "quick", "--items", "milk")
     mine = tmp_path / "mine"
     shutil.copytree(SHIPPED / "tidy", mine)
-    text = (mine / "map.yaml").read_text().replace("source: floor plan", "source: gmapping")
+    text = (mine / "map.yaml").read_text().replace("source: mapping run", "source: gmapping")
     (mine / "map.yaml").write_text(text)
     doc = run.json("site", "import", mine)
     assert doc["from"] == "store" and doc["map"]["source"] == "gmapping"

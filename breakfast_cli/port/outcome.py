@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 # an outcome's "contacts" block (breakfast_cli.world.contacts counts them in the world's process)
-CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved")
+CONTACT_KEYS = ("distractors", "other_objects", "knocked_over", "moved", "obstacles_touched")
 
 
 def sum_contacts(docs) -> dict:
