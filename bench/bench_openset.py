@@ -98,6 +98,13 @@ def show(label: str, s: dict) -> None:
     print(f"CPU {s['cpu_seconds']:.0f} s ({s['cpu_seconds_per_setup']:.1f} per setup), wall {s['wall_seconds']:.0f} s")
 
 
+def save(folder: Path | None, name: str, doc: dict) -> None:
+    """Keep one simulate-days document (for reading its notes later), if asked."""
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / f"{name}.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0..2")
@@ -107,6 +114,7 @@ def main(argv=None) -> int:
     ap.add_argument("--code", type=Path, default=None)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--json", type=Path, default=None, help="write the summaries here")
+    ap.add_argument("--save-docs", type=Path, default=None, help="write each simulate-days document here")
     ap.add_argument("--from-json", type=Path, nargs="*", default=None)
     a = ap.parse_args(argv)
     out = {}
@@ -125,7 +133,9 @@ def main(argv=None) -> int:
         return 0
     for cfg in filter(None, a.configs.split(",")):
         robot, household = cfg.split(":")
-        s = summarise([run(days_args(robot, a.seeds, a.workers, household), a.code)])
+        doc = run(days_args(robot, a.seeds, a.workers, household), a.code)
+        save(a.save_docs, f"{robot}-{household}", doc)
+        s = summarise([doc])
         show(f"{robot} robot, {household} household", s)
         out[cfg] = s
     if a.layouts:
@@ -139,6 +149,8 @@ def main(argv=None) -> int:
             for robot in filter(None, a.layout_robots.split(",")):
                 docs = [run(days_args(robot, f"{i}..{i}", a.workers, None), a.code, scene)
                         for i, scene in enumerate(scenes)]
+                for i, doc in enumerate(docs):
+                    save(a.save_docs, f"{robot}-layout-{1000 + i}", doc)
                 s = summarise(docs)
                 show(f"{robot} robot, {a.layouts} look-alike layouts (1000..{999 + a.layouts})", s)
                 out[f"{robot}:lookalike-layouts"] = s

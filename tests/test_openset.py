@@ -280,25 +280,42 @@ def _pen(at, inner=0.06, wall=0.02, height=0.10):
             for k, ((dx, dy), (sx, sy)) in enumerate(walls)]
 
 
+def _mid_window_inner(obj) -> float:
+    """The pen's inner half-width for `obj`: halfway between the outer edge of the fingers'
+    sweep (clearance.grasp_obstruction: finger thickness and SWEEP_PAD) with the opening sized
+    to the object and with the hand fully open.  The two edges are 1.5 cm apart for the honey
+    (5.6 and 7.1 cm from its centre); a wall in the middle leaves 0.75 cm either way for the
+    estimate's error and the map's 1 cm voxels.  (The pen used to stand at 6.0 cm, 0.4 cm
+    outside the sized sweep: less than a voxel, so the outcome turned on rounding, and the
+    test passed on some machines only.)"""
+    from breakfast_cli.body.spec import GRIPPER_MAX
+    from breakfast_cli.robot.clearance import FINGER_HALF, OPENING_MARGIN, SWEEP_PAD
+
+    reach = 2 * FINGER_HALF[0] + SWEEP_PAD  # past the inner face of a finger
+    sized = min(obj.size[:2]) / 2 + OPENING_MARGIN + reach
+    full = GRIPPER_MAX + reach
+    return (sized + full) / 2
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="fragile: the pen's 1 cm of room a side is the obstacle map's resolution "
-                   "and the estimate's error; passed before the numerics merge, fails after it (the close look misses "
-                   "the honey inside the pen); the opening's effect on the clearance check is tested above")
-def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path, monkeypatch):
-    """The honey in a pen of low walls: a hand opened to the honey's width plus the margin
-    comes down between them, a fully open one would not.  The robot grasps it opened to 8 cm
-    without touching a wall; the same setup with openings forced to the full stroke finds no
-    free grasp (its clearance check uses the opening it will command)."""
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path, monkeypatch, seed):
+    """The honey in a pen of low walls (lower than the palm, into the fingers' reach): a hand
+    opened to the honey's width plus the margin comes down between them, a fully open one
+    would not (the walls stand midway between the two sweeps).  The robot grasps it opened to
+    8 cm without touching a wall; the same setup with openings forced to the full stroke finds
+    no free grasp (its clearance check uses the opening it will command)."""
     pytest.importorskip("pybullet")
     from breakfast_cli.robot import clearance
 
     at = (-0.15, 0.0)
-    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, _pen(at), ["honey"])
+    pen = _pen(at, inner=_mid_window_inner(CATALOG.get("honey")))
+    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, pen, ["honey"], seed=seed)
     log = "\n".join(r.log)
     o = r.to_json()["objects"][0]
     assert "opened 8.0 cm" in log and o["delivered"], log
     assert r.to_json()["contacts"]["distractors"] == 0, log
     monkeypatch.setattr(clearance, "OPENING_MARGIN", 0.05)  # every opening the full stroke
-    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, _pen(at), ["honey"])
+    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, pen, ["honey"], seed=seed)
     o = r.to_json()["objects"][0]
     assert not o["delivered"] and "no collision-free grasp of the honey" in o["note"], r.log

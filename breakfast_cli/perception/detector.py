@@ -43,6 +43,10 @@ HEIGHT_TOL_M, HEIGHT_TOL_FRAC = 0.025, 0.2
 # upper bound: a part hidden behind a neighbour makes a segment narrower, never wider.
 WIDTH_TOL_M = 0.025
 UNKNOWN_MIN_HEIGHT = 0.03  # m: a segment this tall (not a crumb or a shadow) can be an unknown object
+# A segment whose lowest points stand more than this share of its height above the table is
+# seen only in part (something in front hides its foot): its "none of mine" says the detector
+# cannot tell, not that it is something else (a carton's top above a look-alike in front of it)
+HIDDEN_FOOT_SHARE = 0.2
 
 
 def top_width(seg, whole: bool = False) -> float | None:
@@ -59,6 +63,12 @@ def top_width(seg, whole: bool = False) -> float | None:
     _, _, vt = np.linalg.svd(c, full_matrices=False)
     proj = c @ vt.T
     return float((np.percentile(proj, 98, axis=0) - np.percentile(proj, 2, axis=0)).max())
+
+
+def base_height(seg) -> float:
+    """How high above the table a segment's lowest points are seen (m; 3rd percentile): near
+    zero for a thing seen down to the table, more when something in front hides its foot."""
+    return float(np.percentile(seg.heights, 3)) if len(seg.heights) else 0.0
 
 
 def footprint_limit(dims) -> float:
@@ -213,6 +223,8 @@ class BuiltinDetector:
                     # it only against objects of that size (two things touching read as one)
                     d = Detection(UNKNOWN, float(s), seg.box, tuple(float(v) for v in pos))
                     d.top_height, d.top_width = float(f[0]), top_width(seg, whole=True)
+                    d.base_height = base_height(seg)
+                    d.partial = d.base_height > HIDDEN_FOOT_SHARE * d.top_height
                     dets.append(d)
                 continue
             groups.setdefault(label, []).append([seg, float(s), pos])
@@ -220,7 +232,9 @@ class BuiltinDetector:
             for seg, s, pos in self._merge_parts(label, parts, cut):
                 if label in self.offsets:
                     pos = from_view_offset(pose.t, pos, self.offsets[label])
-                dets.append(Detection(label, s, seg.box, tuple(float(v) for v in pos)))
+                d = Detection(label, s, seg.box, tuple(float(v) for v in pos))
+                d.base_height = base_height(seg)
+                dets.append(d)
         out = nms(dets)
         self.last_ms = (time.perf_counter() - t0) * 1000.0
         return out

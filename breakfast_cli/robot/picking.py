@@ -14,6 +14,7 @@ from breakfast_cli.robot.attempt import UNKNOWN_LOOKALIKE, ObjectReport, PickTry
 NEIGHBOUR_RADIUS = 0.2  # m: seen objects this near the picked one are looked at again after the lift
 NEIGHBOUR_MOVED = 0.03  # m a neighbour's detection may differ from before (about 2 sigma of a far look)
 NEIGHBOUR_FELL = 0.03  # m its centre may have sunk: more is a box fallen on its side
+NO_BASE_PATH = "no collision-free base path"  # the navigator's words when a pose cannot be reached
 PICK_SHIFT = 0.22  # m along the table edge the base docks beside the object when it is hidden or the way in blocked
 
 
@@ -43,16 +44,29 @@ class Picking:
         if side is not None:  # seen from another side of the table: dock there first
             shifts = [(0.0, side)] + shifts[:2]
         near = lambda xyz: math.dist(xyz[:2], a.perceived[:2]) < NEIGHBOUR_RADIUS  # noqa: E731
-        for k, (shift, approach) in enumerate(shifts):
+        k, back = 0, False
+        while k < len(shifts):
+            shift, approach = shifts[k]
+            last = k + 1 == len(shifts)
             if res is not None and not _map_blocked(res.reason):
                 break
             if k:
                 self._undock()
+            k += 1
             ok, why = self._dock_and_look(st, a, table, shift, approach)
             if not ok:
-                return False, why
+                if k == 1 or not why.startswith(NO_BASE_PATH):
+                    return False, why
+                # beside it, where the base does not fit (a wall, another table): the next
+                # pose, or at the end back to the first, to grasp on the look's estimate
+                self._say(f"pick {a.item}: cannot dock {shift:+.2f} m beside it ({why}); trying another base pose")
+                self._stage = None
+                if last and res is None and not back:
+                    shifts.append(shifts[0])
+                    back = True
+                continue
             tried.append(shift)
-            if not self._seen_close and k + 1 < len(shifts):
+            if not self._seen_close and not last:
                 self._say(f"the {a.item} is hidden from here; docking beside it instead")
                 continue
             attempt = PickTry(frame=a.frame, perceived=a.perceived)

@@ -37,14 +37,17 @@ DECIDE_MARGIN = 0.30  # the wanted label's share of the votes must beat a look-a
 
 def competes(d, obj) -> bool:
     """Whether detection `d` may stand for catalog object `obj` or compete with it: any
-    catalog label does; an "unknown" one (none of the detector's objects) only when its
-    measured size fits `obj` (a look-alike of its size and shape, not two things touching
-    that read as one wide blob)."""
+    catalog label does; an "unknown" one (none of the detector's objects) only when it was
+    seen whole (not `partial`: its foot hidden by what stands in front, so the detector
+    could not tell) and its measured size fits `obj` (a look-alike of its size and shape, not
+    two things touching that read as one wide blob)."""
     from breakfast_cli.perception.detection import UNKNOWN
     from breakfast_cli.perception.detector import size_fits
 
     if d.label != UNKNOWN:
         return True
+    if getattr(d, "partial", False):
+        return False
     return size_fits(obj.size, getattr(d, "top_height", None), getattr(d, "top_width", None))
 
 
