@@ -319,3 +319,53 @@ def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path, monkeypatch, 
     r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, pen, ["honey"], seed=seed)
     o = r.to_json()["objects"][0]
     assert not o["delivered"] and "no collision-free grasp of the honey" in o["note"], r.log
+
+
+def test_the_object_map_lasts_across_looks_counts_what_competes_and_forgets_emptied_places():
+    """One table's map (robot/views.FusedDetections) keeps every view's detections: a later
+    look for another object starts from them; each look counts only what may be its object
+    or compete with it (an unknown of another size does not); a place emptied by a pick is
+    forgotten, with the frames only it used."""
+    from types import SimpleNamespace
+
+    from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, competes
+
+    def det(label, score, x, y=0.0, **size):
+        return SimpleNamespace(label=label, score=score, box=(0, 0, 1, 1), position=(x, y, 0.85), **size)
+
+    fused = FusedDetections()
+    # the look for the milk: the milk, an oat-drink carton of its size read "unknown", the cup
+    fused.add([det("milk", 0.9, 2.80), det("unknown", 0.9, 2.90, top_height=0.2, top_width=0.08),
+               det("cup", 0.8, 2.80, 0.3)], 1, frame="frame-1")
+    milk, cup = CATALOG.get("milk"), CATALOG.get("cup")
+    fused.focus(lambda d: competes(d, milk))
+    assert fused.decide("milk")[1] >= DECIDE_MARGIN
+    # later, the look for the cup: no new view needed to know where it is
+    fused.focus(lambda d: competes(d, cup))
+    track, margin = fused.decide("cup")
+    assert margin >= DECIDE_MARGIN and abs(track.position[1] - 0.3) < 1e-9
+    assert [t for t in fused.tracks if "unknown" in t.votes] == []  # a 20 cm carton is no cup's rival
+    # a second view of the cup's place reads it as a mug-sized unknown: now it competes
+    fused.add([det("unknown", 0.85, 2.80, 0.3, top_height=0.095, top_width=0.085)], 2, frame="frame-2")
+    assert fused.decide("cup")[1] < DECIDE_MARGIN
+    # the milk was picked up: its place is forgotten, and the frames only it used go too
+    assert fused.forget_near((2.80, 0.0)) == 1
+    fused.focus(lambda d: competes(d, milk))
+    assert fused.decide("milk")[0] is None and "frame-1" in fused.frames.values()  # the cup still uses view 1
+    fused.forget_near((2.80, 0.3))
+    fused.forget_near((2.90, 0.0))
+    assert fused.tracks == [] and fused.frames == {}
+
+
+def test_an_unknown_seen_only_in_part_is_no_competitor():
+    """A carton's top over a look-alike in front of it: the detector cannot tell what it is,
+    which is no evidence that it is something else."""
+    from types import SimpleNamespace
+
+    from breakfast_cli.robot.views import competes
+
+    milk = CATALOG.get("milk")
+    whole = SimpleNamespace(label="unknown", score=0.6, position=(0, 0, 0), top_height=0.2, top_width=0.077,
+                            base_height=0.01, partial=False)
+    part = SimpleNamespace(**{**vars(whole), "base_height": 0.146, "partial": True})
+    assert competes(whole, milk) and not competes(part, milk)

@@ -112,8 +112,11 @@ class Executor(Looking, Picking, Placing, Recovery):
         self.arm = ArmVolume(self.robot)
         self._seen_close = True  # whether the latest close look saw the object again
         self._lookviews: dict[int, LookView] = {}  # the current look's views by number
-        self._side_views: dict[int, tuple] = {}
-        self._fused = None  # the latest look's fused detections (the close look re-fuses with them)  # ... and those taken from another side of the table
+        self._side_views: dict[int, tuple] = {}  # view -> the base pose on another side of the table
+        # its object map: per table, every view's detections fused (robot/views.FusedDetections),
+        # kept across looks and attempts of the setup; views numbered over the whole setup
+        self.object_maps: dict = {}
+        self.view_id = 0
         self.lookalike_catches = 0  # close looks that saw a look-alike instead of the object
         self.costs = {"map_cpu_s": 0.0, "base_views": 0, "base_view_sim_s": 0.0}  # what the map and views cost
         self.placed: dict[str, tuple] = {}  # what the robot put on the dining table (belief)

@@ -80,25 +80,44 @@ class Looking:
         # one way, a plain copy: a recording's /obstacle_map (what the arm plans around)
         self.hw.publish("obstacle_map", {"points": self.omap.occupied_points().astype(np.float32)})
 
+    def object_map(self, table: str):
+        """The robot's object map of a table (robot/views.FusedDetections): every view of it
+        this setup, fused; kept across looks and attempts."""
+        from breakfast_cli.robot.views import FusedDetections
+
+        if table not in self.object_maps:
+            self.object_maps[table] = FusedDetections()
+        return self.object_maps[table]
+
     def _take_view(self, st: Step, a: ObjectReport, k: int, mode: str = SCAN_MODE):
-        """One frame and its detections: seen objects become proxies, the depth goes into the map."""
+        """One frame and its detections: seen objects become proxies, the depth goes into the
+        obstacle map, the detections into the table's object map (as view self.view_id, a
+        number of the whole setup; `k` names the view within its look)."""
         frame = self._frame(mode)
         dets = self._detect(frame)
         a.views += 1
+        self.view_id += 1
         self.last_view = LookView(st.table, frame, list(dets))
-        self._lookviews[k] = self.last_view
+        self._lookviews[self.view_id] = self.last_view
         if self.captures:
             self._capture_look(frame, dets, a.item, k)
         self._seen(frame, dets, a)
         self._map_frame(frame, dets, a)
+        self.object_map(st.table).add([d for d in dets if _mappable(d)], self.view_id, frame)
         return frame, dets
+
+    def forget_place(self, table: str, xyz) -> None:
+        """What stood at xyz on the table is gone or disturbed (picked up, pushed by an empty
+        grasp): its object map forgets that place."""
+        if xyz is not None and table in self.object_maps:
+            self.object_maps[table].forget_near(xyz)
 
     def _look(self, st: Step, a: ObjectReport) -> tuple[bool, str]:
         """Scan the table with the head; when the object is not found, or a look-alike competes
         with it at the same place, look again from other base poses (next-best views), fusing
         what every view detected.  Bounded: MAX_LOOKS head poses here, MAX_BASE_VIEWS places
         of BASE_VIEW_PANS head poses each, and the object's time budget."""
-        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, competes, lookalikes
+        from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, competes, lookalikes  # noqa: F401
 
         obj = self.catalog.get(a.item)
 
@@ -116,10 +135,11 @@ class Looking:
             back = self._back_row_point(table)
             if back is not None:
                 views[4] = self.robot.head_angles_for(back)
-        fused = FusedDetections()
-        frames = {}
-        self._lookviews = {}
-        self._side_views = {}  # view number -> the base pose on another side of the table it was taken from
+        # the table's object map, as earlier looks left it: counting what may be the object or
+        # compete with it
+        fused = self.object_map(st.table)
+        fused.focus(lambda d: competes(d, obj))
+        frames = fused.frames
         rivals = lookalikes(self.catalog, a.item)
         rejected = getattr(a, "_rejected", [])
         n = 0
@@ -129,12 +149,11 @@ class Looking:
             track, margin = fused.decide(a.item, rivals, exclude=rejected)
             return track, margin, track is not None and margin >= DECIDE_MARGIN
 
+        self._lookviews = {}
         for pan, tilt in views[:MAX_LOOKS]:
             self._check_budget(a)
             self.robot.point_head(pan, tilt)
-            frame, dets = self._take_view(st, a, n)
-            frames[n] = frame
-            fused.add([d for d in dets if competes(d, obj)], n)
+            self._take_view(st, a, n)
             n += 1
             if decided()[2]:
                 return self._chose(st, a, fused, frames, top, n, rivals)
@@ -143,8 +162,8 @@ class Looking:
                       f"look: the {a.item} and {self._rival_words(fused, a.item, rivals, rejected)} compete (view {n})")
         places = 1
         if self._stage is None and table.role == "kitchen":
-            places += self._look_from_elsewhere(st, a, table, fused, frames, decided, n)
-            n = len(frames)
+            n += self._look_from_elsewhere(st, a, table, fused, decided, n)
+            places += len(self._places_looked)
             if decided()[2]:
                 return self._chose(st, a, fused, frames, top, n, rivals)
         track, margin, _ = decided()
@@ -176,16 +195,15 @@ class Looking:
         far = 0.25 * (table.size[0] if abs(math.cos(yaw - table.yaw)) > 0.7 else table.size[1])
         return (table.center[0] + math.cos(yaw) * far, table.center[1] + math.sin(yaw) * far, table.size[2])
 
-    def _look_from_elsewhere(self, st, a, table, fused, frames, decided, n) -> int:
+    def _look_from_elsewhere(self, st, a, table, fused, decided, n) -> int:
         """Drive to the next-best base poses along the table and look from each; returns how
-        many places it looked from."""
-        from breakfast_cli.robot.views import base_view_candidates, competes, next_best_view
+        many views it took (the places it looked from in self._places_looked)."""
+        from breakfast_cli.robot.views import base_view_candidates, next_best_view
 
-        obj = self.catalog.get(a.item)
-
+        self._places_looked = []
+        taken = 0
         visited = [self.robot.base_pose()]
         cands = base_view_candidates(table, self.nav)
-        places = 0
         top = table.size[2]
         for _ in range(MAX_BASE_VIEWS):
             self._check_budget(a)
@@ -199,7 +217,7 @@ class Looking:
             if not res.ok:
                 self._say(f"look: could not drive to another view of {st.table}: {res.reason}")
                 continue
-            places += 1
+            self._places_looked.append(pose)
             other_side = abs(math.remainder(pose[2] - table.approach[2], 2 * math.pi)) > 0.5
             ahead = (pose[0] + math.cos(pose[2]) * 0.95, pose[1] + math.sin(pose[2]) * 0.95, top)
             pan0, tilt0 = self.robot.head_angles_for(ahead)
@@ -208,33 +226,31 @@ class Looking:
             for dp in BASE_VIEW_PANS:
                 self._check_budget(a)
                 self.robot.point_head(pan0 + dp, tilt0)
-                frame, dets = self._take_view(st, a, len(frames))
-                frames[len(frames)] = frame
+                self._take_view(st, a, n + taken)
+                taken += 1
                 if other_side:
-                    self._side_views[len(frames) - 1] = pose
-                fused.add([d for d in dets if competes(d, obj)], len(frames) - 1)
+                    self._side_views[self.view_id] = pose
                 if decided()[2]:
                     break
             self.costs["base_view_sim_s"] += self.robot.sim_time - s0
             if decided()[2]:
                 break
-        return places
+        return taken
 
     def _chose(self, st, a, fused, frames, top, n, rivals) -> tuple[bool, str]:
-        self._fused = fused  # the close look re-fuses its own detections with these
         track, margin = fused.decide(a.item, rivals, exclude=getattr(a, "_rejected", []))
         view, seen = track.last_by_label[a.item]
         # seen from another side of the table only: the pick docks on that side first
         a._side = self._side_views.get(view) if all(v in self._side_views for v in track.views) else None
         d = copy.copy(seen)
-        d.position = tuple(float(v) for v in track.position)  # the fused position
+        d.position = tuple(float(v) for v in track.fused_position)  # the fused position
         # the view it came from is the look's last view, with the fused detection in it (an
         # agent driving breakfast_cli.env picks from there)
         lv = self._lookviews.get(view, self.last_view)
         lv.detections = [d if x is seen else x for x in lv.detections]
         lv.chosen = d
         self.last_view = lv
-        self.use_detection(a, frames[view], d, top)
+        self.use_detection(a, frames.get(view, self.last_view.frame), d, top)
         self._say(f"look: {a.item} seen at ({a.perceived[0]:.3f}, {a.perceived[1]:.3f}, "
                   f"{a.perceived[2]:.3f}) in view {n}" + (f" (margin {margin:.2f} over its look-alike)"
                                                           if rivals and len(track.votes) > 1 else ""))
@@ -335,9 +351,10 @@ class Looking:
         what it laid, and does not believe it laid what it cannot tell."""
         from breakfast_cli.robot.views import DECIDE_MARGIN, FUSE_RADIUS, competes
 
-        fused = getattr(self, "_fused", None)
-        if fused is None:
-            return True  # nothing seen before to weigh it against (a look of an agent's own)
+        fused = self.object_maps.get(table.name)
+        if fused is None or len(fused.tracks) == 0:
+            return True  # nothing seen before to weigh it against
+        fused.focus(lambda d: competes(d, obj))
 
         def margin():
             near = [t for t in fused.tracks if math.dist(t.position[:2], a.perceived[:2]) < FUSE_RADIUS]
@@ -346,13 +363,11 @@ class Looking:
             t = min(near, key=lambda t: math.dist(t.position[:2], a.perceived[:2]))
             return t.share(a.item) - max([t.share(k) for k in t.votes if k != a.item] + [0.0])
 
-        fused.add([d for d in dets if competes(d, obj)], 99)
-        m = margin()
+        m = margin()  # the close look's view is in the map already (_take_view)
         if abs(m) < DECIDE_MARGIN:
             pan, tilt = self.robot.head_angles_for(a.perceived)
             self.robot.point_head(pan, tilt + REFUSE_NOD)
-            _, more = self._take_view(Step("look", object=a.item, table=table.name), a, 99, mode="vga")
-            fused.add([d for d in more if competes(d, obj)], 100)
+            self._take_view(Step("look", object=a.item, table=table.name), a, 100, mode="vga")
             m = margin()
             self._say(f"look closer: the {a.item} and something else compete at its place; "
                       f"one more view (margin {m:+.2f})")
@@ -365,3 +380,9 @@ class Looking:
 
         self.captures.mkdir(parents=True, exist_ok=True)
         cv2.imwrite(str(self.captures / f"look-{len(self.log):03d}-{item}-{k + 1}.png"), annotate(frame.rgb, dets))
+
+
+def _mappable(d) -> bool:
+    """A detection the object map keeps: placed, and not an "unknown" seen only in part (the
+    detector could not tell what it is: no evidence either way)."""
+    return d.position is not None and not getattr(d, "partial", False)

@@ -89,6 +89,7 @@ class Picking:
             return False, f"the {a.item} was hidden from {len(tried)} base poses"
         if not res.ok:
             if res.reason.startswith("grasp not verified"):
+                self.forget_place(st.table, a.perceived)  # what the fingers met there may have moved
                 raise Retry("empty pick", f"pick came up empty ({res.reason})", st.table)
             if _map_blocked(res.reason) and len(tried) > 1:
                 last = res.reason.split(f"no collision-free grasp of the {a.item}")[-1].strip(" :()")
@@ -97,6 +98,7 @@ class Picking:
             return False, res.reason
         a.grasp = res.grasp
         self._check_neighbours(a, table, before)
+        self.forget_place(st.table, a.tries[-1].perceived)  # it is in the hand now
         self._undock()
         return True, ""
 
@@ -119,6 +121,7 @@ class Picking:
                         f"({moved * 100:.1f} cm)")
                 a.noticed.append(note)
                 self._say(f"check: {note}")
+                self.forget_place(table.name, xyz)  # where it stood before: its map starts again there
 
     def _pick_shifts(self, a: ObjectReport, table, obj) -> list[float]:
         """Where to dock for the pick: straight in front of the object first, then beside it

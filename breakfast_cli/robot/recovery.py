@@ -30,6 +30,7 @@ class Recovery:
         a.perceived = None
         a.grasp = None
         if kind == "bad set-down":
+            self.forget_place(self.scene.dining.name, (self.placed.get(a.item) or (None,))[0])
             self.placed.pop(a.item, None)
             self.ps.remove(a.item)
 

@@ -10,7 +10,7 @@ straight-ahead view.
 
     cands = base_view_candidates(table, nav)              # stage poses along the table edge
     pose = next_best_view(omap, table, cands, visited)    # or None when nothing new is left
-    fused = FusedDetections(); fused.add(dets, view)      # per table, across views
+    fused = FusedDetections(); fused.add(dets, view)      # per table, across views and looks
     fused.best(label) -> Track | None; fused.decide(label, rivals) -> (Track, margin)
     lookalikes(catalog, item) -> [names]                  # same shape and size (milk/juice)
 
@@ -132,18 +132,56 @@ def next_best_view(omap, table, candidates, visited) -> tuple | None:
 
 @dataclass
 class Track:
-    """One place on a table where something was detected, over the views that saw it."""
+    """One place on a table where something was detected, over the views that saw it: every
+    detection there (its observations), and what they say about what stands there, counting
+    only those its map's focus admits (FusedDetections.focus)."""
 
     position: np.ndarray
-    votes: dict = field(default_factory=dict)  # label -> summed detection scores
-    views: set = field(default_factory=set)
-    weight: float = 0.0
-    last: object = None  # the latest detection of it (any label)
-    last_by_label: dict = field(default_factory=dict)  # label -> (view, detection)
+    obs: list = field(default_factory=list)  # (view, detection), oldest first
+    admit: object = None  # detection -> bool: which observations count (None: all)
+
+    def _counted(self):
+        return [(v, d) for v, d in self.obs if self.admit is None or self.admit(d)]
+
+    @property
+    def votes(self) -> dict:
+        """label -> summed detection scores of the counted observations."""
+        out: dict = {}
+        for _, d in self._counted():
+            out[d.label] = out.get(d.label, 0.0) + float(d.score)
+        return out
+
+    @property
+    def views(self) -> set:
+        return {v for v, _ in self._counted()}
+
+    @property
+    def weight(self) -> float:
+        return float(sum(float(d.score) for _, d in self._counted()))
+
+    @property
+    def last(self):
+        """The latest counted detection of it (any label), or None."""
+        c = self._counted()
+        return c[-1][1] if c else None
+
+    @property
+    def last_by_label(self) -> dict:
+        """label -> (view, detection): its latest counted detection with that label."""
+        return {d.label: (v, d) for v, d in self._counted()}
+
+    @property
+    def fused_position(self) -> np.ndarray:
+        """The score-weighted mean of the counted observations' positions (all, if none counts)."""
+        c = self._counted() or self.obs
+        w = np.array([float(d.score) for _, d in c])
+        pts = np.array([d.position for _, d in c], float)
+        return (pts * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else pts[-1]
 
     def share(self, label: str) -> float:
-        total = sum(self.votes.values())
-        return self.votes.get(label, 0.0) / total if total > 0 else 0.0
+        votes = self.votes
+        total = sum(votes.values())
+        return votes.get(label, 0.0) / total if total > 0 else 0.0
 
     @property
     def confidence(self) -> float:
@@ -152,12 +190,31 @@ class Track:
 
 
 class FusedDetections:
-    """Detections of one table fused across views: a track per place, votes per label."""
+    """Detections of one table fused across views (the robot's object map of that table): a
+    track per place, its observations by view.  The executor keeps one per table for a whole
+    setup, across looks and attempts: a later look starts from what earlier ones saw, and
+    places it has since emptied (what it picked up, what an empty grasp may have pushed) are
+    forgotten.
+
+        fused.add(dets, view, frame=None)   # one view's detections (and its frame, kept while used)
+        fused.focus(admit)                  # count only the detections admit(d) accepts
+        fused.decide(label, rivals, exclude) -> (Track, margin)
+        fused.forget_near(xy)               # the place is empty now
+    """
 
     def __init__(self):
         self.tracks: list[Track] = []
+        self.frames: dict = {}  # view -> frame, for the views some track's observations came from
+        self.admit = None
 
-    def add(self, dets, view: int) -> None:
+    def focus(self, admit) -> None:
+        """Count only the observations admit(detection) accepts (what may be or compete with
+        the object now looked for; None: all), in every track, old and new."""
+        self.admit = admit
+        for t in self.tracks:
+            t.admit = admit
+
+    def add(self, dets, view: int, frame=None) -> None:
         for d in dets:
             if d.position is None:
                 continue
@@ -165,16 +222,30 @@ class FusedDetections:
             near = [t for t in self.tracks if math.dist(t.position[:2], pos[:2]) < FUSE_RADIUS]
             t = min(near, key=lambda t: math.dist(t.position[:2], pos[:2])) if near else None
             if t is None:
-                t = Track(pos.copy())
+                t = Track(pos.copy(), admit=self.admit)
                 self.tracks.append(t)
-            else:
-                w = t.weight
-                t.position = (t.position * w + pos * d.score) / (w + d.score) if w + d.score > 0 else pos
-            t.votes[d.label] = t.votes.get(d.label, 0.0) + float(d.score)
-            t.views.add(view)
-            t.weight += float(d.score)
-            t.last = d
-            t.last_by_label[d.label] = (view, d)
+            w = sum(float(x.score) for _, x in t.obs)
+            t.position = (t.position * w + pos * d.score) / (w + d.score) if w + d.score > 0 else pos
+            t.obs.append((view, d))
+        if frame is not None:
+            self.frames[view] = frame
+        self._drop_unused_frames()
+
+    def forget_near(self, xy, radius: float = FUSE_RADIUS) -> int:
+        """Forget the tracks within `radius` of `xy` (what stood there was taken or disturbed);
+        returns how many."""
+        keep = [t for t in self.tracks if math.dist(t.position[:2], xy[:2]) >= radius]
+        gone = len(self.tracks) - len(keep)
+        self.tracks = keep
+        self._drop_unused_frames()
+        return gone
+
+    def _drop_unused_frames(self) -> None:
+        """Keep the frames of each track's latest detection per label only (what a pick
+        estimates the object's yaw from)."""
+        used = {v for t in self.tracks for v, _ in {d.label: (v, d) for v, d in t.obs}.values()}
+        for v in [v for v in self.frames if v not in used]:
+            del self.frames[v]
 
     def candidates(self, label: str) -> list[Track]:
         return [t for t in self.tracks if label in t.votes]
@@ -190,8 +261,9 @@ class FusedDetections:
         for t in self.candidates(label):
             if any(math.dist(t.position[:2], x[:2]) < FUSE_RADIUS for x in exclude):
                 continue
-            margin = t.share(label) - max([t.share(r) for r in set(t.votes) | set(rivals) if r != label] + [0.0])
-            key = (margin, t.votes[label])
+            votes = t.votes
+            margin = t.share(label) - max([t.share(r) for r in set(votes) | set(rivals) if r != label] + [0.0])
+            key = (margin, votes[label])
             if best_key is None or key > best_key:
                 best, best_key = t, key
         return best, (best_key[0] if best_key else 0.0)
