@@ -147,10 +147,10 @@ def main(argv=None) -> int:
             scenes = [write_layout(lookalike_layout(1000 + i, catalog, LAYOUT_OBJECTS), Path(tmp) / f"layout-{i}.yaml")
                       for i in range(a.layouts)]
             for robot in filter(None, a.layout_robots.split(",")):
-                docs = [run(days_args(robot, f"{i}..{i}", a.workers, None), a.code, scene)
-                        for i, scene in enumerate(scenes)]
-                for i, doc in enumerate(docs):
-                    save(a.save_docs, f"{robot}-layout-{1000 + i}", doc)
+                docs = []
+                for i, scene in enumerate(scenes):
+                    docs.append(run(days_args(robot, f"{i}..{i}", a.workers, None), a.code, scene))
+                    save(a.save_docs, f"{robot}-layout-{1000 + i}", docs[-1])  # as each is done
                 s = summarise(docs)
                 show(f"{robot} robot, {a.layouts} look-alike layouts (1000..{999 + a.layouts})", s)
                 out[f"{robot}:lookalike-layouts"] = s

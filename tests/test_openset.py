@@ -369,3 +369,40 @@ def test_an_unknown_seen_only_in_part_is_no_competitor():
                             base_height=0.01, partial=False)
     part = SimpleNamespace(**{**vars(whole), "base_height": 0.146, "partial": True})
     assert competes(whole, milk) and not competes(part, milk)
+
+
+def test_held_out_appearances_of_catalog_objects_keep_the_object_and_change_its_dress():
+    import colorsys
+
+    from breakfast_cli.house.lookalikes import HELD_OUT_PATTERNS, HUE_BANDS, held_out_appearance
+
+    rng = np.random.default_rng(0)
+    for obj in CATALOG.objects:
+        for kind in ("batch", "brand"):
+            d = held_out_appearance(rng, obj, kind)
+            assert (d.name, d.shape, d.size, d.mass, d.kind) == (obj.name, obj.shape, obj.size, obj.mass, obj.kind)
+            assert (d.label is None) == (obj.label is None)
+            if kind == "batch":
+                assert all(abs(a - b) <= 0.08 + 1e-9 for a, b in zip(d.colour, obj.colour))
+                if obj.label is not None:
+                    assert (d.label.pattern, d.label.style) == (obj.label.pattern, obj.label.style)
+            elif obj.label is not None:  # another brand: a held-out print on its own body and label style
+                assert d.label.pattern in HELD_OUT_PATTERNS and d.label.style == obj.label.style
+                h, s, _ = colorsys.rgb_to_hsv(*d.label.colour)
+                assert s <= 0.2 or int(h * HUE_BANDS) % 2 == 1
+    with pytest.raises(ValueError):
+        held_out_appearance(rng, CATALOG.get("milk"), "vintage")
+
+
+@pytest.mark.slow
+def test_perception_eval_on_held_out_appearances_keeps_the_arrangements(run):
+    """The same captures, the objects in another dress: the truth is the same, the report says
+    which appearances it measured; a kind it does not know is refused with one line."""
+    own = run.json("perception", "eval", "--images", "2", "--seed", "5")
+    brand = run.json("perception", "eval", "--images", "2", "--seed", "5", "--appearances", "brand")
+    assert own["appearances"] == "catalog" and brand["appearances"] == "brand"
+    support = lambda r: {k: v["support"] for k, v in r["classes"].items() if v["support"]}  # noqa: E731
+    assert support(own) == support(brand)
+    assert "use batch or brand" in run("perception", "eval", "--appearances", "vintage", code=2).stderr
+    assert "--appearances goes with" in run("perception", "eval", "--appearances", "brand", "--household",
+                                            "cluttered", code=2).stderr

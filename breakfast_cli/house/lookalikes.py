@@ -95,3 +95,35 @@ def label_doc(label: Label | None) -> dict | None:
     if label.lid is not None:
         doc["lid"] = list(label.lid)
     return doc
+
+
+# Held-out appearances of the catalog's own objects (perception eval --appearances): the
+# object itself, as the robot's user may own it, in a dress the detector never saw.
+APPEARANCE_KINDS = ("batch", "brand")
+BATCH_SPREAD = 0.08  # per RGB channel: another batch or printing of the same carton
+VARIETY_SPREAD = 0.12  # per RGB channel: another variety of a fruit (no brand to change)
+
+
+def held_out_appearance(rng, obj: CatalogObject, kind: str) -> CatalogObject:
+    """`obj` (its name, shape, size and mass) in an appearance never used in training:
+    "batch", its own print and body in colours shifted within BATCH_SPREAD a channel; "brand",
+    another brand of it, a print from the held-out hue bands and patterns on its own body
+    colour and label style (a vessel without a print: a body colour from the held-out bands;
+    a fruit: another variety, within VARIETY_SPREAD)."""
+    if kind not in APPEARANCE_KINDS:
+        raise ValueError(f"unknown appearance kind {kind!r}")
+    lab = obj.label
+    if kind == "batch":
+        colour = _near(rng, obj.colour, BATCH_SPREAD)
+        label = None if lab is None else Label(
+            _near(rng, lab.colour, BATCH_SPREAD), lab.style, None if lab.ink is None else _near(rng, lab.ink, BATCH_SPREAD),
+            lab.pattern, None if lab.lid is None else _near(rng, lab.lid, BATCH_SPREAD), lab.text)
+    elif lab is not None:
+        colour = _near(rng, obj.colour)
+        label = Label(_colour(rng, True), lab.style, _colour(rng, True), str(rng.choice(HELD_OUT_PATTERNS)),
+                      _colour(rng, True) if lab.lid else None, lab.text)
+    elif obj.is_food:
+        colour, label = _near(rng, obj.colour, VARIETY_SPREAD), None
+    else:
+        colour, label = _colour(rng, True), None
+    return CatalogObject(obj.name, obj.kind, obj.graspable, obj.shape, obj.size, colour, obj.mass, label)

@@ -184,13 +184,15 @@ def _place_decoy(world, pool, k, rng, t, placed, gap, edge) -> int | None:
 
 
 def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = True, crowded: bool = False,
-                 pool=None, intrinsics: Intrinsics = FETCH_HEAD, lookalikes=None) -> Capture:
+                 pool=None, intrinsics: Intrinsics = FETCH_HEAD, lookalikes=None, appearances=None) -> Capture:
     """Set up and render one arrangement on `world` (objects are moved; call again to reuse).
 
     crowded needs a DecoyPool (`pool`) for its decoys.  `lookalikes` (a DecoyPool of
     look-alike designs, synthetic/decoys.lookalike_pool): 1-3 of them stand among the
     objects, each with the catalog object it resembles beside it; they are the capture's
-    `distractors` (truth for scoring, never a training label)."""
+    `distractors` (truth for scoring, never a training label).  `appearances` (a
+    synthetic/appearances.AppearancePool): the objects in view wear held-out appearances,
+    drawn from a generator of their own (the arrangement is the same as without)."""
     import pybullet as p
 
     rng = np.random.default_rng(seed)
@@ -257,7 +259,13 @@ def make_capture(world: World, seed: int, clutter: bool = False, labels: bool = 
             b = _clutter_body(world, rng, t, placed_rects)
             if b is not None:
                 extra.append(b)
+    if appearances is not None:
+        dress = np.random.default_rng((seed, 0xA99E))
+        for name in on:
+            appearances.dress(name, dress)
     frame = _render(world, rng, t, intrinsics)
+    if appearances is not None:
+        appearances.undress_all()
     truth = [_truth_of(frame, world, name, world.bodies[name]) for name in on]
     others = [_body_truth(frame, world, name, b) for name, b in alike_bodies]
     cap = Capture(seed, t.name, frame, truth, extra, [o for o in others if o.visible_px > 0])

@@ -179,10 +179,12 @@ def match(dets, truth):
 
 
 def evaluate(world, detector, images: int, seed: int = 0, progress=None, protocol: str = "arrangements",
-             intrinsics=None, lookalikes: str | None = None) -> dict:
+             intrinsics=None, lookalikes: str | None = None, appearances: str | None = None) -> dict:
     """Per-class precision/recall and 3D error over held-out captures: random arrangements
     on the household's tables, or (protocol "household") the household as it stands; at
-    `intrinsics` (default the 640x480 head camera)."""
+    `intrinsics` (default the 640x480 head camera); `appearances` ("batch" or "brand",
+    house/lookalikes.held_out_appearance): the catalog objects in arrangements wear
+    appearances never used in training."""
     from breakfast_cli.body.camera import FETCH_HEAD
 
     from breakfast_cli.perception.detection import UNKNOWN, enable_open_set
@@ -195,6 +197,13 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
     # the evaluation's look-alikes come from a seed of their own (odd: never a training pool's)
     alike = None if lookalikes is None else lookalike_pool(world.client, world.catalog, 2 * seed + 1,
                                                             held_out=lookalikes == "held_out")
+    if appearances is not None and protocol != "arrangements":
+        raise ValueError("held-out appearances go with the random arrangements")
+    dressing = None
+    if appearances is not None:
+        from breakfast_cli.synthetic.appearances import AppearancePool
+
+        dressing = AppearancePool(world, appearances, 2 * seed + 1)
     detect, _ = enable_open_set(detector.detect)
     matrix: dict[str, dict[str, int]] = {}
     intrinsics = intrinsics or FETCH_HEAD
@@ -211,7 +220,7 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
             cap = household_capture(world, eval_seed(seed, i), labels=False, intrinsics=intrinsics)
         else:
             cap = make_capture(world, eval_seed(seed, i), clutter=False, labels=False, intrinsics=intrinsics,
-                               lookalikes=alike)
+                               lookalikes=alike, appearances=dressing)
         truncated += sum(1 for t in cap.truth if t.truncated and t.visible_px > 0)
         f = cap.frame
         t0 = time.perf_counter()
@@ -269,6 +278,7 @@ def evaluate(world, detector, images: int, seed: int = 0, progress=None, protoco
         # true thing (a catalog name, or "unknown": a distractor or look-alike) -> what was detected there
         "confusion": {k: dict(sorted(v.items())) for k, v in sorted(matrix.items())},
         "lookalikes": lookalikes,
+        "appearances": appearances or "catalog",  # the catalog objects' own, or a held-out kind
     }
 
 

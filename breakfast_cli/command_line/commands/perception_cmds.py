@@ -42,7 +42,10 @@ def eval_table(report: dict):
 
     where = report.get("household", "tidy")
     how = "as it stands" if report.get("protocol") == "household" else "random arrangements"
-    t = Table(title=f"perception eval, {where} household ({how}): {report['images']} held-out captures (odd seeds)")
+    dress = report.get("appearances", "catalog")
+    dress = "" if dress == "catalog" else f", objects in held-out appearances ({dress})"
+    t = Table(title=f"perception eval, {where} household ({how}{dress}): {report['images']} held-out captures "
+                    f"(odd seeds)")
     t.add_column("object", style="bold")
     t.add_column("precision", justify="right")
     t.add_column("recall", justify="right")
@@ -117,6 +120,10 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
             None, "--lookalikes", help="With the tidy household's arrangements: 1-3 generated non-catalog look-alikes "
                                        "among the objects, of appearances held out from training (held-out) or of "
                                        "the training half (training)."),
+        appearances: Optional[str] = typer.Option(
+            None, "--appearances", help="With the tidy household's arrangements: the catalog objects in appearances "
+                                        "never used in training: batch (their own print, colours shifted) or brand "
+                                        "(another brand's print from held-out hues and patterns)."),
         json_out: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Per-class precision/recall, the confusion matrix (with unknown) and 3D position error on
@@ -128,7 +135,11 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         state = get_state(ctx)
         if lookalikes not in (None, "held-out", "training"):
             raise BreakfastError(f"unknown --lookalikes '{lookalikes}': use held-out or training")
+        if appearances not in (None, "batch", "brand"):
+            raise BreakfastError(f"unknown --appearances '{appearances}': use batch or brand")
         name, scene, protocol = eval_household(state, household)
+        if appearances is not None and protocol != "arrangements":
+            raise BreakfastError("--appearances goes with the tidy household's random arrangements, not --household cluttered")
         if lookalikes is not None and protocol != "arrangements":
             raise BreakfastError("--lookalikes goes with the tidy household's random arrangements, not --household cluttered")
         hint = f"train one with `breakfast perception train --model-dir {model_dir}`" if model_dir else state.train_hint()
@@ -136,7 +147,8 @@ def register(app: typer.Typer, reproduce_app: typer.Typer) -> None:
         with open_world(scene, state.catalog, seed=seed, settle=0) as world, \
                 progress_bar(images, "evaluating", json_out) as tick:
             report = evaluate(world, detector, images, seed, progress=tick, protocol=protocol,
-                              lookalikes=None if lookalikes is None else lookalikes.replace("-", "_"))
+                              lookalikes=None if lookalikes is None else lookalikes.replace("-", "_"),
+                              appearances=appearances)
         report["household"] = name
         if json_out:
             emit_json(report)
