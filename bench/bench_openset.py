@@ -110,6 +110,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", default="0..2")
     ap.add_argument("--configs", default="realistic:tidy,ideal:tidy,realistic:cluttered,ideal:cluttered")
     ap.add_argument("--layouts", type=int, default=0)
+    ap.add_argument("--first-layout", type=int, default=0, help="start at layout 1000 + this (split a run over processes)")
     ap.add_argument("--layout-robots", default="realistic,ideal")
     ap.add_argument("--code", type=Path, default=None)
     ap.add_argument("--workers", type=int, default=1)
@@ -144,15 +145,16 @@ def main(argv=None) -> int:
 
         catalog = load_catalog()
         with tempfile.TemporaryDirectory() as tmp:
+            ids = range(a.first_layout, a.first_layout + a.layouts)
             scenes = [write_layout(lookalike_layout(1000 + i, catalog, LAYOUT_OBJECTS), Path(tmp) / f"layout-{i}.yaml")
-                      for i in range(a.layouts)]
+                      for i in ids]
             for robot in filter(None, a.layout_robots.split(",")):
                 docs = []
-                for i, scene in enumerate(scenes):
+                for i, scene in zip(ids, scenes):
                     docs.append(run(days_args(robot, f"{i}..{i}", a.workers, None), a.code, scene))
                     save(a.save_docs, f"{robot}-layout-{1000 + i}", docs[-1])  # as each is done
                 s = summarise(docs)
-                show(f"{robot} robot, {a.layouts} look-alike layouts (1000..{999 + a.layouts})", s)
+                show(f"{robot} robot, {a.layouts} look-alike layouts ({1000 + ids[0]}..{1000 + ids[-1]})", s)
                 out[f"{robot}:lookalike-layouts"] = s
     if a.json:
         a.json.write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
