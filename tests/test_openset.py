@@ -280,45 +280,58 @@ def _pen(at, inner=0.06, wall=0.02, height=0.10):
             for k, ((dx, dy), (sx, sy)) in enumerate(walls)]
 
 
-def _mid_window_inner(obj) -> float:
-    """The pen's inner half-width for `obj`: halfway between the outer edge of the fingers'
-    sweep (clearance.grasp_obstruction: finger thickness and SWEEP_PAD) with the opening sized
-    to the object and with the hand fully open.  The two edges are 1.5 cm apart for the honey
-    (5.6 and 7.1 cm from its centre); a wall in the middle leaves 0.75 cm either way for the
-    estimate's error and the map's 1 cm voxels.  (The pen used to stand at 6.0 cm, 0.4 cm
-    outside the sized sweep: less than a voxel, so the outcome turned on rounding, and the
-    test passed on some machines only.)"""
+def _sweep_edges(obj) -> tuple[float, float]:
+    """How far from the object's centre the fingers' sweep reaches (clearance.grasp_obstruction:
+    finger thickness and SWEEP_PAD past the inner face) with the opening sized to the object,
+    and with the hand fully open."""
     from breakfast_cli.body.spec import GRIPPER_MAX
     from breakfast_cli.robot.clearance import FINGER_HALF, OPENING_MARGIN, SWEEP_PAD
 
-    reach = 2 * FINGER_HALF[0] + SWEEP_PAD  # past the inner face of a finger
-    sized = min(obj.size[:2]) / 2 + OPENING_MARGIN + reach
-    full = GRIPPER_MAX + reach
-    return (sized + full) / 2
+    reach = 2 * FINGER_HALF[0] + SWEEP_PAD
+    return min(obj.size[:2]) / 2 + OPENING_MARGIN + reach, GRIPPER_MAX + reach
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 1])
-def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path, monkeypatch, seed):
-    """The honey in a pen of low walls (lower than the palm, into the fingers' reach): a hand
-    opened to the honey's width plus the margin comes down between them, a fully open one
-    would not (the walls stand midway between the two sweeps).  The robot grasps it opened to
-    8 cm without touching a wall; the same setup with openings forced to the full stroke finds
-    no free grasp (its clearance check uses the opening it will command)."""
-    pytest.importorskip("pybullet")
-    from breakfast_cli.robot import clearance
+def test_a_narrow_gap_is_grasped_with_a_narrower_opening():
+    """The honey in a pen of low walls (into the fingers' reach, below the palm), midway
+    between where the sized and the fully open fingers sweep: every fully open grasp is
+    blocked, a sized one is free, and the pick's choice (grasping.free_grasps, the order
+    it tries them in) is a sized one, opened to the honey's 6 cm plus the margin.
 
-    at = (-0.15, 0.0)
-    pen = _pen(at, inner=_mid_window_inner(CATALOG.get("honey")))
-    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, pen, ["honey"], seed=seed)
-    log = "\n".join(r.log)
-    o = r.to_json()["objects"][0]
-    assert "opened 8.0 cm" in log and o["delivered"], log
-    assert r.to_json()["contacts"]["distractors"] == 0, log
-    monkeypatch.setattr(clearance, "OPENING_MARGIN", 0.05)  # every opening the full stroke
-    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, pen, ["honey"], seed=seed)
-    o = r.to_json()["objects"][0]
-    assert not o["delivered"] and "no collision-free grasp of the honey" in o["note"], r.log
+    Why not a whole setup: for the honey (the narrowest graspable object, 6 cm) in the
+    Fetch's 11 cm stroke, the two sweeps' edges are only 1.5 cm apart (5.6 and 7.1 cm from
+    its centre), so a pen midway leaves 0.75 cm either way, less than the map's 1 cm voxel
+    plus the depth's noise at a wall's edge plus the estimate's error.  In the simulated
+    setup that test used to run, which way it went turned on them: walls at 6.35 cm blocked
+    the sized grasp on one seed, walls at 6.6 cm let the fully open one through on another.
+    Here the map holds the walls where they stand, voxel-centred, and the estimate is exact."""
+    from breakfast_cli.robot.clearance import OPENING_MARGIN, grasp_candidates
+    from breakfast_cli.robot.grasping import free_grasps
+    from breakfast_cli.robot.occupancy import RESOLUTION, ObstacleMap
+
+    honey = CATALOG.get("honey")
+    sized_edge, full_edge = _sweep_edges(honey)
+    assert full_edge - sized_edge == pytest.approx(0.015)
+    omap = ObstacleMap(load_scene(None, CATALOG))
+    grid = omap.grids["kitchen-1"]
+    # the honey at a voxel's centre on kitchen-1's top, the pen's walls one voxel thick
+    ij0 = (np.array([3.0, -1.8]) - grid.origin[:2]) // RESOLUTION
+    at = grid.origin[:2] + (ij0 + 0.5) * RESOLUTION
+    ring = round((sized_edge + full_edge) / 2 / RESOLUTION)  # voxels from its centre to the walls'
+    assert sized_edge < ring * RESOLUTION < full_edge
+    for di in range(-ring, ring + 1):
+        for dj in range(-ring, ring + 1):
+            if max(abs(di), abs(dj)) == ring:
+                i, j = int(ij0[0] + di), int(ij0[1] + dj)
+                grid.logodds[i, j, :10] = 5.0  # walls 10 cm high: below the palm, into the fingers' reach
+                grid.seen[i, j] = True
+    cands = grasp_candidates(honey, (at[0], at[1], 0.75 + honey.size[2] / 2), None, 0.75, 0.0)
+    free, blocked = free_grasps(omap, cands)
+    full = [c for c in cands if c.opening == max(c.opening for c in cands)]
+    assert blocked == len(full) and free, "every fully open grasp blocked, a sized one free"
+    assert free[0].opening == pytest.approx(honey.size[0] + 2 * OPENING_MARGIN)
+    # without the pen, the fully open grasps come first (the most slack for the estimate)
+    free, blocked = free_grasps(ObstacleMap(load_scene(None, CATALOG)), cands)
+    assert blocked == 0 and free[0].opening == max(c.opening for c in cands)
 
 
 def test_the_object_map_lasts_across_looks_counts_what_competes_and_forgets_emptied_places():

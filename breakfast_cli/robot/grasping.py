@@ -326,7 +326,7 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     bx, by, byaw = robot.base_pose()
     free = arm_collision_fn(robot, ps, ignore=(label,))
     if omap is not None:
-        from breakfast_cli.robot.clearance import ROOM_PAD, ArmVolume, grasp_candidates, grasp_obstruction
+        from breakfast_cli.robot.clearance import ArmVolume, grasp_candidates
 
         cands = grasp_candidates(obj, xyz, yaw, table_z, byaw)
         # the wrist and forearm against the map on the way down (the hand's sweep is checked
@@ -340,17 +340,11 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
     why = "no collision-free IK for the pre-grasp pose"
     blocked = 0
     if omap is not None:
-        # the freest first, then the one with the most room round its fingers (the usual grasp
-        # on a tie); a voxel or two at the edge of a sweep is within the map's 1 cm resolution
-        counts = [grasp_obstruction(omap, c) for c in cands]
-        room = [grasp_obstruction(omap, c, ROOM_PAD) for c in cands]  # fewer: more room round the fingers
-        # fully open before narrower (more slack for the estimate's error), then as before
-        full = [c.opening is None or c.opening >= 2 * GRIPPER_MAX - 1e-6 for c in cands]
-        order = sorted(range(len(cands)), key=lambda i: (counts[i] > SWEEP_TOLERANCE, not full[i], counts[i], room[i], i))
-        blocked = sum(1 for c in counts if c > SWEEP_TOLERANCE)
-        cands = [cands[i] for i in order if counts[i] <= SWEEP_TOLERANCE] or cands[:1]
+        free_cands, blocked = free_grasps(omap, cands)
+        n_cands = len(cands)
+        cands = free_cands or cands[:1]
     for cand in cands:
-        if omap is not None and blocked == len(counts):
+        if omap is not None and blocked == n_cands:
             break
         quat = topdown_quat(cand.psi)
         with robot.saved_state():
@@ -368,7 +362,7 @@ def pick(robot: Robot, ps: PlanningScene, obj: CatalogObject, xyz, yaw, table_z:
         g, q_pre, down = cand, q, d
         break
     if g is None:
-        if omap is not None and blocked == len(counts):
+        if omap is not None and blocked == n_cands:
             why = f"no collision-free grasp of the {label}: its fingers would hit what stands beside it"
         elif omap is not None:
             why = f"no collision-free grasp of the {label} ({why[0].lower() + why[1:]})"
@@ -427,6 +421,21 @@ FIRST_LIFT_M = 0.025  # m of the lift taken slowly (one Cartesian step)
 FIRST_LIFT_SPEED = 0.1  # of the joints' velocity limits (the rest of the lift: 0.3)
 CARTESIAN_STEP = 0.025  # cartesian_path's step
 SWEEP_TOLERANCE = 2  # obstacle voxels a grasp's finger and palm sweep may graze (the map's resolution)
+
+
+def free_grasps(omap, cands) -> tuple[list, int]:
+    """(the candidates whose fingers' and palm's sweep is free in the map, in the order the
+    pick tries them; how many are blocked).  Fully open before narrower (more slack for the
+    estimate's error), then the freest, then the one with the most room round its fingers
+    (the usual grasp on a tie); a voxel or two at the edge of a sweep (SWEEP_TOLERANCE) is
+    within the map's 1 cm resolution."""
+    from breakfast_cli.robot.clearance import ROOM_PAD, grasp_obstruction
+
+    counts = [grasp_obstruction(omap, c) for c in cands]
+    room = [grasp_obstruction(omap, c, ROOM_PAD) for c in cands]  # fewer: more room round the fingers
+    full = [c.opening is None or c.opening >= 2 * GRIPPER_MAX - 1e-6 for c in cands]
+    order = sorted(range(len(cands)), key=lambda i: (counts[i] > SWEEP_TOLERANCE, not full[i], counts[i], room[i], i))
+    return [cands[i] for i in order if counts[i] <= SWEEP_TOLERANCE], sum(1 for c in counts if c > SWEEP_TOLERANCE)
 MAP_HELD_MARGIN = 0.01  # a held object keeps this much farther from the obstacle map's voxels
 
 
