@@ -247,6 +247,16 @@ class Looking:
         # the view it came from is the look's last view, with the fused detection in it (an
         # agent driving breakfast_cli.env picks from there)
         lv = self._lookviews.get(view, self.last_view)
+        if not any(x is seen for x in lv.detections):
+            # seen last in an earlier look's view: it stands in for this view's own detection
+            # of it there (or joins the view's detections)
+            from breakfast_cli.robot.views import FUSE_RADIUS
+
+            here = [x for x in lv.detections if x.label == seen.label and x.position is not None
+                    and math.dist(x.position[:2], d.position[:2]) < FUSE_RADIUS]
+            seen = min(here, key=lambda x: math.dist(x.position[:2], d.position[:2])) if here else None
+            if seen is None:
+                lv.detections = lv.detections + [d]
         lv.detections = [d if x is seen else x for x in lv.detections]
         lv.chosen = d
         self.last_view = lv
