@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import sys
 import zlib
+from pathlib import Path
 
 import numpy as np
 
@@ -36,6 +37,18 @@ MARKING_ERROR = {"centre_sigma_m": CENTRE_SIGMA, "size_sigma_m": SIZE_SIGMA, "he
 MAP_SOURCE = "floor plan"
 
 
+def _marker_seed(label: str, source) -> int:
+    """The seed of the owner's marking errors: a shipped household's name, else what its scene
+    file says (its bytes), not where the file lies: the same household copied to another
+    folder (a test's or a bench's temporary one) is marked the same."""
+    if label != str(source):
+        return zlib.crc32(label.encode())
+    try:
+        return zlib.crc32(Path(source).read_bytes())
+    except (OSError, TypeError, ValueError):
+        return zlib.crc32(label.encode())
+
+
 def survey_site(scene, marker_seed: int | None = None) -> Site:
     """The site an owner would make of this household (see the module's note)."""
     from breakfast_cli.house.floor_map import floor_grid
@@ -46,7 +59,7 @@ def survey_site(scene, marker_seed: int | None = None) -> Site:
     occ, origin = floor_grid(scene, RESOLUTION, height=FETCH_LASER.mount_z)
     image = np.where(np.flipud(occ.T), OCCUPIED, FREE).astype(np.uint8)
     label = household_label(scene.source)
-    seed = zlib.crc32(label.encode()) if marker_seed is None else int(marker_seed)
+    seed = _marker_seed(label, scene.source) if marker_seed is None else int(marker_seed)
     rng = np.random.default_rng([seed, 0x517E])
     holds: dict[str, list[str]] = {}
     for item, place in scene.objects.items():
