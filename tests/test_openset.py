@@ -436,3 +436,23 @@ def test_a_household_copied_to_another_folder_is_marked_the_same(tmp_path):
     sa, sb, sc = survey_site(a), survey_site(b), survey_site(other)
     assert sa.tables == sb.tables and sa.dock == sb.dock
     assert sa.tables["kitchen-1"].center != sc.tables["kitchen-1"].center
+
+
+def test_a_piece_of_two_things_joined_by_depth_splits_in_two():
+    """Two cartons a finger's width apart read as one piece 15 cm wide: too wide for a carton,
+    it is split about its long axis into two carton-sized halves."""
+    from breakfast_cli.perception.detector import top_width
+    from breakfast_cli.perception.segment import Segment, split_in_two
+
+    rng = np.random.default_rng(0)
+    pts = []
+    for cx in (0.0, 0.085):  # two 7 cm squares, 1.5 cm apart
+        xy = rng.uniform(-0.035, 0.035, (400, 2)) + (cx, 0.0)
+        pts.append(np.column_stack([xy, rng.uniform(0.0, 0.2, 400)]))
+    pts = np.concatenate(pts)
+    seg = Segment(np.arange(800), np.arange(800), pts, pts[:, 2], (0, 0, 800, 800))
+    assert top_width(seg, whole=True) > 0.14
+    halves = split_in_two(seg)
+    assert halves is not None and all(top_width(h, whole=True) < 0.08 for h in halves)
+    centres = sorted(float(np.mean(h.pts[:, 0])) for h in halves)
+    assert abs(centres[0]) < 0.005 and abs(centres[1] - 0.085) < 0.005

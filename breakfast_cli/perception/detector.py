@@ -105,20 +105,28 @@ def from_view_offset(cam_t, lifted, off) -> np.ndarray:
 
 def segment_features(rgb, depth, intr, pose):
     """(SceneCut, feature matrix, lifted positions) of one RGB-D frame."""
-    from breakfast_cli.perception.features import N_FEATURES, features, gradients, lift, top_height
+    from breakfast_cli.perception.features import gradients
     from breakfast_cli.perception.segment import cut_scene
 
     cut = cut_scene(depth, intr, pose)
-    feats = np.zeros((len(cut.segments), N_FEATURES), np.float32)
-    lifted = np.zeros((len(cut.segments), 3))
     grads = gradients(rgb) if cut.segments else None
-    for i, seg in enumerate(cut.segments):
+    feats, lifted = features_of(cut.segments, cut, rgb, intr, grads)
+    cut.grads = grads
+    return cut, feats, lifted
+
+
+def features_of(segments, cut, rgb, intr, grads):
+    """(feature matrix, lifted positions) of these segments of a SceneCut."""
+    from breakfast_cli.perception.features import N_FEATURES, features, lift, top_height
+
+    feats = np.zeros((len(segments), N_FEATURES), np.float32)
+    lifted = np.zeros((len(segments), 3))
+    table_z = -cut.plane[1] / cut.plane[0][2] if cut.plane is not None else 0.0
+    for i, seg in enumerate(segments):
         zmed = float(np.median(cut.depth[seg.ys, seg.xs]))
         feats[i] = features(seg, rgb, intr, zmed, grads)
-        top = top_height(seg)
-        table_z = -cut.plane[1] / cut.plane[0][2]
-        lifted[i] = lift(seg, table_z, top)
-    return cut, feats, lifted
+        lifted[i] = lift(seg, table_z, top_height(seg))
+    return feats, lifted
 
 
 class BuiltinDetector:
@@ -198,6 +206,43 @@ class BuiltinDetector:
             merged.append((seg, max(g[1] for g in group), lift(seg, table_z, top_height(seg))))
         return merged
 
+    def _fits(self, k, seg, top: float) -> bool:
+        label = self.classes[k]
+        return label != BACKGROUND and self.height_fits(label, top) and self.width_fits(label, seg)
+
+    def _split_joined(self, cut, rgb, intr, feats, lifted, idx, score):
+        """Pieces none of its objects, too wide for an object of their height: two things whose
+        depth joins them (a carton beside a look-alike a finger's width away) are split in two
+        (segment.split_in_two), and the halves kept when one of them is one of its objects."""
+        from breakfast_cli.perception.segment import split_in_two
+
+        segs, rows, lifts, ks, ss = list(cut.segments), list(feats), list(lifted), list(idx), list(score)
+        out = ([], [], [], [], [])
+        for seg, f, pos, k, s in zip(segs, rows, lifts, ks, ss):
+            parts = None
+            if not self._fits(k, seg, float(f[0])) and self._too_wide(seg, float(f[0])):
+                parts = split_in_two(seg)
+            if parts is not None:
+                pf, pl = features_of(parts, cut, rgb, intr, getattr(cut, "grads", None))
+                pk, ps = self.classify(pf)
+                if any(self._fits(kk, sg, float(ff[0])) for kk, sg, ff in zip(pk, parts, pf)):
+                    for item in zip(parts, pf, pl, pk, ps):
+                        for bucket, v in zip(out, item):
+                            bucket.append(v)
+                    continue
+            for bucket, v in zip(out, (seg, f, pos, k, s)):
+                bucket.append(v)
+        n = len(out[0])
+        return (out[0], np.asarray(out[1], np.float32).reshape(n, feats.shape[1]), np.asarray(out[2]).reshape(n, 3),
+                np.asarray(out[3], int), np.asarray(out[4], float))
+
+    def _too_wide(self, seg, top: float) -> bool:
+        """Wider than some catalog object of its height can look (WIDTH_TOL_M included)."""
+        limits = [footprint_limit(d) for d in self.extents.values()
+                  if any(abs(top - v) <= max(HEIGHT_TOL_M, HEIGHT_TOL_FRAC * v) for v in d)]
+        width = top_width(seg, whole=True)
+        return bool(limits) and width is not None and width > min(limits)
+
     def detect(self, rgb, depth, intr, pose, open_set: bool | None = None) -> list[Detection]:
         """Detections of one RGB-D frame; `open_set` (default: `report_unknown`) also reports
         what it takes for none of its objects as UNKNOWN."""
@@ -208,9 +253,10 @@ class BuiltinDetector:
         t0 = time.perf_counter()
         cut, feats, lifted = segment_features(rgb, depth, intr, pose)
         idx, score = self.classify(feats)
+        segments, feats, lifted, idx, score = self._split_joined(cut, rgb, intr, feats, lifted, idx, score)
         dets = []
         groups: dict[str, list] = {}
-        for seg, k, s, pos, f in zip(cut.segments, idx, score, lifted, feats):
+        for seg, k, s, pos, f in zip(segments, idx, score, lifted, feats):
             label = self.classes[k]
             if seg.truncated and not self.keep_truncated:
                 continue

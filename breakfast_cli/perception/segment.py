@@ -166,3 +166,37 @@ def cut_scene(depth: np.ndarray, intr, pose, seed: int = 0) -> SceneCut:
             box[1] + box[3] >= h - BORDER
         segments.append(Segment(cy_[idx], cx_[idx], cpts[idx], height[cy_[idx], cx_[idx]], box, truncated))
     return SceneCut((n, d), float(-d / n[2]), segments, filt)
+
+
+SPLIT_ITERS = 10  # 2-means iterations when a piece is split in two
+
+
+def split_in_two(seg: Segment) -> list[Segment] | None:
+    """A piece as two halves about the principal axis of its points in the table's plane
+    (2-means, started at its two ends), for two things standing close enough that their depth
+    joins them (a carton beside a look-alike a finger's width away); None when it does not
+    split (too few points, or one side empty)."""
+    if len(seg.pts) < 20:
+        return None
+    xy = seg.pts[:, :2]
+    c = xy - xy.mean(axis=0)
+    _, _, vt = np.linalg.svd(c, full_matrices=False)
+    u = c @ vt[0]
+    centres = np.array([np.percentile(u, 10), np.percentile(u, 90)])
+    side = u > centres.mean()
+    for _ in range(SPLIT_ITERS):
+        if side.all() or not side.any():
+            return None
+        centres = np.array([u[~side].mean(), u[side].mean()])
+        new = np.abs(u - centres[1]) < np.abs(u - centres[0])
+        if np.array_equal(new, side):
+            break
+        side = new
+    parts = []
+    for keep in (~side, side):
+        ys, xs = seg.ys[keep], seg.xs[keep]
+        if len(ys) < 10:
+            return None
+        box = (int(xs.min()), int(ys.min()), int(xs.max() - xs.min() + 1), int(ys.max() - ys.min() + 1))
+        parts.append(Segment(ys, xs, seg.pts[keep], seg.heights[keep], box, seg.truncated))
+    return parts
