@@ -456,3 +456,14 @@ def test_a_piece_of_two_things_joined_by_depth_splits_in_two():
     assert halves is not None and all(top_width(h, whole=True) < 0.08 for h in halves)
     centres = sorted(float(np.mean(h.pts[:, 0])) for h in halves)
     assert abs(centres[0]) < 0.005 and abs(centres[1] - 0.085) < 0.005
+
+
+def test_a_set_down_seen_near_the_limit_is_not_believed_laid():
+    """Seen within its own check's error of the scorer's 5 cm, the robot cannot tell the object
+    is at its slot: it sets it down again (or, without recovery, does not believe it laid)."""
+    from breakfast_cli.robot.placing import CHECK_ERROR, SLOT_TOL, set_down_verdict
+
+    assert set_down_verdict(0.01, False) == "laid"
+    assert set_down_verdict(SLOT_TOL - CHECK_ERROR - 0.001, False) == "laid"
+    assert set_down_verdict(SLOT_TOL - CHECK_ERROR / 2, False) == "doubt"
+    assert set_down_verdict(SLOT_TOL + 0.001, False) == "bad" and set_down_verdict(0.01, True) == "bad"

@@ -12,7 +12,11 @@ from breakfast_cli.perception.detection import UNKNOWN
 from breakfast_cli.planning.planner import Step
 from breakfast_cli.robot.attempt import UNKNOWN_LOOKALIKE, ObjectReport, PickTry, Retry
 
-SLOT_TOL = 0.05  # the robot's own check of a set-down uses the scorer's tolerance
+SLOT_TOL = 0.05  # the robot's own check of a set-down uses the scorer's tolerance ...
+# ... less its own error: seen within this of the limit, it cannot tell the object is at its
+# slot (the 640x480 look's p95 position error, 1.1 cm, docs/perception.md's `perception
+# eval`), so it sets it down again, or (without recovery) does not believe it laid
+CHECK_ERROR = 0.011
 UPRIGHT_Z_TOL = 0.025  # a set-down object whose centre sits this far from its upright height lies
 CHECK_PAN, CHECK_TILT = 0.12, 0.25  # rad: the check's second head pose beside the first
 SEARCH_PANS = (0.0, -0.45, 0.45)  # head pans over the whole table when it is not at its slot
@@ -107,8 +111,12 @@ class Placing:
             off = math.dist(d.position[:2], slot_xy)
             lying = obj.shape != "sphere" and abs(d.position[2] - (top + obj.size[2] / 2)) > UPRIGHT_Z_TOL
             self._say(f"check: {a.item} seen {off * 100:.1f} cm from its slot" + (", lying" if lying else ""))
-            if off > SLOT_TOL or lying:
-                why = f"the {a.item} is {'lying' if lying else 'off its slot'} ({off * 100:.1f} cm away)"
+            verdict = set_down_verdict(off, lying)
+            doubt = verdict == "doubt"
+            if verdict != "laid":
+                why = (f"the {a.item} is {'lying' if lying else 'off its slot'} ({off * 100:.1f} cm away)" if not doubt
+                       else f"the {a.item} may be off its slot ({off * 100:.1f} cm away, within its check's error "
+                            f"of the {SLOT_TOL * 100:.0f} cm limit)")
                 if self.recovery:
                     raise Retry("bad set-down", why)
                 return False, f"set down badly: {why}"
@@ -120,3 +128,12 @@ class Placing:
                            f", not the {a.item} ({n} views): not believed laid")
         return False, (f"lost after the set-down: the {a.item} was seen neither at its slot nor elsewhere on the "
                        f"{table.name} table in {n} views")
+
+
+def set_down_verdict(off: float, lying: bool) -> str:
+    """What the check of a set-down makes of the object seen `off` metres from its slot:
+    "laid"; "bad" (lying, or beyond SLOT_TOL); or "doubt" (within CHECK_ERROR of the limit:
+    it cannot tell it is at its slot)."""
+    if lying or off > SLOT_TOL:
+        return "bad"
+    return "doubt" if off > SLOT_TOL - CHECK_ERROR else "laid"
