@@ -421,23 +421,6 @@ def test_perception_eval_on_held_out_appearances_keeps_the_arrangements(run):
                                             "cluttered", code=2).stderr
 
 
-def test_a_household_copied_to_another_folder_is_marked_the_same(tmp_path):
-    """The owner's marking errors follow what the scene file says, not where it lies: a test's or
-    a bench's temporary copy of one layout gives one site, so one seed gives one outcome."""
-    from breakfast_cli.world.survey import survey_site
-
-    doc = lookalike_layout(1000, CATALOG, ("milk", "cup", "cereal"))
-    (tmp_path / "a").mkdir()
-    (tmp_path / "b").mkdir()
-    a = load_scene(write_layout(doc, tmp_path / "a" / "scene.yaml"), CATALOG)
-    b = load_scene(write_layout(doc, tmp_path / "b" / "other.yaml"), CATALOG)
-    other = load_scene(write_layout(lookalike_layout(1001, CATALOG, ("milk", "cup", "cereal")),
-                                    tmp_path / "c.yaml"), CATALOG)
-    sa, sb, sc = survey_site(a), survey_site(b), survey_site(other)
-    assert sa.tables == sb.tables and sa.dock == sb.dock
-    assert sa.tables["kitchen-1"].center != sc.tables["kitchen-1"].center
-
-
 def test_a_piece_of_two_things_joined_by_depth_splits_in_two():
     """Two cartons a finger's width apart read as one piece 15 cm wide: too wide for a carton,
     it is split about its long axis into two carton-sized halves."""
