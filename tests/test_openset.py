@@ -280,25 +280,173 @@ def _pen(at, inner=0.06, wall=0.02, height=0.10):
             for k, ((dx, dy), (sx, sy)) in enumerate(walls)]
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="fragile: the pen's 1 cm of room a side is the obstacle map's resolution "
-                   "and the estimate's error; passed before the numerics merge, fails after it (the close look misses "
-                   "the honey inside the pen); the opening's effect on the clearance check is tested above")
-def test_a_narrow_gap_is_grasped_with_a_narrower_opening(tmp_path, monkeypatch):
-    """The honey in a pen of low walls: a hand opened to the honey's width plus the margin
-    comes down between them, a fully open one would not.  The robot grasps it opened to 8 cm
-    without touching a wall; the same setup with openings forced to the full stroke finds no
-    free grasp (its clearance check uses the opening it will command)."""
-    pytest.importorskip("pybullet")
-    from breakfast_cli.robot import clearance
+def _sweep_edges(obj) -> tuple[float, float]:
+    """How far from the object's centre the fingers' sweep reaches (clearance.grasp_obstruction:
+    finger thickness and SWEEP_PAD past the inner face) with the opening sized to the object,
+    and with the hand fully open."""
+    from breakfast_cli.body.spec import GRIPPER_MAX
+    from breakfast_cli.robot.clearance import FINGER_HALF, OPENING_MARGIN, SWEEP_PAD
 
-    at = (-0.15, 0.0)
-    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, _pen(at), ["honey"])
-    log = "\n".join(r.log)
-    o = r.to_json()["objects"][0]
-    assert "opened 8.0 cm" in log and o["delivered"], log
-    assert r.to_json()["contacts"]["distractors"] == 0, log
-    monkeypatch.setattr(clearance, "OPENING_MARGIN", 0.05)  # every opening the full stroke
-    r = _run(tmp_path, {"honey": ("kitchen-1", at, 0.0)}, _pen(at), ["honey"])
-    o = r.to_json()["objects"][0]
-    assert not o["delivered"] and "no collision-free grasp of the honey" in o["note"], r.log
+    reach = 2 * FINGER_HALF[0] + SWEEP_PAD
+    return min(obj.size[:2]) / 2 + OPENING_MARGIN + reach, GRIPPER_MAX + reach
+
+
+def test_a_narrow_gap_is_grasped_with_a_narrower_opening():
+    """The honey in a pen of low walls (into the fingers' reach, below the palm), midway
+    between where the sized and the fully open fingers sweep: every fully open grasp is
+    blocked, a sized one is free, and the pick's choice (grasping.free_grasps, the order
+    it tries them in) is a sized one, opened to the honey's 6 cm plus the margin.
+
+    Why not a whole setup: for the honey (the narrowest graspable object, 6 cm) in the
+    Fetch's 11 cm stroke, the two sweeps' edges are only 1.5 cm apart (5.6 and 7.1 cm from
+    its centre), so a pen midway leaves 0.75 cm either way, less than the map's 1 cm voxel
+    plus the depth's noise at a wall's edge plus the estimate's error.  In the simulated
+    setup that test used to run, which way it went turned on them: walls at 6.35 cm blocked
+    the sized grasp on one seed, walls at 6.6 cm let the fully open one through on another.
+    Here the map holds the walls where they stand, voxel-centred, and the estimate is exact."""
+    from breakfast_cli.robot.clearance import OPENING_MARGIN, grasp_candidates
+    from breakfast_cli.robot.grasping import free_grasps
+    from breakfast_cli.robot.occupancy import RESOLUTION, ObstacleMap
+
+    honey = CATALOG.get("honey")
+    sized_edge, full_edge = _sweep_edges(honey)
+    assert full_edge - sized_edge == pytest.approx(0.015)
+    omap = ObstacleMap(load_scene(None, CATALOG))
+    grid = omap.grids["kitchen-1"]
+    # the honey at a voxel's centre on kitchen-1's top, the pen's walls one voxel thick
+    ij0 = (np.array([3.0, -1.8]) - grid.origin[:2]) // RESOLUTION
+    at = grid.origin[:2] + (ij0 + 0.5) * RESOLUTION
+    ring = round((sized_edge + full_edge) / 2 / RESOLUTION)  # voxels from its centre to the walls'
+    assert sized_edge < ring * RESOLUTION < full_edge
+    for di in range(-ring, ring + 1):
+        for dj in range(-ring, ring + 1):
+            if max(abs(di), abs(dj)) == ring:
+                i, j = int(ij0[0] + di), int(ij0[1] + dj)
+                grid.logodds[i, j, :10] = 5.0  # walls 10 cm high: below the palm, into the fingers' reach
+                grid.seen[i, j] = True
+    cands = grasp_candidates(honey, (at[0], at[1], 0.75 + honey.size[2] / 2), None, 0.75, 0.0)
+    free, blocked = free_grasps(omap, cands)
+    full = [c for c in cands if c.opening == max(c.opening for c in cands)]
+    assert blocked == len(full) and free, "every fully open grasp blocked, a sized one free"
+    assert free[0].opening == pytest.approx(honey.size[0] + 2 * OPENING_MARGIN)
+    # without the pen, the fully open grasps come first (the most slack for the estimate)
+    free, blocked = free_grasps(ObstacleMap(load_scene(None, CATALOG)), cands)
+    assert blocked == 0 and free[0].opening == max(c.opening for c in cands)
+
+
+def test_the_object_map_lasts_across_looks_counts_what_competes_and_forgets_emptied_places():
+    """One table's map (robot/views.FusedDetections) keeps every view's detections: a later
+    look for another object starts from them; each look counts only what may be its object
+    or compete with it (an unknown of another size does not); a place emptied by a pick is
+    forgotten, with the frames only it used."""
+    from types import SimpleNamespace
+
+    from breakfast_cli.robot.views import DECIDE_MARGIN, FusedDetections, competes
+
+    def det(label, score, x, y=0.0, **size):
+        return SimpleNamespace(label=label, score=score, box=(0, 0, 1, 1), position=(x, y, 0.85), **size)
+
+    fused = FusedDetections()
+    # the look for the milk: the milk, an oat-drink carton of its size read "unknown", the cup
+    fused.add([det("milk", 0.9, 2.80), det("unknown", 0.9, 2.90, top_height=0.2, top_width=0.08),
+               det("cup", 0.8, 2.80, 0.3)], 1, frame="frame-1")
+    milk, cup = CATALOG.get("milk"), CATALOG.get("cup")
+    fused.focus(lambda d: competes(d, milk))
+    assert fused.decide("milk")[1] >= DECIDE_MARGIN
+    # later, the look for the cup: no new view needed to know where it is
+    fused.focus(lambda d: competes(d, cup))
+    track, margin = fused.decide("cup")
+    assert margin >= DECIDE_MARGIN and abs(track.position[1] - 0.3) < 1e-9
+    assert [t for t in fused.tracks if "unknown" in t.votes] == []  # a 20 cm carton is no cup's rival
+    # a second view of the cup's place reads it as a mug-sized unknown: now it competes
+    fused.add([det("unknown", 0.85, 2.80, 0.3, top_height=0.095, top_width=0.085)], 2, frame="frame-2")
+    assert fused.decide("cup")[1] < DECIDE_MARGIN
+    # the milk was picked up: its place is forgotten, and the frames only it used go too
+    assert fused.forget_near((2.80, 0.0)) == 1
+    fused.focus(lambda d: competes(d, milk))
+    assert fused.decide("milk")[0] is None and "frame-1" in fused.frames.values()  # the cup still uses view 1
+    fused.forget_near((2.80, 0.3))
+    fused.forget_near((2.90, 0.0))
+    assert fused.tracks == [] and fused.frames == {}
+
+
+def test_an_unknown_seen_only_in_part_is_no_competitor():
+    """A carton's top over a look-alike in front of it: the detector cannot tell what it is,
+    which is no evidence that it is something else."""
+    from types import SimpleNamespace
+
+    from breakfast_cli.robot.views import competes
+
+    milk = CATALOG.get("milk")
+    whole = SimpleNamespace(label="unknown", score=0.6, position=(0, 0, 0), top_height=0.2, top_width=0.077,
+                            base_height=0.01, partial=False)
+    part = SimpleNamespace(**{**vars(whole), "base_height": 0.146, "partial": True})
+    assert competes(whole, milk) and not competes(part, milk)
+
+
+def test_held_out_appearances_of_catalog_objects_keep_the_object_and_change_its_dress():
+    import colorsys
+
+    from breakfast_cli.house.lookalikes import HELD_OUT_PATTERNS, HUE_BANDS, held_out_appearance
+
+    rng = np.random.default_rng(0)
+    for obj in CATALOG.objects:
+        for kind in ("batch", "brand"):
+            d = held_out_appearance(rng, obj, kind)
+            assert (d.name, d.shape, d.size, d.mass, d.kind) == (obj.name, obj.shape, obj.size, obj.mass, obj.kind)
+            assert (d.label is None) == (obj.label is None)
+            if kind == "batch":
+                assert all(abs(a - b) <= 0.08 + 1e-9 for a, b in zip(d.colour, obj.colour))
+                if obj.label is not None:
+                    assert (d.label.pattern, d.label.style) == (obj.label.pattern, obj.label.style)
+            elif obj.label is not None:  # another brand: a held-out print on its own body and label style
+                assert d.label.pattern in HELD_OUT_PATTERNS and d.label.style == obj.label.style
+                h, s, _ = colorsys.rgb_to_hsv(*d.label.colour)
+                assert s <= 0.2 or int(h * HUE_BANDS) % 2 == 1
+    with pytest.raises(ValueError):
+        held_out_appearance(rng, CATALOG.get("milk"), "vintage")
+
+
+@pytest.mark.slow
+def test_perception_eval_on_held_out_appearances_keeps_the_arrangements(run):
+    """The same captures, the objects in another dress: the truth is the same, the report says
+    which appearances it measured; a kind it does not know is refused with one line."""
+    own = run.json("perception", "eval", "--images", "2", "--seed", "5")
+    brand = run.json("perception", "eval", "--images", "2", "--seed", "5", "--appearances", "brand")
+    assert own["appearances"] == "catalog" and brand["appearances"] == "brand"
+    support = lambda r: {k: v["support"] for k, v in r["classes"].items() if v["support"]}  # noqa: E731
+    assert support(own) == support(brand)
+    assert "use batch or brand" in run("perception", "eval", "--appearances", "vintage", code=2).stderr
+    assert "--appearances goes with" in run("perception", "eval", "--appearances", "brand", "--household",
+                                            "cluttered", code=2).stderr
+
+
+def test_a_piece_of_two_things_joined_by_depth_splits_in_two():
+    """Two cartons a finger's width apart read as one piece 15 cm wide: too wide for a carton,
+    it is split about its long axis into two carton-sized halves."""
+    from breakfast_cli.perception.detector import top_width
+    from breakfast_cli.perception.segment import Segment, split_in_two
+
+    rng = np.random.default_rng(0)
+    pts = []
+    for cx in (0.0, 0.085):  # two 7 cm squares, 1.5 cm apart
+        xy = rng.uniform(-0.035, 0.035, (400, 2)) + (cx, 0.0)
+        pts.append(np.column_stack([xy, rng.uniform(0.0, 0.2, 400)]))
+    pts = np.concatenate(pts)
+    seg = Segment(np.arange(800), np.arange(800), pts, pts[:, 2], (0, 0, 800, 800))
+    assert top_width(seg, whole=True) > 0.14
+    halves = split_in_two(seg)
+    assert halves is not None and all(top_width(h, whole=True) < 0.08 for h in halves)
+    centres = sorted(float(np.mean(h.pts[:, 0])) for h in halves)
+    assert abs(centres[0]) < 0.005 and abs(centres[1] - 0.085) < 0.005
+
+
+def test_a_set_down_seen_near_the_limit_is_not_believed_laid():
+    """Seen within its own check's error of the scorer's 5 cm, the robot cannot tell the object
+    is at its slot: it sets it down again (or, without recovery, does not believe it laid)."""
+    from breakfast_cli.robot.placing import CHECK_ERROR, SLOT_TOL, set_down_verdict
+
+    assert set_down_verdict(0.01, False) == "laid"
+    assert set_down_verdict(SLOT_TOL - CHECK_ERROR - 0.001, False) == "laid"
+    assert set_down_verdict(SLOT_TOL - CHECK_ERROR / 2, False) == "doubt"
+    assert set_down_verdict(SLOT_TOL + 0.001, False) == "bad" and set_down_verdict(0.01, True) == "bad"
