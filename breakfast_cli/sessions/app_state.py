@@ -227,19 +227,42 @@ class AppState:
                 return
         catalog_choice = resolve_catalog_path(store if self.bound else None, self.record, self.catalog_path)
         record, copies = make_record(catalog_choice, scene_choice)
-        self._copy_shipped_site(store)
-        write_record(store, record, copies)
+        copied = self._copy_shipped_site(store)
+        try:
+            write_record(store, record, copies)
+        except BaseException:
+            self._forget_copied_site(store, copied)
+            raise
         self._cache["record"] = record
 
-    def _copy_shipped_site(self, store) -> None:
+    def _copy_shipped_site(self, store) -> Path | None:
         """A new store's site: the household's shipped one, copied as it is (inside the lock,
-        before the record that says the store belongs to the household)."""
+        before the record that says the store belongs to the household); the directory it made."""
         from breakfast_cli.house.site import read_site_files, shipped_site_dir, write_site_files
 
         shipped = shipped_site_dir(self.scene_choice.path)
         stored = self.store_site_dir()
-        if (shipped / "map.yaml").is_file() and not (stored / "map.yaml").exists():
+        if not (shipped / "map.yaml").is_file() or (stored / "map.yaml").exists():
+            return None
+        try:
             write_site_files(read_site_files(shipped), stored, durable=store.durable)
+        except BaseException:
+            self._forget_copied_site(store, stored)
+            raise
+        return stored
+
+    @staticmethod
+    def _forget_copied_site(store, stored: Path | None) -> None:
+        """Take away a site copied for a first write that then failed (a full disk): the store is
+        left as it was, and a new home can be removed again."""
+        import contextlib
+        import shutil
+
+        if stored is None:
+            return
+        shutil.rmtree(stored, ignore_errors=True)
+        with contextlib.suppress(OSError):
+            stored.parent.rmdir()  # <store>/sites/, if nothing else is in it
 
     def remember_household(self) -> None:
         """Record the household now (a command that writes into the store other than through it)."""
