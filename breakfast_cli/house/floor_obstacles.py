@@ -142,13 +142,9 @@ def _point_to_corners(corners, p) -> float:
 def _drivable(scene):
     """Cells where the base's centre may be: clear of walls, table tops and floor obstacles by
     the base's radius and the planning margin, as the robot's navigation plans."""
-    rx, ry = scene.room
-    nx, ny = int(round(rx / WAY_GRID)), int(round(ry / WAY_GRID))
-    origin = (-rx / 2, -ry / 2)
-    xs = origin[0] + (np.arange(nx) + 0.5) * WAY_GRID
-    ys = origin[1] + (np.arange(ny) + 0.5) * WAY_GRID
-    gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    clear = np.minimum.reduce([gx + rx / 2, rx / 2 - gx, gy + ry / 2, ry / 2 - gy])
+    from breakfast_cli.house.geometry import room_cells
+
+    gx, gy, clear, origin = room_cells(scene.room, WAY_GRID)
     rects = [(t.center[0], t.center[1], t.size[0] / 2, t.size[1] / 2, t.yaw) for t in scene.tables.values()]
     for cx, cy, hx, hy, yaw in rects + obstacle_rects(scene):
         c, s = math.cos(yaw), math.sin(yaw)

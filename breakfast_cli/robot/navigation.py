@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from breakfast_cli.body.spec import BASE_RADIUS
+from breakfast_cli.house.geometry import room_cells
 from breakfast_cli.house.scene import Scene, Table
 
 MARGIN = 0.08  # planning clearance beyond the base radius
@@ -79,14 +80,7 @@ class OccupancyGrid:
 
     @classmethod
     def from_scene(cls, scene: Scene, resolution: float = 0.05, inflate: float = BASE_RADIUS + MARGIN):
-        rx, ry = scene.room
-        nx, ny = int(round(rx / resolution)), int(round(ry / resolution))
-        origin = (-rx / 2, -ry / 2)
-        xs = origin[0] + (np.arange(nx) + 0.5) * resolution
-        ys = origin[1] + (np.arange(ny) + 0.5) * resolution
-        gx, gy = np.meshgrid(xs, ys, indexing="ij")
-        walls = np.minimum.reduce([gx - origin[0], -origin[0] - gx, gy - origin[1], -origin[1] - gy])
-        clearance = walls
+        gx, gy, clearance, origin = room_cells(scene.room, resolution)
         for t in scene.tables.values():
             clearance = np.minimum(clearance, _dist_to_table(t, gx, gy))
         return cls(clearance, origin, resolution, inflate)
