@@ -182,16 +182,19 @@ def test_an_unknown_lookalike_beside_the_object_is_not_fetched(tmp_path):
 
     base = _open_detector()
     oat_at = (3.0 - 0.2, -1.8 + 0.12)
+    # where the carton is, as the robot places what it sees: its own map and biased laser put it a few
+    # cm off the truth, and the milk stands 22 cm away, so 10 cm tells the two apart
+    OAT_NEAR = 0.10
 
     def far_sighted(rgb, depth, intr, pose):
         dets = base(rgb, depth, intr, pose)
         if rgb.shape[1] <= 320:
             for d in dets:
-                if d.position is not None and math.dist(d.position[:2], oat_at) < 0.05:
+                if d.position is not None and math.dist(d.position[:2], oat_at) < OAT_NEAR:
                     d.label, d.score = "milk", 1.0  # surer than any real detection
         else:
             for d in dets:  # the close look: what stands at the carton's place is no catalog object
-                if d.position is not None and math.dist(d.position[:2], oat_at) < 0.05:
+                if d.position is not None and math.dist(d.position[:2], oat_at) < OAT_NEAR:
                     d.label = UNKNOWN
         return dets
 
