@@ -21,12 +21,7 @@ import pytest
 
 from breakfast_cli.base import numerics
 
-FLAGS = set()
-if Path("/proc/cpuinfo").exists():
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("flags"):
-            FLAGS = set(line.split(":", 1)[1].split())
-            break
+FLAGS = numerics.cpu_flags()  # as the program reads them to pick OpenCV's pins
 
 # OpenBLAS kernels and the CPU flags each needs (OpenBLAS's driver/others/dynamic.c).
 KERNELS = {"Core2": {"ssse3"}, "Nehalem": {"sse4_2"}, "Sandybridge": {"avx"}, "Haswell": {"avx2", "fma"},
